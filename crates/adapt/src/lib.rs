@@ -1,0 +1,17 @@
+#![doc = include_str!("../README.md")]
+#![no_std]
+#![deny(missing_docs)]
+
+mod dmsac;
+mod dsac;
+mod gain;
+mod tracking;
+mod tustin;
+
+pub use dmsac::{Dmsac, DmsacParams, DmsacState};
+pub use dsac::{Dsac, DsacGains, DsacParams, DsacState};
+pub use gain::{AdaptiveGain, GainElements};
+pub use sac_plant::Kinematics;
+pub use sac_scalar::{ParamError, Real};
+pub use tracking::StepOutput;
+pub use tustin::{Tustin, TustinState};

@@ -1,0 +1,41 @@
+//! The parts every controller of this crate shares: the plant output and tracking error at the
+//! start of a step, the torque at its end, and the step's output record.
+
+use nalgebra::{Matrix2, Vector2, Vector4};
+use sac_plant::Kinematics;
+use sac_scalar::Real;
+
+/// The plant output y = [Γ(q); J(q) q̇] (eq. 8) and the Jacobian it came from.
+#[inline]
+pub(crate) fn measure<T: Real, K: Kinematics<T>>(
+    kinematics: &K,
+    q: &Vector2<T>,
+    q_dot: &Vector2<T>,
+) -> (Vector4<T>, Matrix2<T>) {
+    let (p, j) = kinematics.position_jacobian(q);
+    let v = j * q_dot;
+    (Vector4::new(p.x, p.y, v.x, v.y), j)
+}
+
+/// The Cartesian force F = W v = [v₁ + v₃; v₂ + v₄] (W = [I₂ I₂], eq. 23) and the joint torque
+/// τ = Jᵀ(q) F (eq. 18), from the per-channel control signals v.
+#[inline]
+pub(crate) fn torque<T: Real>(jacobian: &Matrix2<T>, v: &Vector4<T>) -> (Vector2<T>, Vector2<T>) {
+    let force = Vector2::new(v.x + v.z, v.y + v.w);
+    (force, jacobian.tr_mul(&force))
+}
+
+/// What a controller step returns: the torque to apply and what a user wants to see and log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepOutput<T: Real, G> {
+    /// Joint torques τ\[n\] \[N·m\], to hold over the next sample.
+    pub tau: Vector2<T>,
+    /// The Cartesian force F \[N\] with τ = Jᵀ(q) F.
+    pub force: Vector2<T>,
+    /// The tracking error e_y = y_m − y (eq. 17), `[x, y, ẋ, ẏ]`.
+    pub e_y: Vector4<T>,
+    /// The reference model output y_m\[n\] the error was taken against.
+    pub y_m: Vector4<T>,
+    /// The controller's gains at this step.
+    pub gains: G,
+}

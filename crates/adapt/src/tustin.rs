@@ -1,0 +1,80 @@
+//! The Tustin (bilinear) first-order element that integrates every adaptive integral gain.
+
+use nalgebra::SVector;
+use sac_scalar::{ParamError, Real, check_each, check_non_negative, check_positive};
+
+/// Coefficients of `N` independent first-order elements k̇ = γ u − σ k (transfer function
+/// γ/(s + σ)), discretised with the bilinear transform at sample time T (SPEC §5):
+///
+/// ```text
+/// k[n] = ( (1 − σT/2) k[n−1] + γ (T/2) (u[n] + u[n−1]) ) / (1 + σT/2),   k[−1] = u[−1] = 0
+/// ```
+///
+/// Both quotients are precomputed at construction, so a step is two multiplications and two
+/// additions per element. With σ = 0 the element is the trapezoidal integral of γ u. With σ > 0
+/// (the σ-modification of eqs. 22, 26, 28) it is a stable low-pass filter: a bounded regressor
+/// gives a bounded gain, |k| ≤ γ max|u| / σ.
+///
+/// ```
+/// use nalgebra::Vector1;
+/// use sac_adapt::{Tustin, TustinState};
+/// let t = Tustin::<f64, 1>::new([2.0], [0.0], 0.1).unwrap();
+/// let mut s = TustinState::default();
+/// t.step(&mut s, &Vector1::new(1.0)); // k = 2 · 0.05 · (1 + 0) = 0.1
+/// let k = t.step(&mut s, &Vector1::new(1.0)); // k = 0.1 + 2 · 0.05 · (1 + 1) = 0.3
+/// assert!((k.x - 0.3).abs() < 1e-15);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tustin<T: Real, const N: usize> {
+    /// (1 − σT/2) / (1 + σT/2)
+    pole: SVector<T, N>,
+    /// γ (T/2) / (1 + σT/2)
+    gain: SVector<T, N>,
+}
+
+/// The state of a [`Tustin`] bank: the last output k\[n−1\] and the last input u\[n−1\].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TustinState<T: Real, const N: usize> {
+    /// k\[n−1\]: the integral gains as last computed.
+    pub k: SVector<T, N>,
+    /// u\[n−1\]: the regressors of the previous step.
+    pub u_prev: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> Default for TustinState<T, N> {
+    /// k\[−1\] = u\[−1\] = 0.
+    fn default() -> Self {
+        Self {
+            k: SVector::zeros(),
+            u_prev: SVector::zeros(),
+        }
+    }
+}
+
+impl<T: Real, const N: usize> Tustin<T, N> {
+    /// Elements with adaptation rates `gamma` (≥ 0), leakage `sigma` (≥ 0) and sample time `dt`
+    /// (> 0). Errors name `gamma`, `sigma` or `dt`; builders check their own field names first.
+    pub fn new(gamma: [T; N], sigma: [T; N], dt: T) -> Result<Self, ParamError> {
+        check_each("gamma", gamma, check_non_negative)?;
+        check_each("sigma", sigma, check_non_negative)?;
+        check_positive("dt", dt)?;
+        let half = dt * T::of(0.5);
+        let den = SVector::<T, N>::from(sigma).map(|s| T::one() + s * half);
+        let pole = SVector::<T, N>::from(sigma)
+            .map(|s| T::one() - s * half)
+            .component_div(&den);
+        let gain = SVector::<T, N>::from(gamma)
+            .map(|g| g * half)
+            .component_div(&den);
+        Ok(Self { pole, gain })
+    }
+
+    /// Advances every element by one sample with input `u` = u\[n\]; returns k\[n\].
+    #[inline]
+    pub fn step(&self, state: &mut TustinState<T, N>, u: &SVector<T, N>) -> SVector<T, N> {
+        let k = self.pole.component_mul(&state.k) + self.gain.component_mul(&(u + state.u_prev));
+        state.k = k;
+        state.u_prev = *u;
+        k
+    }
+}

@@ -1,0 +1,302 @@
+//! The plant of the paper: a two-link planar arm moving in the horizontal plane (SPEC §1–2).
+//!
+//! ```text
+//! M(q) q̈ + C(q, q̇) q̇ = τ                                   (eq. 1; gravity neglected)
+//! y = [Γ(q); J(q) q̇] ∈ R⁴                                    (eqs. 8–10)
+//! ```
+//!
+//! * [`TwoLinkArm`] holds validated [`ArmParams`] and gives [`M(q)`](TwoLinkArm::mass_matrix),
+//!   [`C(q, q̇)`](TwoLinkArm::coriolis), the closed-form [forward dynamics](TwoLinkArm::acceleration),
+//!   [inverse kinematics](TwoLinkArm::inverse_kinematics) and one classic
+//!   [RK4 step](TwoLinkArm::rk4_step) with the torque held over the step.
+//! * [`Kinematics`] is the trait the controllers use: Γ(q) and J(q). Any arm with two joints and a
+//!   planar end-effector can implement it and drive the controllers of `sac-adapt`.
+//!
+//! `#![no_std]`, no allocation, no panics. All trigonometry in the step functions goes through
+//! [`Real::sincos`], so `f32` results are bit-identical on the host and on a Cortex-M4F.
+//!
+//! ```
+//! use nalgebra::{Vector2, Vector4};
+//! use sac_plant::{ArmParams, ArmState, Elbow, Kinematics, TwoLinkArm};
+//!
+//! let arm = TwoLinkArm::new(ArmParams::<f64>::paper()).unwrap();
+//! let q = arm.inverse_kinematics(&Vector2::new(6.3, -6.3), Elbow::Positive).unwrap();
+//! assert!((arm.position(&q) - Vector2::new(6.3, -6.3)).norm() < 1e-12);
+//!
+//! // Push the shoulder for 1 ms from rest.
+//! let s = arm.rk4_step(&ArmState::at_rest(q), &Vector2::new(1.0, 0.0), 1e-3);
+//! assert!(s.q_dot.x > 0.0);
+//! let y: Vector4<f64> = arm.output(&s.q, &s.q_dot);
+//! assert!(y.z.abs() + y.w.abs() > 0.0); // the tip moves
+//! ```
+#![no_std]
+#![deny(missing_docs)]
+
+use core::fmt;
+use nalgebra::{Matrix2, Vector2, Vector4};
+pub use sac_scalar::{ParamError, Real};
+use sac_scalar::{check_each, check_non_negative, check_positive};
+
+/// Forward kinematics of a two-joint arm with a planar end-effector: what the controllers need.
+pub trait Kinematics<T: Real> {
+    /// The end-effector position Γ(q) and the Jacobian J(q) = ∂Γ/∂q together (eqs. 9–10), so that
+    /// an implementation can share its trigonometry.
+    fn position_jacobian(&self, q: &Vector2<T>) -> (Vector2<T>, Matrix2<T>);
+
+    /// The end-effector position Γ(q) (eq. 9).
+    fn position(&self, q: &Vector2<T>) -> Vector2<T> {
+        self.position_jacobian(q).0
+    }
+
+    /// The Jacobian J(q) (eq. 10).
+    fn jacobian(&self, q: &Vector2<T>) -> Matrix2<T> {
+        self.position_jacobian(q).1
+    }
+
+    /// The plant output y = [Γ(q); J(q) q̇] (eq. 8): position then velocity of the end-effector.
+    fn output(&self, q: &Vector2<T>, q_dot: &Vector2<T>) -> Vector4<T> {
+        let (p, j) = self.position_jacobian(q);
+        let v = j * q_dot;
+        Vector4::new(p.x, p.y, v.x, v.y)
+    }
+}
+
+/// Physical parameters of the two-link arm (SI units). Index 0 is link 1 (shoulder), 1 is link 2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmParams<T> {
+    /// Link masses m_i \[kg\], > 0.
+    pub mass: [T; 2],
+    /// Link lengths l_i \[m\], > 0.
+    pub length: [T; 2],
+    /// Distance from joint i to link i's centre of mass, lc_i \[m\], in [0, l_i].
+    pub com: [T; 2],
+    /// Link inertias about their centres of mass Iz_i \[kg m²\], ≥ 0. `None` means uniform rods:
+    /// m_i l_i² / 12 (SPEC §1).
+    pub inertia: Option<[T; 2]>,
+}
+
+impl<T: Real> ArmParams<T> {
+    /// The paper's arm: m = 1.5075 kg, l = 4.5 m, lc = 2.25 m for both links, rod inertias.
+    pub fn paper() -> Self {
+        let m = T::of(1.5075);
+        let l = T::of(4.5);
+        let lc = T::of(2.25);
+        Self {
+            mass: [m, m],
+            length: [l, l],
+            com: [lc, lc],
+            inertia: None,
+        }
+    }
+
+    /// The inertias in use: the given ones, or m_i l_i² / 12.
+    pub fn inertia_or_rod(&self) -> [T; 2] {
+        let [m1, m2] = self.mass;
+        let [l1, l2] = self.length;
+        let twelve = T::of(12.0);
+        self.inertia
+            .unwrap_or([m1 * l1 * l1 / twelve, m2 * l2 * l2 / twelve])
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        check_each("mass", self.mass, check_positive)?;
+        check_each("length", self.length, check_positive)?;
+        check_each("com", self.com, check_non_negative)?;
+        if let Some(i) = self.inertia {
+            check_each("inertia", i, check_non_negative)?;
+        }
+        for (c, l) in self.com.into_iter().zip(self.length) {
+            if c > l {
+                return Err(ParamError::OutOfRange("com"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Which way the elbow bends: the sign of q2.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Elbow {
+    /// q2 ≥ 0.
+    Positive,
+    /// q2 ≤ 0.
+    Negative,
+}
+
+/// Joint positions and velocities of the arm.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct ArmState<T: Real> {
+    /// Joint angles q \[rad\].
+    pub q: Vector2<T>,
+    /// Joint velocities q̇ \[rad/s\].
+    pub q_dot: Vector2<T>,
+}
+
+impl<T: Real> ArmState<T> {
+    /// The arm at rest at `q`.
+    pub fn at_rest(q: Vector2<T>) -> Self {
+        Self {
+            q,
+            q_dot: Vector2::zeros(),
+        }
+    }
+}
+
+/// A Cartesian point the arm cannot reach.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Unreachable {
+    /// Distance of the point from the shoulder \[m\].
+    pub distance: f64,
+    /// Smallest reachable distance |l1 − l2| \[m\].
+    pub min_reach: f64,
+    /// Largest reachable distance l1 + l2 \[m\].
+    pub max_reach: f64,
+}
+
+impl fmt::Display for Unreachable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "point at {:.4} m from the shoulder is unreachable: the arm reaches {:.4} m to {:.4} m",
+            self.distance, self.min_reach, self.max_reach
+        )
+    }
+}
+
+impl core::error::Error for Unreachable {}
+
+/// The two-link planar arm of SPEC §1, with validated parameters.
+///
+/// The mass matrix is written with three constants computed once:
+/// `M11 = a + 2b cos q2`, `M12 = d + b cos q2`, `M22 = d`, with
+/// `a = m1 lc1² + m2 (l1² + lc2²) + Iz1 + Iz2`, `b = m2 l1 lc2`, `d = m2 lc2² + Iz2` (eqs. 2–6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TwoLinkArm<T: Real> {
+    params: ArmParams<T>,
+    a: T,
+    b: T,
+    d: T,
+}
+
+impl<T: Real> TwoLinkArm<T> {
+    /// Validates the parameters (every field named on error) and precomputes the constants.
+    pub fn new(params: ArmParams<T>) -> Result<Self, ParamError> {
+        params.validate()?;
+        let [m1, m2] = params.mass;
+        let [l1, _] = params.length;
+        let [lc1, lc2] = params.com;
+        let [i1, i2] = params.inertia_or_rod();
+        Ok(Self {
+            params,
+            a: m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2) + i1 + i2,
+            b: m2 * l1 * lc2,
+            d: m2 * lc2 * lc2 + i2,
+        })
+    }
+
+    /// The parameters the arm was built with.
+    pub fn params(&self) -> &ArmParams<T> {
+        &self.params
+    }
+
+    /// The mass matrix M(q) (eqs. 2–4); it depends on q2 only.
+    pub fn mass_matrix(&self, q: &Vector2<T>) -> Matrix2<T> {
+        let (_, c2) = q.y.sincos();
+        self.mass_matrix_cos(c2)
+    }
+
+    fn mass_matrix_cos(&self, c2: T) -> Matrix2<T> {
+        let two = T::of(2.0);
+        let m12 = self.d + self.b * c2;
+        Matrix2::new(self.a + two * self.b * c2, m12, m12, self.d)
+    }
+
+    /// The Coriolis and centrifugal matrix C(q, q̇) (eq. 5), the factorisation for which
+    /// Ṁ − 2C is skew-symmetric.
+    pub fn coriolis(&self, q: &Vector2<T>, q_dot: &Vector2<T>) -> Matrix2<T> {
+        let (s2, _) = q.y.sincos();
+        Self::coriolis_sin(self.b * s2, q_dot)
+    }
+
+    fn coriolis_sin(h: T, q_dot: &Vector2<T>) -> Matrix2<T> {
+        Matrix2::new(
+            -h * q_dot.y,
+            -h * (q_dot.x + q_dot.y),
+            h * q_dot.x,
+            T::zero(),
+        )
+    }
+
+    /// Forward dynamics q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇), with the closed-form 2×2 inverse.
+    ///
+    /// M is positive definite for valid parameters, so its determinant never vanishes.
+    pub fn acceleration(&self, q: &Vector2<T>, q_dot: &Vector2<T>, tau: &Vector2<T>) -> Vector2<T> {
+        let (s2, c2) = q.y.sincos();
+        let m = self.mass_matrix_cos(c2);
+        let rhs = tau - Self::coriolis_sin(self.b * s2, q_dot) * q_dot;
+        let det = m.m11 * m.m22 - m.m12 * m.m21;
+        Vector2::new(m.m22 * rhs.x - m.m12 * rhs.y, m.m11 * rhs.y - m.m21 * rhs.x) / det
+    }
+
+    /// Kinetic energy ½ q̇ᵀ M(q) q̇ \[J\] (the arm moves in the horizontal plane: no potential).
+    pub fn kinetic_energy(&self, s: &ArmState<T>) -> T {
+        T::of(0.5) * s.q_dot.dot(&(self.mass_matrix(&s.q) * s.q_dot))
+    }
+
+    /// One classic fourth-order Runge–Kutta step of length `dt` with `tau` held constant.
+    pub fn rk4_step(&self, s: &ArmState<T>, tau: &Vector2<T>, dt: T) -> ArmState<T> {
+        let half = T::of(0.5) * dt;
+        let f = |q: &Vector2<T>, qd: &Vector2<T>| (*qd, self.acceleration(q, qd, tau));
+        let (k1q, k1v) = f(&s.q, &s.q_dot);
+        let (k2q, k2v) = f(&(s.q + k1q * half), &(s.q_dot + k1v * half));
+        let (k3q, k3v) = f(&(s.q + k2q * half), &(s.q_dot + k2v * half));
+        let (k4q, k4v) = f(&(s.q + k3q * dt), &(s.q_dot + k3v * dt));
+        let sixth = dt / T::of(6.0);
+        let two = T::of(2.0);
+        ArmState {
+            q: s.q + (k1q + k2q * two + k3q * two + k4q) * sixth,
+            q_dot: s.q_dot + (k1v + k2v * two + k3v * two + k4v) * sixth,
+        }
+    }
+
+    /// Joint angles that put the end-effector at `p`, with the elbow bent as `elbow` says.
+    ///
+    /// A point outside the annulus |l1 − l2| ≤ |p| ≤ l1 + l2 is an [`Unreachable`] error.
+    pub fn inverse_kinematics(
+        &self,
+        p: &Vector2<T>,
+        elbow: Elbow,
+    ) -> Result<Vector2<T>, Unreachable> {
+        let [l1, l2] = self.params.length;
+        let r2 = p.norm_squared();
+        let cos_q2 = (r2 - l1 * l1 - l2 * l2) / (T::of(2.0) * l1 * l2);
+        let unreachable = || Unreachable {
+            distance: r2.sqrt().as_f64(),
+            min_reach: (l1 - l2).abs().as_f64(),
+            max_reach: (l1 + l2).as_f64(),
+        };
+        if !(cos_q2.abs() <= T::one()) {
+            return Err(unreachable());
+        }
+        let mut q2 = cos_q2.acos();
+        if elbow == Elbow::Negative {
+            q2 = -q2;
+        }
+        let (s2, c2) = q2.sincos();
+        let q1 = p.y.atan2(p.x) - (l2 * s2).atan2(l1 + l2 * c2);
+        Ok(Vector2::new(q1, q2))
+    }
+}
+
+impl<T: Real> Kinematics<T> for TwoLinkArm<T> {
+    /// Γ(q) and J(q) from one `sincos` of q1 and one of q1 + q2.
+    #[inline]
+    fn position_jacobian(&self, q: &Vector2<T>) -> (Vector2<T>, Matrix2<T>) {
+        let [l1, l2] = self.params.length;
+        let (s1, c1) = q.x.sincos();
+        let (s12, c12) = (q.x + q.y).sincos();
+        let (x2, y2) = (l2 * c12, l2 * s12);
+        let (x, y) = (l1 * c1 + x2, l1 * s1 + y2);
+        (Vector2::new(x, y), Matrix2::new(-y, -y2, x, x2))
+    }
+}

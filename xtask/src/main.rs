@@ -1,0 +1,131 @@
+//! `cargo xtask <command>`: the project's automation (the xtask pattern; no dependencies).
+//!
+//! * `sim [ARGS]` — run the simulation harness, optimised (`sac-sim`'s own `--help` lists ARGS).
+//! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build.
+
+use std::env;
+use std::process::{Command, ExitCode};
+
+/// The no_std crates that must cross-build for the microcontroller without `alloc`.
+const NO_STD_CRATES: [&str; 4] = ["sac-scalar", "sac-plant", "sac-refmodel", "sac-adapt"];
+const EMBEDDED_TARGET: &str = "thumbv7em-none-eabihf";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = env::args().skip(1).collect();
+    let (cmd, rest) = match args.split_first() {
+        Some((c, r)) => (c.as_str(), r),
+        None => ("help", &[][..]),
+    };
+    let result = match cmd {
+        "sim" => sim(rest),
+        "ci" => ci(),
+        "help" | "--help" | "-h" => {
+            println!("usage: cargo xtask <sim [ARGS] | ci>");
+            Ok(())
+        }
+        other => Err(format!(
+            "unknown xtask command `{other}` (try `cargo xtask help`)"
+        )),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn cargo() -> Command {
+    Command::new(env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+}
+
+/// Runs `cmd`, echoing it; an error names the command and its exit status.
+fn run(mut cmd: Command) -> Result<(), String> {
+    let shown = format!("{cmd:?}").replace('"', "");
+    eprintln!("$ {shown}");
+    let status = cmd
+        .status()
+        .map_err(|e| format!("could not start {shown}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{shown} failed ({status})"))
+    }
+}
+
+fn cargo_with(args: &[&str]) -> Command {
+    let mut c = cargo();
+    c.args(args);
+    c
+}
+
+fn sim(args: &[String]) -> Result<(), String> {
+    let mut c = cargo_with(&["run", "--quiet", "--release", "-p", "sac-sim", "--"]);
+    c.args(args);
+    let status = c
+        .status()
+        .map_err(|e| format!("could not start cargo: {e}"))?;
+    match status.code() {
+        Some(0) => Ok(()),
+        // The harness has already printed its own message.
+        Some(code) => std::process::exit(code),
+        None => Err(format!("the simulation was stopped ({status})")),
+    }
+}
+
+/// Installs the embedded target when rustup does not list it.
+fn ensure_target(target: &str) -> Result<(), String> {
+    let out = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .map_err(|e| format!("rustup is needed to install the {target} target: {e}"))?;
+    if String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .any(|l| l.trim() == target)
+    {
+        return Ok(());
+    }
+    let mut c = Command::new("rustup");
+    c.args(["target", "add", target]);
+    run(c)
+}
+
+fn ensure_component(component: &str) -> Result<(), String> {
+    let out = Command::new("rustup")
+        .args(["component", "list", "--installed"])
+        .output()
+        .map_err(|e| format!("rustup is needed to install {component}: {e}"))?;
+    if String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .any(|l| l.starts_with(component))
+    {
+        return Ok(());
+    }
+    let mut c = Command::new("rustup");
+    c.args(["component", "add", component]);
+    run(c)
+}
+
+fn ci() -> Result<(), String> {
+    ensure_target(EMBEDDED_TARGET)?;
+    ensure_component("rustfmt")?;
+    ensure_component("clippy")?;
+    run(cargo_with(&["fmt", "--all", "--check"]))?;
+    run(cargo_with(&[
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--",
+        "-D",
+        "warnings",
+    ]))?;
+    run(cargo_with(&["test", "--workspace"]))?;
+    let mut cross = cargo_with(&["build", "--release", "--target", EMBEDDED_TARGET]);
+    for p in NO_STD_CRATES {
+        cross.args(["-p", p]);
+    }
+    run(cross)?;
+    eprintln!("xtask ci: all checks passed");
+    Ok(())
+}
