@@ -139,3 +139,5 @@ impl<T: Real, K: Kinematics<T>> Dmsac<T, K> {
         }
     }
 }
+
+crate::tracking::impl_controller!(Dmsac, DmsacState, GainElements<T>);

@@ -216,3 +216,5 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
         }
     }
 }
+
+crate::tracking::impl_controller!(Dsac, DsacState, DsacGains<T>);

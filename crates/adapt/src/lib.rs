@@ -13,5 +13,5 @@ pub use dsac::{Dsac, DsacGains, DsacParams, DsacState};
 pub use gain::{AdaptiveGain, GainElements};
 pub use sac_plant::Kinematics;
 pub use sac_scalar::{ParamError, Real};
-pub use tracking::StepOutput;
+pub use tracking::{Controller, StepOutput};
 pub use tustin::{Tustin, TustinState};

@@ -39,3 +39,48 @@ pub struct StepOutput<T: Real, G> {
     /// The controller's gains at this step.
     pub gains: G,
 }
+
+/// What the simulation harness, the firmware and the benchmarks need of any controller here:
+/// an initial state for an arm at rest and the step. Each controller also has the same two
+/// functions as inherent methods, so firmware code needs no trait import.
+pub trait Controller<T: Real> {
+    /// The controller's mutable state.
+    type State: Copy;
+    /// The gains it reports at each step.
+    type Gains: Copy;
+    /// The initial state of SPEC §8 for an arm at rest at `q`.
+    fn initial_state(&self, q: &Vector2<T>) -> Self::State;
+    /// One control step (see [`Dsac::step`](crate::Dsac::step)).
+    fn step(
+        &self,
+        state: &mut Self::State,
+        q: &Vector2<T>,
+        q_dot: &Vector2<T>,
+        u_m: &Vector4<T>,
+    ) -> StepOutput<T, Self::Gains>;
+}
+
+/// Implements [`Controller`] by forwarding to a controller's inherent methods.
+macro_rules! impl_controller {
+    ($ty:ident, $state:ident, $gains:ty) => {
+        impl<T: Real, K: sac_plant::Kinematics<T>> $crate::Controller<T> for $ty<T, K> {
+            type State = $state<T>;
+            type Gains = $gains;
+            #[inline]
+            fn initial_state(&self, q: &Vector2<T>) -> Self::State {
+                $ty::initial_state(self, q)
+            }
+            #[inline]
+            fn step(
+                &self,
+                state: &mut Self::State,
+                q: &Vector2<T>,
+                q_dot: &Vector2<T>,
+                u_m: &Vector4<T>,
+            ) -> $crate::StepOutput<T, Self::Gains> {
+                $ty::step(self, state, q, q_dot, u_m)
+            }
+        }
+    };
+}
+pub(crate) use impl_controller;

@@ -31,6 +31,8 @@ pub trait Real: nalgebra::RealField + Copy + Default {
     fn of(x: f64) -> Self;
     /// Widens to `f64` (exact).
     fn as_f64(self) -> f64;
+    /// Converts a step count (exact below 2²⁴ for `f32`), without going through `f64`.
+    fn of_u32(n: u32) -> Self;
     /// Sine and cosine of `self` (radians) in one call; see the crate docs for accuracy.
     fn sincos(self) -> (Self, Self);
     /// `true` when the value is neither NaN nor infinite.
@@ -45,6 +47,10 @@ impl Real for f32 {
     #[inline]
     fn as_f64(self) -> f64 {
         f64::from(self)
+    }
+    #[inline]
+    fn of_u32(n: u32) -> Self {
+        n as f32
     }
     #[inline]
     fn sincos(self) -> (Self, Self) {
@@ -64,6 +70,10 @@ impl Real for f64 {
     #[inline]
     fn as_f64(self) -> f64 {
         self
+    }
+    #[inline]
+    fn of_u32(n: u32) -> Self {
+        f64::from(n)
     }
     #[inline]
     fn sincos(self) -> (Self, Self) {

@@ -1,0 +1,381 @@
+//! The paper's benchmark scenario (SPEC §7–8), `#![no_std]`, so that the desktop harness, the
+//! benchmarks and the firmware all run the very same closed loop:
+//!
+//! * [`SquarePath`]: the desired end-effector path u_m(t) = [x_d; ẋ_d], a square tracked at constant
+//!   speed, lap after lap;
+//! * [`ClosedLoop`]: controller and plant stepped together in SPEC §8's order — read q, q̇, u_m(t);
+//!   controller step; τ held over \[t, t + T\] while the plant takes one RK4 step.
+//!
+//! ```
+//! use sac_adapt::DsacParams;
+//! use sac_plant::{ArmParams, Elbow, TwoLinkArm};
+//! use sac_scenario::{ClosedLoop, SquarePath};
+//!
+//! let arm = TwoLinkArm::new(ArmParams::<f64>::paper()).unwrap();
+//! let dsac = DsacParams::paper().build(arm).unwrap();
+//! let path = SquarePath::paper();
+//! let mut sim = ClosedLoop::start(&dsac, &arm, &path, 1e-3, Elbow::Positive).unwrap();
+//! for _ in 0..1000 {
+//!     let sample = sim.step();
+//!     // Position error against the reference model, |(x_rm − x_r, y_rm − y_r)|.
+//!     assert!(sample.out.e_y.fixed_rows::<2>(0).norm() < 0.02);
+//! }
+//! ```
+#![no_std]
+#![deny(missing_docs)]
+
+use nalgebra::{Vector2, Vector4};
+use sac_adapt::{Controller, StepOutput};
+use sac_plant::{ArmState, Elbow, TwoLinkArm, Unreachable};
+use sac_scalar::{ParamError, Real, check_finite, check_positive};
+
+/// The way round the square.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// Counter-clockwise (the paper's).
+    Ccw,
+    /// Clockwise.
+    Cw,
+}
+
+/// A corner of the square.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Corner {
+    /// (+x, −y): the paper's start.
+    LowerRight,
+    /// (+x, +y).
+    UpperRight,
+    /// (−x, +y).
+    UpperLeft,
+    /// (−x, −y).
+    LowerLeft,
+}
+
+impl Corner {
+    /// Counter-clockwise order starting at the lower right.
+    const CCW: [Corner; 4] = [
+        Corner::LowerRight,
+        Corner::UpperRight,
+        Corner::UpperLeft,
+        Corner::LowerLeft,
+    ];
+
+    fn signs(self) -> (f64, f64) {
+        match self {
+            Corner::LowerRight => (1.0, -1.0),
+            Corner::UpperRight => (1.0, 1.0),
+            Corner::UpperLeft => (-1.0, 1.0),
+            Corner::LowerLeft => (-1.0, -1.0),
+        }
+    }
+}
+
+/// A square path tracked at constant speed (SPEC §7): `laps` laps of `period` seconds each, then
+/// at rest on the start corner. At a corner time the velocity is the new side's (SPEC §8).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SquarePath<T: Real> {
+    /// The four corners in the order they are visited, the start first.
+    corners: [Vector2<T>; 4],
+    /// The velocity along side k (from corner k to corner k + 1).
+    velocities: [Vector2<T>; 4],
+    side_time: T,
+    period: T,
+    laps: u32,
+}
+
+impl<T: Real> SquarePath<T> {
+    /// A square of side `side` \[m\] centred on `center`, one lap every `period` seconds, `laps`
+    /// times. `side`, `period` > 0 and `center` finite (errors name the field); `laps` may be 0
+    /// (the path then stays on the start corner).
+    pub fn new(
+        center: [T; 2],
+        side: T,
+        period: T,
+        direction: Direction,
+        start: Corner,
+        laps: u32,
+    ) -> Result<Self, ParamError> {
+        check_finite("center", center[0])?;
+        check_finite("center", center[1])?;
+        check_positive("side", side)?;
+        check_positive("period", period)?;
+        let half = side * T::of(0.5);
+        let offset = Corner::CCW.iter().position(|c| *c == start).unwrap_or(0);
+        let corner_at = |k: usize| {
+            let i = match direction {
+                Direction::Ccw => (offset + k) % 4,
+                Direction::Cw => (offset + 4 - k % 4) % 4,
+            };
+            let (sx, sy) = Corner::CCW.get(i).copied().unwrap_or(start).signs();
+            Vector2::new(center[0] + half * T::of(sx), center[1] + half * T::of(sy))
+        };
+        let corners = [corner_at(0), corner_at(1), corner_at(2), corner_at(3)];
+        let side_time = period * T::of(0.25);
+        let speed = side / side_time;
+        let velocity = |a: Vector2<T>, b: Vector2<T>| (b - a) / side * speed;
+        let [c0, c1, c2, c3] = corners;
+        let velocities = [
+            velocity(c0, c1),
+            velocity(c1, c2),
+            velocity(c2, c3),
+            velocity(c3, c0),
+        ];
+        Ok(Self {
+            corners,
+            velocities,
+            side_time,
+            period,
+            laps,
+        })
+    }
+
+    /// The paper's path: a 12.6 m square centred on the base, 60 s a lap, counter-clockwise from
+    /// the lower-right corner, one lap.
+    pub fn paper() -> Self {
+        Self {
+            corners: [
+                Vector2::new(T::of(6.3), T::of(-6.3)),
+                Vector2::new(T::of(6.3), T::of(6.3)),
+                Vector2::new(T::of(-6.3), T::of(6.3)),
+                Vector2::new(T::of(-6.3), T::of(-6.3)),
+            ],
+            velocities: [
+                Vector2::new(T::zero(), T::of(0.84)),
+                Vector2::new(T::of(-0.84), T::zero()),
+                Vector2::new(T::zero(), T::of(-0.84)),
+                Vector2::new(T::of(0.84), T::zero()),
+            ],
+            side_time: T::of(15.0),
+            period: T::of(60.0),
+            laps: 1,
+        }
+    }
+
+    /// Corner `k` of the lap, k = 0 the start (indices wrap).
+    pub fn corner(&self, k: usize) -> Vector2<T> {
+        self.corners
+            .get(k % 4)
+            .copied()
+            .unwrap_or_else(Vector2::zeros)
+    }
+
+    /// The velocity along side `k` (from corner k to corner k + 1; indices wrap).
+    pub fn side_velocity(&self, k: usize) -> Vector2<T> {
+        self.velocities
+            .get(k % 4)
+            .copied()
+            .unwrap_or_else(Vector2::zeros)
+    }
+
+    /// The time to run one side \[s\].
+    pub fn side_time(&self) -> T {
+        self.side_time
+    }
+
+    /// The time of one lap \[s\].
+    pub fn period(&self) -> T {
+        self.period
+    }
+
+    /// The number of laps.
+    pub fn laps(&self) -> u32 {
+        self.laps
+    }
+
+    /// The command u_m(t) = [x_d; ẋ_d] at time `t` \[s\]. Before 0 and after the last lap the path
+    /// is at rest on the start corner; a non-finite `t` also gives that rest point.
+    pub fn sample(&self, t: T) -> Vector4<T> {
+        let at_rest = {
+            let c = self.corner(0);
+            Vector4::new(c.x, c.y, T::zero(), T::zero())
+        };
+        let end = self.period * T::of_u32(self.laps);
+        if !(t >= T::zero() && t < end) {
+            return at_rest;
+        }
+        let lap_time = t - (t / self.period).floor() * self.period;
+        // `as` saturates; the `min` keeps rounding at the lap's end on the last side.
+        let k = ((lap_time / self.side_time).floor().as_f64() as usize).min(3);
+        let s = lap_time - self.side_time * T::of_u32(k as u32);
+        let p = self.corner(k) + self.side_velocity(k) * s;
+        let v = self.side_velocity(k);
+        Vector4::new(p.x, p.y, v.x, v.y)
+    }
+}
+
+/// What one closed-loop step saw and did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<T: Real, G> {
+    /// The step index n.
+    pub n: u32,
+    /// Its time t = n T \[s\].
+    pub t: T,
+    /// The arm as measured at t (before the torque was applied).
+    pub arm: ArmState<T>,
+    /// The command u_m(t).
+    pub u_m: Vector4<T>,
+    /// The controller's output at this step.
+    pub out: StepOutput<T, G>,
+}
+
+/// A controller and the simulated arm in closed loop on a [`SquarePath`].
+#[derive(Clone, Debug)]
+pub struct ClosedLoop<'a, T: Real, C: Controller<T>> {
+    controller: &'a C,
+    plant: &'a TwoLinkArm<T>,
+    path: &'a SquarePath<T>,
+    dt: T,
+    n: u32,
+    /// The simulated arm's state at the next step's time.
+    pub arm: ArmState<T>,
+    /// The controller's state.
+    pub state: C::State,
+}
+
+impl<'a, T: Real, C: Controller<T>> ClosedLoop<'a, T, C> {
+    /// The initial condition of SPEC §8: the arm at rest on the path's start corner with the
+    /// given elbow, the controller's reference model at rest there, integral gains zero.
+    pub fn start(
+        controller: &'a C,
+        plant: &'a TwoLinkArm<T>,
+        path: &'a SquarePath<T>,
+        dt: T,
+        elbow: Elbow,
+    ) -> Result<Self, Unreachable> {
+        let q = plant.inverse_kinematics(&path.corner(0), elbow)?;
+        let arm = ArmState::at_rest(q);
+        Ok(Self {
+            controller,
+            plant,
+            path,
+            dt,
+            n: 0,
+            arm,
+            state: controller.initial_state(&q),
+        })
+    }
+
+    /// The index of the next step.
+    pub fn n(&self) -> u32 {
+        self.n
+    }
+
+    /// One step at t = nT: u_m(t), the controller's step on the measured arm, then one RK4 step
+    /// of the plant with τ held. Returns what the step saw and did.
+    #[inline]
+    pub fn step(&mut self) -> Sample<T, C::Gains> {
+        let t = T::of_u32(self.n) * self.dt;
+        let u_m = self.path.sample(t);
+        let arm = self.arm;
+        let out = self
+            .controller
+            .step(&mut self.state, &arm.q, &arm.q_dot, &u_m);
+        self.arm = self.plant.rk4_step(&arm, &out.tau, self.dt);
+        let sample = Sample {
+            n: self.n,
+            t,
+            arm,
+            u_m,
+            out,
+        };
+        self.n = self.n.saturating_add(1);
+        sample
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn paper_preset_equals_the_general_constructor() {
+        let general = SquarePath::<f64>::new(
+            [0.0, 0.0],
+            12.6,
+            60.0,
+            Direction::Ccw,
+            Corner::LowerRight,
+            1,
+        )
+        .unwrap();
+        let paper = SquarePath::<f64>::paper();
+        for k in 0..4 {
+            assert_abs_diff_eq!(general.corner(k), paper.corner(k), epsilon = 1e-12);
+            assert_abs_diff_eq!(
+                general.side_velocity(k),
+                paper.side_velocity(k),
+                epsilon = 1e-12
+            );
+        }
+    }
+
+    #[test]
+    fn the_paper_path_visits_its_corners_at_constant_speed() {
+        let p = SquarePath::<f64>::paper();
+        assert_eq!(p.sample(0.0), Vector4::new(6.3, -6.3, 0.0, 0.84));
+        assert_abs_diff_eq!(
+            p.sample(7.5),
+            Vector4::new(6.3, 0.0, 0.0, 0.84),
+            epsilon = 1e-12
+        );
+        // At a corner time the velocity is the new side's.
+        assert_abs_diff_eq!(
+            p.sample(15.0),
+            Vector4::new(6.3, 6.3, -0.84, 0.0),
+            epsilon = 1e-12
+        );
+        assert_abs_diff_eq!(
+            p.sample(30.0),
+            Vector4::new(-6.3, 6.3, 0.0, -0.84),
+            epsilon = 1e-12
+        );
+        assert_abs_diff_eq!(
+            p.sample(45.0),
+            Vector4::new(-6.3, -6.3, 0.84, 0.0),
+            epsilon = 1e-12
+        );
+        assert_abs_diff_eq!(
+            p.sample(59.999),
+            Vector4::new(6.3 - 0.00084, -6.3, 0.84, 0.0),
+            epsilon = 1e-9
+        );
+        // After the last lap: at rest on the start.
+        assert_eq!(p.sample(60.0), Vector4::new(6.3, -6.3, 0.0, 0.0));
+        assert_eq!(p.sample(f64::NAN), Vector4::new(6.3, -6.3, 0.0, 0.0));
+    }
+
+    #[test]
+    fn clockwise_from_another_corner() {
+        let p = SquarePath::<f64>::new([1.0, 2.0], 2.0, 8.0, Direction::Cw, Corner::UpperLeft, 2)
+            .unwrap();
+        assert_eq!(p.corner(0), Vector2::new(0.0, 3.0));
+        assert_eq!(p.corner(1), Vector2::new(2.0, 3.0)); // clockwise from upper-left: right
+        assert_eq!(p.corner(2), Vector2::new(2.0, 1.0));
+        assert_abs_diff_eq!(
+            p.sample(1.0),
+            Vector4::new(1.0, 3.0, 1.0, 0.0),
+            epsilon = 1e-12
+        );
+        // Second lap repeats the first; the end is at rest.
+        assert_abs_diff_eq!(p.sample(9.0), p.sample(1.0), epsilon = 1e-12);
+        assert_eq!(p.sample(16.0), Vector4::new(0.0, 3.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn invalid_paths_are_named() {
+        let bad = |c, s, t| SquarePath::<f64>::new(c, s, t, Direction::Ccw, Corner::LowerRight, 1);
+        assert_eq!(
+            bad([0.0, 0.0], 0.0, 60.0),
+            Err(ParamError::NonPositive("side"))
+        );
+        assert_eq!(
+            bad([0.0, 0.0], 1.0, f64::NAN),
+            Err(ParamError::NonFinite("period"))
+        );
+        assert_eq!(
+            bad([f64::INFINITY, 0.0], 1.0, 1.0),
+            Err(ParamError::NonFinite("center"))
+        );
+    }
+}
