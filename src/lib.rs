@@ -1,1 +1,1 @@
-//! Workspace-level integration tests and benchmarks of the sac crates live in `tests/` and `benches/`.
+#![doc = include_str!("../README.md")]
