@@ -275,6 +275,8 @@ impl<T: Real> TwoLinkArm<T> {
             min_reach: (l1 - l2).abs().as_f64(),
             max_reach: (l1 + l2).as_f64(),
         };
+        // Written so that NaN (a non-finite point) is unreachable too.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(cos_q2.abs() <= T::one()) {
             return Err(unreachable());
         }

@@ -1,4 +1,5 @@
 //! The arm's dynamics and kinematics checked against physics, not against themselves.
+#![allow(clippy::unwrap_used)] // test helpers unwrap known-good fixtures
 
 use approx::assert_relative_eq;
 use nalgebra::{Matrix2, Vector2};
@@ -75,7 +76,7 @@ proptest! {
 
     /// IK then FK returns the point, for both elbows, anywhere in the reachable annulus.
     #[test]
-    fn inverse_then_forward_kinematics_returns_the_point(r in 0.45..2.19f64, angle in -3.14..3.14f64) {
+    fn inverse_then_forward_kinematics_returns_the_point(r in 0.45..2.19f64, angle in -std::f64::consts::PI..std::f64::consts::PI) {
         let arm = odd_arm(); // reach 0.4 m .. 2.2 m
         let p = Vector2::new(r * angle.cos(), r * angle.sin());
         for (elbow, sign) in [(Elbow::Positive, 1.0), (Elbow::Negative, -1.0)] {

@@ -1,0 +1,321 @@
+//! The adaptation laws of DSAC and DMSAC checked element by element against SPEC §5's formulas.
+#![allow(
+    clippy::unwrap_used,
+    clippy::indexing_slicing,
+    clippy::needless_range_loop
+)] // hand-written reference formulas
+
+use nalgebra::{Matrix2, Vector2, Vector4};
+use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams, Kinematics, ParamError};
+use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
+use sac_refmodel::ReferenceModel;
+
+/// A "Cartesian" arm: Γ(q) = q, J = I. Then y = [q; q̇] and τ = F, so each step's numbers can be
+/// computed by hand from the element-form laws.
+#[derive(Clone, Copy)]
+struct Cartesian;
+
+impl Kinematics<f64> for Cartesian {
+    fn position_jacobian(&self, q: &Vector2<f64>) -> (Vector2<f64>, Matrix2<f64>) {
+        (*q, Matrix2::identity())
+    }
+}
+
+fn test_params() -> DsacParams<f64> {
+    DsacParams {
+        dt: 0.01,
+        omega_n: 4.0,
+        zeta: 0.7,
+        gamma_pe: [1.0, 2.0, 3.0, 4.0],
+        gamma_ie: [5.0, 6.0, 7.0, 8.0],
+        sigma_e: [0.1, 0.2, 0.3, 0.4],
+        gamma_px: [0.5, 1.5, 2.5, 3.5],
+        gamma_ix: [4.5, 5.5, 6.5, 7.5],
+        sigma_x: [1.0, 2.0, 3.0, 4.0],
+        gamma_pu: [9.0, 8.0, 7.0, 6.0],
+        gamma_iu: [1.25, 2.25, 3.25, 4.25],
+        sigma_u: [0.0, 0.5, 1.5, 2.5],
+    }
+}
+
+/// SPEC §5's element form, written out with scalars: k_P = γ_P r, Tustin for k_I, v_i, F, τ = F.
+struct HandDsac {
+    p: DsacParams<f64>,
+    k_i: [[f64; 4]; 3],
+    r_prev: [[f64; 4]; 3],
+}
+
+impl HandDsac {
+    fn step(&mut self, e: [f64; 4], x_m: [f64; 4], u_m: [f64; 4]) -> ([f64; 2], [[f64; 4]; 6]) {
+        let t = self.p.dt;
+        let gp = [self.p.gamma_pe, self.p.gamma_px, self.p.gamma_pu];
+        let gi = [self.p.gamma_ie, self.p.gamma_ix, self.p.gamma_iu];
+        let sg = [self.p.sigma_e, self.p.sigma_x, self.p.sigma_u];
+        let signal = [e, x_m, u_m];
+        let mut gains = [[0.0; 4]; 6];
+        let mut v = [0.0; 4];
+        for g in 0..3 {
+            for i in 0..4 {
+                let r = e[i] * signal[g][i];
+                let kp = gp[g][i] * r;
+                let ki = ((1.0 - sg[g][i] * t / 2.0) * self.k_i[g][i]
+                    + gi[g][i] * (t / 2.0) * (r + self.r_prev[g][i]))
+                    / (1.0 + sg[g][i] * t / 2.0);
+                self.k_i[g][i] = ki;
+                self.r_prev[g][i] = r;
+                gains[2 * g][i] = kp;
+                gains[2 * g + 1][i] = ki;
+                v[i] += (kp + ki) * signal[g][i];
+            }
+        }
+        ([v[0] + v[2], v[1] + v[3]], gains)
+    }
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * (1.0 + b.abs())
+}
+
+#[test]
+fn every_gain_element_follows_its_formula() {
+    let params = test_params();
+    let dsac = params.build(Cartesian).unwrap();
+    let model = ReferenceModel::new(params.omega_n, params.zeta, params.dt).unwrap();
+    let mut state = dsac.initial_state(&Vector2::new(0.5, -0.25));
+    state.x_m = Vector4::new(0.5, -0.25, 0.1, 0.2);
+    let mut hand = HandDsac {
+        p: params,
+        k_i: [[0.0; 4]; 3],
+        r_prev: [[0.0; 4]; 3],
+    };
+    let inputs = [
+        ([0.3, -0.1], [0.05, 0.4], [1.0, 2.0, 3.0, 4.0]),
+        ([0.35, -0.2], [-0.3, 0.1], [1.1, 1.9, -0.5, 0.25]),
+        ([0.1, 0.0], [0.0, -0.6], [0.0, -1.0, 2.0, 0.7]),
+        ([-0.4, 0.9], [1.2, 0.3], [0.2, 0.1, 0.0, -2.0]),
+    ];
+    for (q, qd, u) in inputs {
+        let x_m = state.x_m;
+        let e = [x_m[0] - q[0], x_m[1] - q[1], x_m[2] - qd[0], x_m[3] - qd[1]];
+        let (f, g) = hand.step(e, x_m.into(), u);
+        let out = dsac.step(
+            &mut state,
+            &Vector2::from(q),
+            &Vector2::from(qd),
+            &Vector4::from(u),
+        );
+        let got = [
+            out.gains.e.p,
+            out.gains.e.i,
+            out.gains.x.p,
+            out.gains.x.i,
+            out.gains.u.p,
+            out.gains.u.i,
+        ];
+        for (want, got) in g.iter().zip(got) {
+            for i in 0..4 {
+                assert!(
+                    close(got[i], want[i]),
+                    "gain element {i}: {} vs {}",
+                    got[i],
+                    want[i]
+                );
+            }
+        }
+        for i in 0..4 {
+            assert!(close(out.e_y[i], e[i]));
+        }
+        assert_eq!(out.y_m, x_m);
+        assert!(close(out.force.x, f[0]) && close(out.force.y, f[1]));
+        assert_eq!(out.tau, out.force); // J = I
+        assert_eq!(state.x_m, model.step(&x_m, &Vector4::from(u)));
+    }
+}
+
+/// If the arm is exactly where the model is, nothing adapts and no torque is applied, however the
+/// command moves.
+#[test]
+fn zero_error_means_no_adaptation() {
+    let dsac = test_params().build(Cartesian).unwrap();
+    let dmsac = DmsacParams {
+        dt: 0.01,
+        ..DmsacParams::paper()
+    }
+    .build(Cartesian)
+    .unwrap();
+    let mut s = dsac.initial_state(&Vector2::new(0.2, 0.1));
+    let mut m = dmsac.initial_state(&Vector2::new(0.2, 0.1));
+    for n in 0..500 {
+        let u = Vector4::new((n as f64 * 0.01).sin(), 1.0, 0.3, -0.2);
+        let (q, qd) = (
+            Vector2::new(s.x_m.x, s.x_m.y),
+            Vector2::new(s.x_m.z, s.x_m.w),
+        );
+        let out = dsac.step(&mut s, &q, &qd, &u);
+        assert_eq!(out.e_y, Vector4::zeros());
+        assert_eq!(out.tau, Vector2::zeros());
+        for g in [out.gains.e, out.gains.x, out.gains.u] {
+            assert_eq!(g.total(), Vector4::zeros());
+        }
+        let (q, qd) = (
+            Vector2::new(m.x_m.x, m.x_m.y),
+            Vector2::new(m.x_m.z, m.x_m.w),
+        );
+        let out = dmsac.step(&mut m, &q, &qd, &u);
+        assert_eq!(out.gains.total(), Vector4::zeros());
+        assert_eq!(out.tau, Vector2::zeros());
+    }
+    assert_ne!(s.x_m.x, 0.2, "the model moved");
+}
+
+/// Decentralization: perturbing one channel's measurement changes that channel's gains only.
+#[test]
+fn each_channel_adapts_from_its_own_channel_only() {
+    let dsac = test_params().build(Cartesian).unwrap();
+    for channel in 0..4 {
+        let mut a = dsac.initial_state(&Vector2::new(0.0, 0.0));
+        let mut b = a;
+        for n in 0..200 {
+            let x = n as f64 * 0.05;
+            let q = Vector2::new(0.1 * x.sin(), -0.05 * x.cos());
+            let qd = Vector2::new(0.2 * x.cos(), 0.3 * x.sin());
+            let u = Vector4::new(x.sin(), x.cos(), 0.5, -0.5);
+            let (mut qb, mut qdb) = (q, qd);
+            let bump = 0.01 * (1.0 + x.sin());
+            match channel {
+                0 => qb.x += bump,
+                1 => qb.y += bump,
+                2 => qdb.x += bump,
+                _ => qdb.y += bump,
+            }
+            let oa = dsac.step(&mut a, &q, &qd, &u);
+            let ob = dsac.step(&mut b, &qb, &qdb, &u);
+            let pairs = [
+                (oa.gains.e.p, ob.gains.e.p),
+                (oa.gains.e.i, ob.gains.e.i),
+                (oa.gains.x.p, ob.gains.x.p),
+                (oa.gains.x.i, ob.gains.x.i),
+                (oa.gains.u.p, ob.gains.u.p),
+                (oa.gains.u.i, ob.gains.u.i),
+            ];
+            assert_ne!(
+                oa.gains.e.p[channel], ob.gains.e.p[channel],
+                "channel {channel} must react to its own error"
+            );
+            for (ga, gb) in pairs {
+                for i in 0..4 {
+                    if i != channel {
+                        assert_eq!(ga[i], gb[i], "channel {i} reacted to channel {channel}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn paper_arm() -> TwoLinkArm<f64> {
+    TwoLinkArm::new(ArmParams::paper()).unwrap()
+}
+
+/// DMSAC is DSAC with K_x = K_u = 0: the same closed loop gives the same torques, bit for bit.
+#[test]
+fn dmsac_equals_dsac_without_state_and_input_gains() {
+    let arm = paper_arm();
+    let dm = DmsacParams::<f64>::paper();
+    let dsac = DsacParams {
+        gamma_pe: dm.gamma_pe,
+        gamma_ie: dm.gamma_ie,
+        sigma_e: dm.sigma_e,
+        gamma_px: [0.0; 4],
+        gamma_ix: [0.0; 4],
+        gamma_pu: [0.0; 4],
+        gamma_iu: [0.0; 4],
+        ..DsacParams::paper()
+    }
+    .build(arm)
+    .unwrap();
+    let dmsac: Dmsac<f64, _> = dm.build(arm).unwrap();
+    let q0 = arm
+        .inverse_kinematics(&Vector2::new(6.3, -6.3), Elbow::Positive)
+        .unwrap();
+    let (mut sa, mut sb) = (dsac.initial_state(&q0), dmsac.initial_state(&q0));
+    let (mut arm_a, mut arm_b) = (ArmState::at_rest(q0), ArmState::at_rest(q0));
+    for n in 0..3000 {
+        let t = n as f64 * 1e-3;
+        let u = Vector4::new(6.3, -6.3 + 0.84 * t, 0.0, 0.84);
+        let oa = dsac.step(&mut sa, &arm_a.q, &arm_a.q_dot, &u);
+        let ob = dmsac.step(&mut sb, &arm_b.q, &arm_b.q_dot, &u);
+        assert_eq!(oa.tau, ob.tau, "step {n}");
+        assert_eq!(oa.gains.e, ob.gains);
+        arm_a = arm.rk4_step(&arm_a, &oa.tau, 1e-3);
+        arm_b = arm.rk4_step(&arm_b, &ob.tau, 1e-3);
+    }
+    assert!(arm_a.q_dot.norm() > 0.01, "the arm moved");
+}
+
+#[test]
+fn every_invalid_parameter_is_named() {
+    type Field = fn(&mut DsacParams<f64>) -> &mut [f64; 4];
+    let fields: [(&str, Field); 9] = [
+        ("gamma_pe", |p| &mut p.gamma_pe),
+        ("gamma_ie", |p| &mut p.gamma_ie),
+        ("sigma_e", |p| &mut p.sigma_e),
+        ("gamma_px", |p| &mut p.gamma_px),
+        ("gamma_ix", |p| &mut p.gamma_ix),
+        ("sigma_x", |p| &mut p.sigma_x),
+        ("gamma_pu", |p| &mut p.gamma_pu),
+        ("gamma_iu", |p| &mut p.gamma_iu),
+        ("sigma_u", |p| &mut p.sigma_u),
+    ];
+    for (name, field) in fields {
+        for (bad, err) in [
+            (f64::NAN, ParamError::NonFinite(name)),
+            (f64::INFINITY, ParamError::NonFinite(name)),
+            (-1.0, ParamError::Negative(name)),
+        ] {
+            let mut p = DsacParams::paper();
+            field(&mut p)[2] = bad;
+            assert_eq!(p.build(Cartesian).err(), Some(err));
+        }
+    }
+    type Scalar = fn(&mut DsacParams<f64>) -> &mut f64;
+    let scalars: [(&str, Scalar); 3] = [
+        ("dt", |p| &mut p.dt),
+        ("omega_n", |p| &mut p.omega_n),
+        ("zeta", |p| &mut p.zeta),
+    ];
+    for (name, field) in scalars {
+        for (bad, err) in [
+            (0.0, ParamError::NonPositive(name)),
+            (-1e-3, ParamError::NonPositive(name)),
+            (f64::NAN, ParamError::NonFinite(name)),
+        ] {
+            let mut p = DsacParams::paper();
+            *field(&mut p) = bad;
+            assert_eq!(p.build(Cartesian).err(), Some(err));
+        }
+    }
+    let bad = DmsacParams {
+        sigma_e: [0.0, -0.5, 0.0, 0.0],
+        ..DmsacParams::<f32>::paper()
+    };
+    let arm32 = TwoLinkArm::new(ArmParams::<f32>::paper()).unwrap();
+    assert_eq!(
+        bad.build(arm32).err(),
+        Some(ParamError::Negative("sigma_e"))
+    );
+    let bad = DmsacParams {
+        dt: 0.0,
+        ..DmsacParams::<f32>::paper()
+    };
+    assert_eq!(bad.build(arm32).err(), Some(ParamError::NonPositive("dt")));
+    let bad = DmsacParams {
+        gamma_ie: [f32::NAN; 4],
+        ..DmsacParams::<f32>::paper()
+    };
+    assert_eq!(
+        bad.build(arm32).err(),
+        Some(ParamError::NonFinite("gamma_ie"))
+    );
+    let _: Option<Dsac<f64, Cartesian>> = None;
+}
