@@ -3,6 +3,8 @@
 //! * `sim [ARGS]` — run the simulation harness, optimised (`sac-sim`'s own `--help` lists ARGS).
 //! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build.
 
+mod fw;
+
 use std::env;
 use std::process::{Command, ExitCode};
 
@@ -19,6 +21,7 @@ fn main() -> ExitCode {
     let result = match cmd {
         "sim" => sim(rest),
         "ci" => ci(),
+        "fw" => fw::run(rest),
         "help" | "--help" | "-h" => {
             println!("usage: cargo xtask <sim [ARGS] | ci>");
             Ok(())
@@ -126,6 +129,7 @@ fn ci() -> Result<(), String> {
         cross.args(["-p", p]);
     }
     run(cross)?;
+    fw::run(&[])?;
     eprintln!("xtask ci: all checks passed");
     Ok(())
 }

@@ -1,0 +1,104 @@
+//! The no-panic proof: the controllers' step functions, and nothing that formats or prints.
+//!
+//! Every input goes through `black_box`, so the optimiser cannot see values it could use to drop
+//! a bounds check or a division guard, and every output goes out through `black_box`, so no
+//! step is dropped. The panic handler below is the only code that would reference the panic
+//! machinery: if no step can panic, the linker's `--gc-sections` removes it and every
+//! `core::panicking` function. `cargo xtask fw` then reads the optimised ELF's symbol table and
+//! fails if any panic symbol (`rust_begin_unwind`, `core::panicking::*`, `panic_bounds_check`,
+//! `unwrap_failed`, …) is left. The `panic-canary` feature adds one bounds-checked index, to show
+//! that the check finds a panic path when there is one.
+//!
+//! Each step sits in its own `#[inline(never)]` function (`sac_fw_step_<controller>`), so its
+//! code size can be read from the symbol table too.
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+use core::panic::PanicInfo;
+
+use cortex_m_rt::entry;
+use nalgebra::{Vector2, Vector4};
+use sac_adapt::{
+    Dmsac, DmsacParams, DmsacState, Dsac, DsacGains, DsacParams, DsacState, GainElements,
+    StepOutput,
+};
+use sac_plant::{ArmParams, TwoLinkArm};
+
+type Arm = TwoLinkArm<f32>;
+
+/// One DSAC step.
+#[inline(never)]
+fn sac_fw_step_dsac_f32(
+    c: &Dsac<f32, Arm>,
+    s: &mut DsacState<f32>,
+    q: &Vector2<f32>,
+    q_dot: &Vector2<f32>,
+    u_m: &Vector4<f32>,
+) -> StepOutput<f32, DsacGains<f32>> {
+    c.step(s, q, q_dot, u_m)
+}
+
+/// One DMSAC step.
+#[inline(never)]
+fn sac_fw_step_dmsac_f32(
+    c: &Dmsac<f32, Arm>,
+    s: &mut DmsacState<f32>,
+    q: &Vector2<f32>,
+    q_dot: &Vector2<f32>,
+    u_m: &Vector4<f32>,
+) -> StepOutput<f32, GainElements<f32>> {
+    c.step(s, q, q_dot, u_m)
+}
+
+/// Builds the controllers; the builders return errors instead of panicking, and an error here
+/// just parks the core (a real firmware would report it).
+#[entry]
+fn main() -> ! {
+    let Ok(arm) = TwoLinkArm::new(black_box(ArmParams::<f32>::paper())) else {
+        park()
+    };
+    let (Ok(dsac), Ok(dmsac)) = (
+        black_box(DsacParams::<f32>::paper()).build(arm),
+        black_box(DmsacParams::<f32>::paper()).build(arm),
+    ) else {
+        park()
+    };
+    let q0 = black_box(Vector2::new(-1.5_f32, 0.28));
+    let mut dsac_state = dsac.initial_state(&q0);
+    let mut dmsac_state = dmsac.initial_state(&q0);
+    loop {
+        let (q, q_dot, u_m) = black_box((q0, Vector2::zeros(), Vector4::zeros()));
+        black_box(sac_fw_step_dsac_f32(
+            black_box(&dsac),
+            &mut dsac_state,
+            &q,
+            &q_dot,
+            &u_m,
+        ));
+        black_box(sac_fw_step_dmsac_f32(
+            black_box(&dmsac),
+            &mut dmsac_state,
+            &q,
+            &q_dot,
+            &u_m,
+        ));
+        #[cfg(feature = "panic-canary")]
+        {
+            let table = [1_u8, 2, 3];
+            black_box(table[black_box(7_usize)]);
+        }
+    }
+}
+
+fn park() -> ! {
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// Reached only through a panic; with no panic path in the program, the linker drops it.
+#[panic_handler]
+fn panic(_: &PanicInfo) -> ! {
+    park()
+}

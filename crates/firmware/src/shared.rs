@@ -1,0 +1,130 @@
+//! The closed loop the firmware runs, shared word for word by the firmware (`src/main.rs`, on the
+//! chip) and by `build.rs` (on the host, to compute the reference the chip must match bit for bit).
+//!
+//! Both sides compile this same file against the same crates (`sac-scenario`'s [`ClosedLoop`] in
+//! `f32`, nalgebra with `libm-force`); the control and plant steps use only `+ − × ÷` and
+//! `sac_scalar::sincos_f32`, so IEEE-754 single precision gives the same bits everywhere.
+
+use core::fmt::{self, Debug, Write};
+
+use sac_adapt::{Controller, Dmsac, DmsacParams, Dsac, DsacParams, ParamError};
+use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm, Unreachable};
+use sac_scenario::{ClosedLoop, Sample, SquarePath};
+
+/// Controller and plant sample time T \[s\] (SPEC §8).
+pub const DT: f32 = 1e-3;
+/// Closed-loop steps per controller: 10 s of simulated time.
+pub const STEPS: u32 = 10_000;
+/// `f32` values recorded per step: τ\[n\] (2), y_m\[n\] (4), then the arm's q, q̇ after the step (4).
+pub const RECORD: usize = 10;
+/// Bytes of one controller's reference: `STEPS` records of `RECORD` little-endian `f32`s.
+pub const REFERENCE_BYTES: usize = STEPS as usize * RECORD * 4;
+
+/// The arm type every controller here is built for.
+pub type Arm = TwoLinkArm<f32>;
+
+/// The paper scenario in `f32`: the arm, the square path and the controllers.
+pub struct Setup {
+    /// The paper's arm (plant and kinematics).
+    pub arm: Arm,
+    /// The paper's square path.
+    pub path: SquarePath<f32>,
+    /// Case 3, DSAC with the paper's gains.
+    pub dsac: Dsac<f32, Arm>,
+    /// Case 1, DMSAC with the paper's gains.
+    pub dmsac: Dmsac<f32, Arm>,
+}
+
+/// Why the scenario could not be set up.
+#[derive(Clone, Copy, Debug)]
+pub enum SetupError {
+    /// A parameter failed validation.
+    Param(ParamError),
+    /// The path's start is out of the arm's reach.
+    Unreachable(Unreachable),
+}
+
+impl From<ParamError> for SetupError {
+    fn from(e: ParamError) -> Self {
+        Self::Param(e)
+    }
+}
+
+impl From<Unreachable> for SetupError {
+    fn from(e: Unreachable) -> Self {
+        Self::Unreachable(e)
+    }
+}
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Param(e) => write!(f, "invalid parameter: {e}"),
+            Self::Unreachable(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// Builds the paper scenario (SPEC §6–8) in `f32`.
+pub fn setup() -> Result<Setup, SetupError> {
+    let arm = TwoLinkArm::new(ArmParams::<f32>::paper())?;
+    Ok(Setup {
+        arm,
+        path: SquarePath::paper(),
+        dsac: DsacParams::paper().build(arm)?,
+        dmsac: DmsacParams::paper().build(arm)?,
+    })
+}
+
+/// What is compared with the host at step n: τ\[n\], y_m\[n\], and the arm state after the step.
+pub fn record<G>(sample: &Sample<f32, G>, next: &ArmState<f32>) -> [f32; RECORD] {
+    let (tau, y_m) = (sample.out.tau, sample.out.y_m);
+    [
+        tau.x, tau.y, y_m.x, y_m.y, y_m.z, y_m.w, next.q.x, next.q.y, next.q_dot.x, next.q_dot.y,
+    ]
+}
+
+/// Runs [`STEPS`] steps of the paper's closed loop with `controller`. `step` takes one step (the
+/// host passes [`ClosedLoop::step`]; the firmware the same call between two SysTick reads);
+/// `visit(n, record)` sees every step's [`record`]. Returns the controller's final state.
+pub fn run<'a, C: Controller<f32>>(
+    controller: &'a C,
+    s: &'a Setup,
+    mut step: impl FnMut(&mut ClosedLoop<'a, f32, C>) -> Sample<f32, C::Gains>,
+    mut visit: impl FnMut(u32, &[f32; RECORD]),
+) -> Result<C::State, SetupError> {
+    let mut sim = ClosedLoop::start(controller, &s.arm, &s.path, DT, Elbow::Positive)?;
+    for _ in 0..STEPS {
+        let sample = step(&mut sim);
+        visit(sample.n, &record(&sample, &sim.arm));
+    }
+    Ok(sim.state)
+}
+
+/// 64-bit FNV-1a over text: the fingerprint of a controller's final state (every field, through
+/// its `Debug` form, which prints each `f32` in the shortest form that reads back to its bits).
+#[derive(Clone, Copy, Debug)]
+pub struct Fnv1a(pub u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Write for Fnv1a {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        for b in s.bytes() {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        Ok(())
+    }
+}
+
+/// The fingerprint of `state` (see [`Fnv1a`]).
+pub fn fingerprint<S: Debug>(state: &S) -> u64 {
+    let mut h = Fnv1a::default();
+    // Writing into `Fnv1a` never fails.
+    let _ = write!(h, "{state:?}");
+    h.0
+}
