@@ -276,7 +276,6 @@ impl<T: Real> TwoLinkArm<T> {
             max_reach: (l1 + l2).as_f64(),
         };
         // Written so that NaN (a non-finite point) is unreachable too.
-        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(cos_q2.abs() <= T::one()) {
             return Err(unreachable());
         }

@@ -190,7 +190,7 @@ impl<T: Real> SquarePath<T> {
             Vector4::new(c.x, c.y, T::zero(), T::zero())
         };
         let end = self.period * T::of_u32(self.laps);
-        #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN takes this branch too
+        // NaN takes this branch too.
         if !(t >= T::zero() && t < end) {
             return at_rest;
         }

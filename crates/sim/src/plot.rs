@@ -1,0 +1,327 @@
+//! Figures in the spirit of the paper's Figs. 1–6, as PNG and SVG, with a bundled font (no
+//! system font or library needed).
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use sac_scenario::SquarePath;
+
+use crate::run::{ControllerName, Row, Run};
+
+/// DejaVu Sans (free licence, `assets/DejaVuSans-LICENSE.txt`), registered as "sans-serif".
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+const FAMILY: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The bundled font is known-good; a failure would show as missing text, not a crash.
+        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
+    });
+}
+
+/// Line colour of each controller.
+pub fn color(c: ControllerName) -> RGBColor {
+    match c {
+        ControllerName::Dsac => RGBColor(31, 119, 180),
+        ControllerName::Dmsac => RGBColor(214, 39, 40),
+    }
+}
+
+/// Every `k`-th row and the last, so that a line has at most about `max_points` points.
+fn decimate(rows: &[Row], max_points: usize) -> impl Iterator<Item = &Row> {
+    let k = rows.len().div_ceil(max_points.max(1)).max(1);
+    let last = rows.last().filter(|_| !(rows.len() - 1).is_multiple_of(k));
+    rows.iter().step_by(k).chain(last)
+}
+
+type DrawResult = Result<(), String>;
+
+fn err<E: std::fmt::Display>(e: E) -> String {
+    format!("drawing failed: {e}")
+}
+
+/// A series of one chart.
+struct Line<'a> {
+    label: &'a str,
+    color: RGBColor,
+    dashed: bool,
+    points: Vec<(f64, f64)>,
+}
+
+struct Chart<'a> {
+    title: &'a str,
+    x_desc: &'a str,
+    y_desc: &'a str,
+    x: (f64, f64),
+    y: (f64, f64),
+    lines: Vec<Line<'a>>,
+    marks: Vec<(f64, f64)>,
+    legend: SeriesLabelPosition,
+}
+
+fn padded(lo: f64, hi: f64) -> (f64, f64) {
+    let span = (hi - lo).abs().max(1e-6);
+    (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        (l.min(v), h.max(v))
+    });
+    if lo.is_finite() {
+        padded(lo, hi)
+    } else {
+        (-1.0, 1.0)
+    }
+}
+
+fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = ChartBuilder::on(area)
+        .caption(c.title, (FAMILY, 26))
+        .margin(18)
+        .x_label_area_size(55)
+        .y_label_area_size(80)
+        .build_cartesian_2d(c.x.0..c.x.1, c.y.0..c.y.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(c.x_desc)
+        .y_desc(c.y_desc)
+        .label_style((FAMILY, 17))
+        .axis_desc_style((FAMILY, 20))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(err)?;
+    for l in &c.lines {
+        let style = l.color.stroke_width(2);
+        let anno = if l.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    l.points.iter().copied(),
+                    10,
+                    7,
+                    style,
+                ))
+                .map_err(err)?
+        } else {
+            chart
+                .draw_series(LineSeries::new(l.points.iter().copied(), style))
+                .map_err(err)?
+        };
+        let color = l.color;
+        anno.label(l.label).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+        });
+    }
+    if !c.marks.is_empty() {
+        chart
+            .draw_series(
+                c.marks
+                    .iter()
+                    .map(|&p| Cross::new(p, 7, BLACK.stroke_width(2))),
+            )
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, 18))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(c.legend.clone())
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+/// The desired square as a closed polyline.
+fn square(path: &SquarePath<f64>) -> Vec<(f64, f64)> {
+    (0..=4)
+        .map(|k| path.corner(k))
+        .map(|c| (c.x, c.y))
+        .collect()
+}
+
+/// `<controller>-path`: the end-effector path against the dashed desired square, and a second
+/// panel magnifying the first corner so that an overshoot of a few centimetres is visible.
+fn path_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    run: &Run,
+    path: &SquarePath<f64>,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
+    let name = run.controller.label();
+    let actual: Vec<(f64, f64)> = decimate(&run.rows, 6000).map(|r| (r.x, r.y)).collect();
+    let desired = square(path);
+    // Equal scales on both axes: one span for both.
+    let (x0, x1) = bounds(desired.iter().chain(&actual).map(|p| p.0));
+    let (y0, y1) = bounds(desired.iter().chain(&actual).map(|p| p.1));
+    let span = (x1 - x0).max(y1 - y0) / 2.0;
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let title = format!("{name}: end-effector path");
+    draw_chart(
+        &left,
+        &Chart {
+            title: &title,
+            x_desc: "x [m]",
+            y_desc: "y [m]",
+            x: (cx - span, cx + span),
+            y: (cy - span, cy + span),
+            lines: vec![
+                Line {
+                    label: "desired",
+                    color: BLACK,
+                    dashed: true,
+                    points: desired.clone(),
+                },
+                Line {
+                    label: name,
+                    color: color(run.controller),
+                    dashed: false,
+                    points: actual,
+                },
+            ],
+            marks: vec![],
+            legend: SeriesLabelPosition::MiddleMiddle,
+        },
+    )?;
+    // The zoom: the first corner, wide enough for the largest overshoot or error seen there.
+    let c = path.corner(1);
+    let o = &run.metrics.overshoot_m;
+    let half = (2.0 * o[0].max(o[1]).max(o[2])).clamp(0.05, 2.0);
+    let near: Vec<(f64, f64)> = run
+        .rows
+        .iter()
+        .filter(|r| (r.x - c.x).abs() < 1.5 * half && (r.y - c.y).abs() < 1.5 * half)
+        .map(|r| (r.x, r.y))
+        .collect();
+    let title = format!("corner ({:.1}, {:.1}) magnified", c.x, c.y);
+    draw_chart(
+        &right,
+        &Chart {
+            title: &title,
+            x_desc: "x [m]",
+            y_desc: "y [m]",
+            x: (c.x - half, c.x + half),
+            y: (c.y - half, c.y + half),
+            lines: vec![
+                Line {
+                    label: "desired",
+                    color: BLACK,
+                    dashed: true,
+                    points: desired,
+                },
+                Line {
+                    label: name,
+                    color: color(run.controller),
+                    dashed: false,
+                    points: near,
+                },
+            ],
+            marks: vec![(c.x, c.y)],
+            legend: SeriesLabelPosition::LowerRight,
+        },
+    )
+}
+
+/// `<controller>-errors`: x and y position errors x_d − x, y_d − y against time.
+fn errors_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    runs: &[&Run],
+    title: &str,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 / 2);
+    let t_end = runs
+        .iter()
+        .filter_map(|r| r.rows.last())
+        .map(|r| r.t)
+        .fold(0.0, f64::max);
+    for (area, axis, desc) in [(&top, 0, "x_d − x [m]"), (&bottom, 1, "y_d − y [m]")] {
+        let lines: Vec<Line> = runs
+            .iter()
+            .map(|run| Line {
+                label: run.controller.label(),
+                color: color(run.controller),
+                dashed: false,
+                points: decimate(&run.rows, 6000)
+                    .map(|r| (r.t, if axis == 0 { r.xd - r.x } else { r.yd - r.y }))
+                    .collect(),
+            })
+            .collect();
+        let y = bounds(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
+        let t = if axis == 0 {
+            format!("{title}: x position error")
+        } else {
+            format!("{title}: y position error")
+        };
+        draw_chart(
+            area,
+            &Chart {
+                title: &t,
+                x_desc: "t [s]",
+                y_desc: desc,
+                x: (0.0, t_end.max(1e-3)),
+                y,
+                lines,
+                marks: vec![],
+                legend: SeriesLabelPosition::UpperRight,
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// Draws `$figure` twice, to `<dir>/<name>.png` and `<dir>/<name>.svg`.
+macro_rules! render {
+    ($dir:expr, $name:expr, $size:expr, $figure:ident ( $($arg:expr),* )) => {{
+        let png = $dir.join(format!("{}.png", $name));
+        let root = BitMapBackend::new(&png, $size).into_drawing_area();
+        $figure(&root, $($arg),*)?;
+        root.present().map_err(err)?;
+        let svg = $dir.join(format!("{}.svg", $name));
+        let root = SVGBackend::new(&svg, $size).into_drawing_area();
+        $figure(&root, $($arg),*)?;
+        root.present().map_err(err)?;
+    }};
+}
+
+/// Writes every figure of `runs` into `dir`: `<c>-path`, `<c>-errors` and `comparison`.
+pub fn write_figures(dir: &Path, runs: &[Run], path: &SquarePath<f64>) -> DrawResult {
+    register_font();
+    for run in runs {
+        let c = run.controller.as_str();
+        render!(
+            dir,
+            format!("{c}-path"),
+            (1600, 800),
+            path_figure(run, path)
+        );
+        render!(
+            dir,
+            format!("{c}-errors"),
+            (1400, 900),
+            errors_figure(&[run], run.controller.label())
+        );
+    }
+    let all: Vec<&Run> = runs.iter().collect();
+    render!(
+        dir,
+        "comparison",
+        (1400, 900),
+        errors_figure(&all, "All controllers")
+    );
+    Ok(())
+}

@@ -1,0 +1,75 @@
+//! The results table (terminal and Markdown) and `report.md`.
+
+use std::fmt::Write as _;
+
+use crate::run::Run;
+use crate::scenario::LoadedScenario;
+
+/// The paper's reported overshoots as a table cell, or "—" where the scenario is not the paper's.
+fn paper_cell(run: &Run, is_paper: bool) -> String {
+    if !is_paper {
+        return "—".into();
+    }
+    let o = run.controller.paper_overshoot();
+    if o == [0.0; 3] {
+        "none reported".into()
+    } else {
+        format!("{:.3} / {:.3} / {:.3}", o[0], o[1], o[2])
+    }
+}
+
+/// The results as a Markdown table (also printed to the terminal).
+pub fn table(runs: &[Run], is_paper: bool) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| controller | overshoot c1 / c2 / c3 [m] | paper's overshoot [m] | RMS error [m] | max error [m] | RMS vs model [m] | peak τ1 / τ2 [N·m] |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    for r in runs {
+        let m = &r.metrics;
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.4} | {:.4} | {:.1} / {:.1} |",
+            r.controller.label(),
+            m.overshoot_m[0],
+            m.overshoot_m[1],
+            m.overshoot_m[2],
+            paper_cell(r, is_paper),
+            m.rms_error_m,
+            m.max_error_m,
+            m.rms_model_error_m,
+            m.peak_torque_nm[0],
+            m.peak_torque_nm[1],
+        );
+    }
+    s
+}
+
+/// `report.md`: the table, the figures, the scenario that produced them.
+pub fn report(scenario: &LoadedScenario, runs: &[Run]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Simulation report: `{}`\n", scenario.file);
+    let steps = runs.first().map_or(0, |r| r.metrics.steps);
+    let _ = writeln!(
+        s,
+        "{} step(s) per run at dt = {} s. Overshoot: the largest distance the end-effector goes past a \
+         corner along the incoming direction, over the following side. Errors: |p − p_d| against the \
+         desired point; \"vs model\": against the reference model.\n",
+        steps, scenario.scenario.sim.dt
+    );
+    s.push_str(&table(runs, scenario.is_paper()));
+    for r in runs {
+        let c = r.controller.as_str();
+        let _ = writeln!(s, "\n## {}\n", r.controller.label());
+        let _ = writeln!(s, "![{} path]({c}-path.png)\n", r.controller.label());
+        let _ = writeln!(s, "![{} errors]({c}-errors.png)", r.controller.label());
+    }
+    let _ = writeln!(s, "\n## All controllers\n\n![comparison](comparison.png)\n");
+    let _ = writeln!(
+        s,
+        "## Scenario\n\n```toml\n{}\n```",
+        scenario.source.trim_end()
+    );
+    s
+}

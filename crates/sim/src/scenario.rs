@@ -1,0 +1,517 @@
+//! Scenario files: the TOML schema, parsing with errors that name the key and the line, and
+//! validation into the objects a run needs.
+
+use std::fmt;
+use std::path::Path;
+
+use nalgebra::Vector2;
+use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams};
+use sac_plant::{ArmParams, Elbow, ParamError, TwoLinkArm};
+use sac_scenario::{Corner, Direction, SquarePath};
+use serde::Deserialize;
+
+/// The paper's scenario, as shipped in `crates/sim/scenarios/paper.toml`.
+pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
+
+/// A scenario file's contents. Every section and key is required unless documented optional.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// `[sim]`
+    pub sim: SimSection,
+    /// `[plant]`
+    pub plant: PlantSection,
+    /// `[reference_model]`
+    pub reference_model: ReferenceModelSection,
+    /// `[trajectory]`
+    pub trajectory: TrajectorySection,
+    /// `[dsac]`: present means "run DSAC".
+    pub dsac: Option<DsacSection>,
+    /// `[dmsac]`: present means "run DMSAC".
+    pub dmsac: Option<DmsacSection>,
+}
+
+/// `[sim]`
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SimSection {
+    /// Controller sample time and plant RK4 step \[s\].
+    pub dt: f64,
+    /// Simulated time \[s\].
+    pub duration: f64,
+}
+
+/// The elbow sign, as the file spells it.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ElbowName {
+    /// q2 ≥ 0.
+    Positive,
+    /// q2 ≤ 0.
+    Negative,
+}
+
+/// `[plant]`
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSection {
+    /// Link masses \[kg\].
+    pub mass: [f64; 2],
+    /// Link lengths \[m\].
+    pub length: [f64; 2],
+    /// Joint-to-centre-of-mass distances \[m\].
+    pub com: [f64; 2],
+    /// Optional link inertias \[kg m²\]; default m l² / 12.
+    pub inertia: Option<[f64; 2]>,
+    /// The elbow sign at the start.
+    pub elbow: ElbowName,
+}
+
+/// `[reference_model]`
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceModelSection {
+    /// Natural frequency \[rad/s\].
+    pub omega_n: f64,
+    /// Damping ratio.
+    pub zeta: f64,
+}
+
+/// The path shapes the harness knows.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Shape {
+    /// A square tracked at constant speed.
+    Square,
+}
+
+/// The direction round the path, as the file spells it.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DirectionName {
+    /// Counter-clockwise.
+    Ccw,
+    /// Clockwise.
+    Cw,
+}
+
+/// The start corner, as the file spells it.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum CornerName {
+    /// (+x, −y)
+    LowerRight,
+    /// (+x, +y)
+    UpperRight,
+    /// (−x, +y)
+    UpperLeft,
+    /// (−x, −y)
+    LowerLeft,
+}
+
+/// `[trajectory]`
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectorySection {
+    /// The path's shape.
+    pub shape: Shape,
+    /// Side length \[m\].
+    pub side: f64,
+    /// Centre \[m\].
+    pub center: [f64; 2],
+    /// One lap \[s\].
+    pub period: f64,
+    /// Direction round the square.
+    pub direction: DirectionName,
+    /// Where the path (and the arm) starts.
+    pub start_corner: CornerName,
+    /// Optional number of laps (default 1); then the path rests on the start corner.
+    pub laps: Option<u32>,
+}
+
+/// `[dsac]`: the diagonals of SPEC §5's matrices.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct DsacSection {
+    pub gamma_pe: [f64; 4],
+    pub gamma_ie: [f64; 4],
+    pub sigma_e: [f64; 4],
+    pub gamma_px: [f64; 4],
+    pub gamma_ix: [f64; 4],
+    pub sigma_x: [f64; 4],
+    pub gamma_pu: [f64; 4],
+    pub gamma_iu: [f64; 4],
+    pub sigma_u: [f64; 4],
+}
+
+/// `[dmsac]`: the diagonals of SPEC §6 case 1's matrices.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct DmsacSection {
+    pub gamma_pe: [f64; 4],
+    pub gamma_ie: [f64; 4],
+    pub sigma_e: [f64; 4],
+}
+
+/// A scenario that could not be read, parsed or validated. The message names the file, the
+/// key and (where the key is in the file) the line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioError {
+    /// The scenario's name (its path, or `paper.toml` for the built-in one).
+    pub file: String,
+    /// The 1-based line of the offending key, when known.
+    pub line: Option<usize>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(l) => write!(f, "scenario {}, line {l}: {}", self.file, self.message),
+            None => write!(f, "scenario {}: {}", self.file, self.message),
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// A parsed scenario with its source text (kept for error locations and the report).
+#[derive(Clone, Debug)]
+pub struct LoadedScenario {
+    /// The parsed contents.
+    pub scenario: Scenario,
+    /// The file's name for messages, and its stem for the default output directory.
+    pub file: String,
+    /// The stem of the file name (`paper` for the built-in scenario).
+    pub stem: String,
+    /// The TOML text.
+    pub source: String,
+}
+
+/// Everything a run needs, validated: the plant, the path, the controllers.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The simulated arm (the controllers use the same kinematics).
+    pub arm: TwoLinkArm<f64>,
+    /// The elbow sign.
+    pub elbow: Elbow,
+    /// The desired path.
+    pub path: SquarePath<f64>,
+    /// Sample time \[s\].
+    pub dt: f64,
+    /// Steps in a run: round(duration / dt) + 1.
+    pub steps: u32,
+    /// DSAC, if the scenario has `[dsac]`.
+    pub dsac: Option<Dsac<f64, TwoLinkArm<f64>>>,
+    /// DMSAC, if the scenario has `[dmsac]`.
+    pub dmsac: Option<Dmsac<f64, TwoLinkArm<f64>>>,
+}
+
+impl LoadedScenario {
+    /// The built-in paper scenario.
+    pub fn paper() -> Self {
+        // The shipped file is tested to parse.
+        Self::parse("paper.toml", "paper", PAPER_TOML)
+            .unwrap_or_else(|e| unreachable!("the built-in paper.toml is valid: {e}"))
+    }
+
+    /// Reads and parses a scenario file.
+    pub fn read(path: &Path) -> Result<Self, ScenarioError> {
+        let file = path.display().to_string();
+        let source = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: file.clone(),
+            line: None,
+            message: format!("cannot read the file: {e}"),
+        })?;
+        let stem = path
+            .file_stem()
+            .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        Self::parse(&file, &stem, &source)
+    }
+
+    /// Parses TOML text; unknown keys, missing keys and wrong types are errors with the line.
+    pub fn parse(file: &str, stem: &str, source: &str) -> Result<Self, ScenarioError> {
+        let scenario: Scenario = toml::from_str(source).map_err(|e| {
+            let line = e.span().map(|s| line_of(source, s.start));
+            let message = e.message().trim();
+            let message = match line.and_then(|l| key_at(source, l)) {
+                Some(key) if !message.contains(&key) => format!("{key}: {message}"),
+                _ => message.to_string(),
+            };
+            ScenarioError {
+                file: file.into(),
+                line,
+                message,
+            }
+        })?;
+        Ok(Self {
+            scenario,
+            file: file.into(),
+            stem: stem.into(),
+            source: source.into(),
+        })
+    }
+
+    /// `true` when the physics, path and timing are the paper's (controllers may be a subset),
+    /// so the paper's reported numbers apply.
+    pub fn is_paper(&self) -> bool {
+        let paper = Self::paper().scenario;
+        let s = &self.scenario;
+        s.sim == paper.sim
+            && s.plant == paper.plant
+            && s.reference_model == paper.reference_model
+            && s.trajectory == paper.trajectory
+            && s.dsac.is_none_or(|d| Some(d) == paper.dsac)
+            && s.dmsac.is_none_or(|d| Some(d) == paper.dmsac)
+    }
+
+    fn error(&self, section: &str, key: &str, message: String) -> ScenarioError {
+        ScenarioError {
+            file: self.file.clone(),
+            line: locate(&self.source, section, key),
+            message: format!("[{section}] {key}: {message}"),
+        }
+    }
+
+    fn param_error(&self, section: &str, e: ParamError) -> ScenarioError {
+        self.error(section, e.field(), e.to_string())
+    }
+
+    /// Validates every value and builds the plant, the path and the controllers.
+    pub fn prepare(&self) -> Result<Prepared, ScenarioError> {
+        let s = &self.scenario;
+        let dt = s.sim.dt;
+        if !dt.is_finite() || dt <= 0.0 {
+            return Err(self.error(
+                "sim",
+                "dt",
+                format!("must be a finite number > 0 (got {dt})"),
+            ));
+        }
+        let duration = s.sim.duration;
+        if !duration.is_finite() || duration <= 0.0 {
+            return Err(self.error(
+                "sim",
+                "duration",
+                format!("must be a finite number > 0 (got {duration})"),
+            ));
+        }
+        let steps = (duration / dt).round() + 1.0;
+        if steps > 1e8 {
+            return Err(self.error(
+                "sim",
+                "duration",
+                format!(
+                    "duration / dt = {steps:.3e} steps is more than the harness's limit of 1e8"
+                ),
+            ));
+        }
+        let arm = TwoLinkArm::new(ArmParams {
+            mass: s.plant.mass,
+            length: s.plant.length,
+            com: s.plant.com,
+            inertia: s.plant.inertia,
+        })
+        .map_err(|e| self.param_error("plant", e))?;
+        let elbow = match s.plant.elbow {
+            ElbowName::Positive => Elbow::Positive,
+            ElbowName::Negative => Elbow::Negative,
+        };
+        let t = &s.trajectory;
+        let direction = match t.direction {
+            DirectionName::Ccw => Direction::Ccw,
+            DirectionName::Cw => Direction::Cw,
+        };
+        let start = match t.start_corner {
+            CornerName::LowerRight => Corner::LowerRight,
+            CornerName::UpperRight => Corner::UpperRight,
+            CornerName::UpperLeft => Corner::UpperLeft,
+            CornerName::LowerLeft => Corner::LowerLeft,
+        };
+        let path = SquarePath::new(
+            t.center,
+            t.side,
+            t.period,
+            direction,
+            start,
+            t.laps.unwrap_or(1),
+        )
+        .map_err(|e| self.param_error("trajectory", e))?;
+        self.check_reachable(&arm, &path)?;
+        let with_model = |section: &str, e: ParamError| {
+            // dt, omega_n and zeta live in [sim] and [reference_model], not in the controller's section.
+            match e.field() {
+                "dt" => self.param_error("sim", e),
+                "omega_n" | "zeta" => self.param_error("reference_model", e),
+                _ => self.param_error(section, e),
+            }
+        };
+        let rm = s.reference_model;
+        let dsac = s
+            .dsac
+            .map(|d| {
+                DsacParams {
+                    dt,
+                    omega_n: rm.omega_n,
+                    zeta: rm.zeta,
+                    gamma_pe: d.gamma_pe,
+                    gamma_ie: d.gamma_ie,
+                    sigma_e: d.sigma_e,
+                    gamma_px: d.gamma_px,
+                    gamma_ix: d.gamma_ix,
+                    sigma_x: d.sigma_x,
+                    gamma_pu: d.gamma_pu,
+                    gamma_iu: d.gamma_iu,
+                    sigma_u: d.sigma_u,
+                }
+                .build(arm)
+                .map_err(|e| with_model("dsac", e))
+            })
+            .transpose()?;
+        let dmsac = s
+            .dmsac
+            .map(|d| {
+                DmsacParams {
+                    dt,
+                    omega_n: rm.omega_n,
+                    zeta: rm.zeta,
+                    gamma_pe: d.gamma_pe,
+                    gamma_ie: d.gamma_ie,
+                    sigma_e: d.sigma_e,
+                }
+                .build(arm)
+                .map_err(|e| with_model("dmsac", e))
+            })
+            .transpose()?;
+        Ok(Prepared {
+            arm,
+            elbow,
+            path,
+            dt,
+            steps: steps as u32,
+            dsac,
+            dmsac,
+        })
+    }
+
+    /// Every point of the square must be reachable: the corners are its farthest points from the
+    /// shoulder, and its sides' nearest points must lie outside the inner radius |l1 − l2|.
+    fn check_reachable(
+        &self,
+        arm: &TwoLinkArm<f64>,
+        path: &SquarePath<f64>,
+    ) -> Result<(), ScenarioError> {
+        let [l1, l2] = arm.params().length;
+        let (min_reach, max_reach) = ((l1 - l2).abs(), l1 + l2);
+        for k in 0..4 {
+            let c = path.corner(k);
+            if c.norm() > max_reach {
+                return Err(self.error(
+                    "trajectory",
+                    "side",
+                    format!(
+                        "corner ({:.3}, {:.3}) m is {:.3} m from the shoulder, beyond the arm's reach of {max_reach:.3} m",
+                        c.x,
+                        c.y,
+                        c.norm()
+                    ),
+                ));
+            }
+            let d = distance_to_segment(&c, &path.corner(k + 1));
+            if d < min_reach {
+                return Err(self.error(
+                    "trajectory",
+                    "center",
+                    format!(
+                        "the path passes {d:.3} m from the shoulder, inside the arm's inner reach of {min_reach:.3} m"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Distance from the origin to the segment a–b.
+fn distance_to_segment(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    let ab = b - a;
+    let t = if ab.norm_squared() > 0.0 {
+        (-a.dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * t).norm()
+}
+
+/// The 1-based line of byte offset `offset`.
+fn line_of(source: &str, offset: usize) -> usize {
+    source.get(..offset).map_or(0, |s| s.matches('\n').count()) + 1
+}
+
+/// `[section] key` for a `key = value` on 1-based line `line`.
+fn key_at(source: &str, line: usize) -> Option<String> {
+    let text = source.lines().nth(line.checked_sub(1)?)?;
+    let (key, _) = text.split_once('=')?;
+    let section = source
+        .lines()
+        .take(line)
+        .filter_map(|l| {
+            l.split('#')
+                .next()?
+                .trim()
+                .strip_prefix('[')?
+                .strip_suffix(']')
+                .map(str::to_string)
+        })
+        .last();
+    let key = key.trim();
+    Some(match section {
+        Some(s) => format!("[{}] {key}", s.trim()),
+        None => key.to_string(),
+    })
+}
+
+/// The line on which `key` is set inside `[section]`, if it is written there.
+fn locate(source: &str, section: &str, key: &str) -> Option<usize> {
+    let mut in_section = false;
+    for (i, line) in source.lines().enumerate() {
+        let l = line.trim();
+        if l.starts_with('[') {
+            let header = l.split('#').next().unwrap_or_default().trim();
+            in_section = header.trim_start_matches('[').trim_end_matches(']').trim() == section;
+            continue;
+        }
+        if in_section && l.split('=').next().is_some_and(|k| k.trim() == key) && l.contains('=') {
+            return Some(i + 1);
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_paper_scenario_parses_and_is_the_paper() {
+        let s = LoadedScenario::paper();
+        assert!(s.is_paper());
+        let p = s.prepare().unwrap();
+        assert_eq!(p.steps, 60_001);
+        assert_eq!(p.dsac.unwrap().params(), &DsacParams::paper());
+        assert_eq!(p.dmsac.unwrap().params(), &DmsacParams::paper());
+    }
+
+    #[test]
+    fn locate_finds_keys_in_their_section() {
+        let src = "[a]\nx = 1\n[b] # comment\ny = 2\nx = 3\n";
+        assert_eq!(locate(src, "a", "x"), Some(2));
+        assert_eq!(locate(src, "b", "x"), Some(5));
+        assert_eq!(locate(src, "b", "z"), None);
+        assert_eq!(line_of(src, 0), 1);
+        assert_eq!(line_of(src, 4), 2);
+    }
+}
