@@ -4,12 +4,17 @@
 
 mod dmsac;
 mod dsac;
+mod fuzzy;
 mod gain;
 mod tracking;
 mod tustin;
 
 pub use dmsac::{Dmsac, DmsacParams, DmsacState};
 pub use dsac::{Dsac, DsacGains, DsacParams, DsacState};
+pub use fuzzy::{
+    Evaluation, Fuzzy, FuzzyGains, FuzzyParams, FuzzyState, FuzzyTable, MamdaniFls, PaperFls,
+    TABLE_INTERVALS,
+};
 pub use gain::{AdaptiveGain, GainElements};
 pub use sac_plant::Kinematics;
 pub use sac_scalar::{ParamError, Real};
