@@ -30,8 +30,8 @@ fn erf(z: f64) -> f64 {
 ///
 /// With σ = 0.25/(2√(2 ln 2)), a Gaussian at distance d from its centre is 2^{−(d/0.125)²}: 1/2 at
 /// 0.125, 1/16 at 0.25, 2^{−16} at 0.5. At x = 1 the input MFs (centres −1 + j/4) fire
-/// μ₈ = 1, μ₇ = 1/16, μ₆ = 2^{−16}, μ₅ = 2^{−36}, μ₄ = 2^{−64} (and less for j < 4); rules j → |j − 4|
-/// give α₄ = 1, α₃ = 1/16, α₂ = 2^{−16}, α₁ = 2^{−36}, α₀ = 2^{−64}. The aggregated set
+/// μ₈ = 1, μ₇ = 1/16, μ₆ = 2^{−16}, μ₅ = 2^{−36}, μ₄ = 2^{−64} (less for j < 4); rules
+/// j → |j − 4| give α₄ = 1, α₃ = 1/16, α₂ = 2^{−16}, α₁ = 2^{−36}, α₀ = 2^{−64}. The aggregated set
 /// max_k min(α_k, ν_k(y)) on [0, 1] is then, piece by piece (ν_k centred at k/4):
 ///
 /// * y ∈ [0.75, 1]:  ν₄(y) (≥ 1/16 since |y − 1| ≤ 0.25; it beats the 1/16 level of rule 3);
@@ -103,8 +103,8 @@ fn centroid_matches_the_hand_derived_case() {
 }
 
 /// A straightforward Mamdani implementation written from SPEC §8 alone: dense midpoint sampling
-/// of the aggregated set.
-fn reference_mamdani(x: f64, samples: u32) -> f64 {
+/// of the aggregated set. Returns the centroid and the area of the aggregated set.
+fn reference_mamdani(x: f64, samples: u32) -> (f64, f64) {
     let x = x.clamp(-1.0, 1.0);
     let s2 = 2.0 * spec_sigma() * spec_sigma();
     let mut alpha = [0.0_f64; 5];
@@ -125,19 +125,24 @@ fn reference_mamdani(x: f64, samples: u32) -> f64 {
         num += y * agg;
         den += agg;
     }
-    num / den
+    (num / den, den / f64::from(samples))
 }
 
 #[test]
 fn an_independent_mamdani_implementation_agrees() {
     let fls = PaperFls::<f64>::paper();
-    let mut worst = 0.0_f64;
+    let (mut worst, mut min_area) = (0.0_f64, f64::INFINITY);
     for i in 0..=250 {
         let x = -1.25 + 2.5 * f64::from(i) / 250.0;
-        worst = worst.max((fls.exact(x) - reference_mamdani(x, 20_000)).abs());
+        let (phi, area) = reference_mamdani(x, 20_000);
+        worst = worst.max((fls.exact(x) - phi).abs());
+        min_area = min_area.min(area);
     }
-    // The issue asks for 1e-3; the midpoint rule at 20 000 samples is good to ~1e-8.
-    assert!(worst < 1e-6, "worst difference {worst:e}");
+    println!("worst |exact − reference| {worst:e}, smallest area {min_area}");
+    // The issue asks for 1e-3; the midpoint rule at 20 000 samples is good to ~1e-9.
+    assert!(worst < 1e-8, "worst difference {worst:e}");
+    // The exact evaluation's error bound uses ∫μ_agg ≥ 0.148 (the minimum is at x = 0, ±1).
+    assert!(min_area > 0.1486 && min_area < 0.1488, "{min_area}");
 }
 
 #[test]

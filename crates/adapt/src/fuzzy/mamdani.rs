@@ -64,18 +64,19 @@ pub(crate) fn is_nan<T: Real>(x: T) -> bool {
 /// the points d_m ± σ_out √(−2 ln α_k) where a Gaussian ν_m meets a level α_k (the kinks of the
 /// clipped MFs and their crossings with other clipped levels). Everything is done in the log
 /// domain, ln μ_agg(y) = max_k min(ln α_k, −(y − d_k)²/2σ_out²), so one evaluation of μ_agg costs
-/// one `exp` (and ln α_k is a quadratic in x: no `ln` at all).
+/// one `exp` (and ln α_k is a quadratic in x: no `ln` at all). The pieces are visited in order
+/// by repeated minimum search over the breakpoints, not by a sort (core's sort has a panic path).
 ///
 /// **Error bound.** On a piece of length h, Gauss–Legendre with n = 8 errs by at most
 /// h^{2n+1} (n!)⁴ / ((2n+1) ((2n)!)³) · max|f^{(2n)}|, and for a Gaussian
-/// |d^m/dy^m e^{−u²/2}| ≤ 1.0865 √(m!) σ^{−m} (Cramér's inequality on Hermite functions). For the
-/// paper (h ≤ 1/8, σ = 0.10617) that is ≤ 1.5e-16 for ∫ν and ≤ 2.1e-16 for ∫y ν per piece; with
-/// at most 59 pieces and a denominator ∫μ_agg ≥ 0.148 (the smallest, at x = 0 and x = ±1, is 0.14869: see
-/// the tests), the truncation error of φ is
-/// below 2e-13. What remains is rounding: ~1e-15 in `f64`, ~1e-6 in `f32`. An independent
-/// dense-sampling Mamdani implementation in the tests agrees to 1e-9.
+/// |d^m/dy^m e^{−u²/2}| ≤ 1.0865 √(m!) σ^{−m} (Cramér's inequality on Hermite functions). For
+/// the paper (h ≤ 1/8, σ = 0.10617) that is ≤ 1.5e-16 for ∫ν and ≤ 2.1e-16 for ∫y ν per piece
+/// (constant pieces are exact). With at most 59 pieces and ∫μ_agg ≥ 0.1486 (its minimum, at
+/// x = 0 and x = ±1; checked in the tests), the truncation error of φ is below 2e-13. What
+/// remains is rounding: ~1e-15 in `f64`, ~1e-6 in `f32`. An independent dense-sampling Mamdani
+/// implementation (in the tests) agrees to 5e-10, its own sampling error.
 ///
-/// Cost: ≈ 60 pieces × 8 nodes, one `exp` each, plus a sort of ≤ 59 numbers: for the host, the
+/// Cost: ≈ 60 pieces × 8 nodes, one `exp` each, plus ≈ 60 × 59 comparisons: for the host, the
 /// table build, tuning and verification. The firmware's per-sample path is
 /// [`FuzzyTable::eval`](crate::FuzzyTable::eval).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,6 +90,8 @@ pub struct MamdaniFls<T: Real, const I: usize, const O: usize> {
     in_curv: T,
     /// 1 / (2 σ_out²)
     out_curv: T,
+    /// [`GL8`] in `T`, converted once (no `f64` in the evaluation).
+    gauss_legendre: [(T, T); 4],
 }
 
 /// The paper's fuzzy system (SPEC §8): 9 input MFs, 5 output MFs.
@@ -128,6 +131,7 @@ impl<T: Real, const I: usize, const O: usize> MamdaniFls<T, I, O> {
             rules: core::array::from_fn(|j| j.abs_diff(half)),
             in_curv: T::one() / (two * input_sigma * input_sigma),
             out_curv: T::one() / (two * output_sigma * output_sigma),
+            gauss_legendre: GL8.map(|(node, weight)| (T::of(node), T::of(weight))),
         }
     }
 
@@ -249,27 +253,34 @@ impl<T: Real, const I: usize, const O: usize> MamdaniFls<T, I, O> {
                 }
             }
         }
-        let Some(breaks) = breaks.get_mut(..n) else {
+        let Some(breaks) = breaks.get(..n) else {
             return T::zero(); // unreachable: n ≤ MAX_BREAKS
         };
-        // No NaN among them (all were checked to lie in [0, 1]): a total order.
-        breaks.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap_or(core::cmp::Ordering::Equal));
+        // Walk the pieces in order: each step goes from `a` to the smallest breakpoint above it
+        // (the grid includes 1). No sort (core's may panic on an inconsistent order), no NaN
+        // (every breakpoint was checked to lie in [0, 1]); at most n steps.
         let (mut area, mut moment) = (T::zero(), T::zero());
-        for w in breaks.windows(2) {
-            let &[a, b] = w else { continue };
-            let half = (b - a) * T::of(0.5);
-            if half <= T::zero() {
-                continue;
+        let mut a = T::zero();
+        for _ in 0..n {
+            let mut b = T::one();
+            for &p in breaks {
+                if p > a && p < b {
+                    b = p;
+                }
             }
-            let mid = (a + b) * T::of(0.5);
-            for (node, weight) in GL8 {
-                let (node, weight) = (T::of(node) * half, T::of(weight) * half);
+            let (half, mid) = ((b - a) * T::of(0.5), (a + b) * T::of(0.5));
+            for &(node, weight) in &self.gauss_legendre {
+                let (node, weight) = (node * half, weight * half);
                 for y in [mid - node, mid + node] {
                     let f = self.log_aggregate(&l, y).exp() * weight;
                     area += f;
                     moment += f * y;
                 }
             }
+            if b >= T::one() {
+                break;
+            }
+            a = b;
         }
         if area > T::zero() {
             moment / area

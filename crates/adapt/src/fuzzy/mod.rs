@@ -23,7 +23,8 @@ pub enum Evaluation {
     /// [`MamdaniFls::exact`]: the centroid by piecewise quadrature (≈ 500 `exp` per system and
     /// step; for verification and tuning on the host).
     Exact,
-    /// [`FuzzyTable::eval`]: the interpolated table (the firmware's choice; within 2.6e-4 of exact).
+    /// [`FuzzyTable::eval`]: the interpolated table (the firmware's choice; within 2.6e-4 of
+    /// exact).
     #[default]
     Table,
 }
@@ -52,12 +53,13 @@ impl<T: Real> FuzzyParams<T> {
     /// The paper's case 2 (SPEC §6, §8): universes ±2 m, ±2 m, ±10 m/s, ±10 m/s; ωn = 10 rad/s,
     /// ζ = 0.9; T = 1 ms; table evaluation.
     ///
-    /// The paper does not give h_i; h = [12800, 12800, 380, 380] were tuned on the paper scenario
-    /// (`SquarePath::paper()`, T = 1 ms, 60 s, positive elbow, `ArmParams::paper()`) with
-    /// `cargo run --release --example fuzzy_sweep`. With h₁ = h₂ = h_p and h₃ = h₄ = h_v (the task's
-    /// x/y symmetry), a corner overshoot of 0.100 m holds along a whole curve of (h_p, h_v); the
-    /// sweep traces that curve (for each h_p on a √2 grid, bisection on h_v until the mean overshoot
-    /// of the three corners is 0.100 m) and takes its point of lowest RMS position error, rounded.
+    /// The paper does not give h_i; h = [12800, 12800, 380, 380] were tuned on the paper
+    /// scenario (`SquarePath::paper()`, T = 1 ms, 60 s, positive elbow, `ArmParams::paper()`)
+    /// with `cargo run --release --example fuzzy_sweep`. With h₁ = h₂ = h_p and h₃ = h₄ = h_v
+    /// (the task's x/y symmetry), a corner overshoot of 0.100 m holds along a whole curve of
+    /// (h_p, h_v); the sweep traces that curve (for each h_p on a √2 grid, bisection on h_v until
+    /// the mean overshoot of the three corners is 0.100 m) and takes its point of lowest RMS
+    /// position error, rounded: the strongest fuzzy controller consistent with the paper.
     /// Result (SPEC §8's definition): overshoots 0.100, 0.100, 0.100 m at corners 1–3, RMS error
     /// 0.012 m against the desired path — between DSAC (0.066 m, 0.0067 m) and DMSAC (0.29 m,
     /// 0.078 m), the paper's ranking.
