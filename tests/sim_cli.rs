@@ -136,6 +136,52 @@ fn non_finite_gains_and_unknown_controllers_are_reported() {
 }
 
 #[test]
+fn a_fuzzy_run_writes_its_curves_and_membership_figure() {
+    let dir = temp_dir("fuzzy");
+    let out = dir.join("out");
+    assert_eq!(
+        main_with([
+            "sac-sim",
+            "--controller",
+            "fuzzy",
+            "--out",
+            out.to_str().unwrap()
+        ]),
+        0
+    );
+    for f in [
+        "fuzzy.csv",
+        "fuzzy-membership.png",
+        "fuzzy-membership.svg",
+        "fuzzy-path.png",
+        "comparison.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let curves = std::fs::read_to_string(out.join("fuzzy-curves.csv")).unwrap();
+    let mut lines = curves.lines();
+    assert_eq!(lines.next(), Some("input,exact,table"));
+    let rows: Vec<[f64; 3]> = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    assert!(rows.len() >= 501);
+    assert_eq!(rows.first().unwrap()[0], -1.25);
+    assert_eq!(rows.last().unwrap()[0], 1.25);
+    let step = rows[1][0] - rows[0][0];
+    assert!(
+        rows.windows(2)
+            .all(|w| ((w[1][0] - w[0][0]) - step).abs() < 1e-12),
+        "evenly spaced"
+    );
+    // The table is within its documented 1e-3 of the exact system everywhere on the curve.
+    assert!(rows.iter().all(|r| (r[1] - r[2]).abs() <= 1e-3));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn a_good_run_writes_every_output() {
     let dir = temp_dir("good");
     let out = dir.join("out");

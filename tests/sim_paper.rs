@@ -98,6 +98,36 @@ fn every_gain_stays_within_its_sigma_modification_bound() {
     );
 }
 
+/// The paper's ranking: DSAC best, fuzzy second, DMSAC third — by RMS error and at every corner;
+/// and the tuned h_i give the fuzzy controller the paper's 0.100 m overshoot.
+#[test]
+fn the_paper_ranking_holds_with_the_fuzzy_controller() {
+    let prepared = LoadedScenario::paper().prepare().unwrap();
+    let runs = run_all(
+        &prepared,
+        &[
+            ControllerName::Dsac,
+            ControllerName::Fuzzy,
+            ControllerName::Dmsac,
+        ],
+    );
+    let [dsac, fuzzy, dmsac] = [&runs[0].metrics, &runs[1].metrics, &runs[2].metrics];
+    assert!(dsac.rms_error_m < fuzzy.rms_error_m && fuzzy.rms_error_m < dmsac.rms_error_m);
+    for k in 0..3 {
+        assert!(
+            dsac.overshoot_m[k] < fuzzy.overshoot_m[k]
+                && fuzzy.overshoot_m[k] < dmsac.overshoot_m[k]
+        );
+        assert!(
+            (fuzzy.overshoot_m[k] - 0.100).abs() < 0.005,
+            "fuzzy corner {}: {}",
+            k + 1,
+            fuzzy.overshoot_m[k]
+        );
+    }
+    assert!(runs[1].max_abs_gain.is_finite());
+}
+
 #[test]
 fn the_same_scenario_gives_byte_identical_csv() {
     let dir = std::env::temp_dir().join(format!("sac-sim-determinism-{}", std::process::id()));

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use clap::Parser;
 
-use crate::output::{write_csv, write_dir_atomically, write_metrics};
-use crate::plot::write_figures;
+use crate::output::{write_csv, write_dir_atomically, write_fuzzy_curves, write_metrics};
+use crate::plot::{write_figures, write_membership_figure};
 use crate::report::{report, table};
 use crate::run::{ControllerName, run_all};
 use crate::scenario::LoadedScenario;
@@ -18,7 +18,7 @@ struct Args {
     /// Scenario file (TOML). Default: the paper's, crates/sim/scenarios/paper.toml.
     #[arg(long, value_name = "FILE")]
     scenario: Option<PathBuf>,
-    /// Run only this controller (dsac, dmsac); repeat for several. Default: every controller
+    /// Run only this controller (dsac, dmsac, fuzzy); repeat for several. Default: every controller
     /// section in the scenario.
     #[arg(long = "controller", value_name = "NAME")]
     controllers: Vec<String>,
@@ -79,6 +79,7 @@ fn run(args: Args) -> Result<(), String> {
         .filter(|c| match c {
             ControllerName::Dsac => prepared.dsac.is_some(),
             ControllerName::Dmsac => prepared.dmsac.is_some(),
+            ControllerName::Fuzzy => prepared.fuzzy.is_some(),
         })
         .collect();
     let names = if args.controllers.is_empty() {
@@ -120,6 +121,14 @@ fn run(args: Args) -> Result<(), String> {
         }
         write_metrics(&dir.join("metrics.json"), &runs).map_err(io)?;
         write_figures(dir, &runs, &prepared.path)?;
+        if let Some(fuzzy) = prepared
+            .fuzzy
+            .as_ref()
+            .filter(|_| names.contains(&ControllerName::Fuzzy))
+        {
+            write_fuzzy_curves(&dir.join("fuzzy-curves.csv"), fuzzy).map_err(io)?;
+            write_membership_figure(dir, fuzzy)?;
+        }
         std::fs::write(dir.join("report.md"), report(&scenario, &runs)).map_err(io)?;
         Ok(())
     })?;

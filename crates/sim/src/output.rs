@@ -4,6 +4,8 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
+use sac_adapt::{Fuzzy, Kinematics};
+
 use crate::run::Run;
 
 /// Writes a run's rows as CSV (header [`CSV_HEADER`](crate::run::CSV_HEADER)).
@@ -24,6 +26,25 @@ pub fn write_metrics(path: &Path, runs: &[Run]) -> io::Result<()> {
     let mut text = serde_json::to_string_pretty(&map)?;
     text.push('\n');
     fs::write(path, text)
+}
+
+/// Points of `fuzzy-curves.csv`: the normalized input from −1.25 to 1.25.
+pub const FUZZY_CURVE_POINTS: usize = 1001;
+
+/// `fuzzy-curves.csv` (`input,exact,table`): the normalized fuzzy system's output against its
+/// normalized input, exact and from the table, at [`FUZZY_CURVE_POINTS`] evenly spaced inputs.
+pub fn write_fuzzy_curves<K: Kinematics<f64>>(
+    path: &Path,
+    fuzzy: &Fuzzy<f64, K>,
+) -> io::Result<()> {
+    let mut w = csv::Writer::from_path(path)?;
+    w.write_record(["input", "exact", "table"])?;
+    for i in 0..FUZZY_CURVE_POINTS {
+        let x = -1.25 + 2.5 * i as f64 / (FUZZY_CURVE_POINTS - 1) as f64;
+        let (exact, table) = (fuzzy.fls().exact(x), fuzzy.table().eval(x));
+        w.write_record([x.to_string(), exact.to_string(), table.to_string()])?;
+    }
+    w.flush()
 }
 
 /// Fills directory `dir` through `write`, atomically: everything is written into a fresh staging

@@ -6,6 +6,7 @@ use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use sac_adapt::{Fuzzy, Kinematics};
 use sac_scenario::SquarePath;
 
 use crate::run::{ControllerName, Row, Run};
@@ -27,6 +28,7 @@ pub fn color(c: ControllerName) -> RGBColor {
     match c {
         ControllerName::Dsac => RGBColor(31, 119, 180),
         ControllerName::Dmsac => RGBColor(214, 39, 40),
+        ControllerName::Fuzzy => RGBColor(44, 160, 44),
     }
 }
 
@@ -114,10 +116,12 @@ where
                 .draw_series(LineSeries::new(l.points.iter().copied(), style))
                 .map_err(err)?
         };
-        let color = l.color;
-        anno.label(l.label).legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
-        });
+        if !l.label.is_empty() {
+            let color = l.color;
+            anno.label(l.label).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+            });
+        }
     }
     if !c.marks.is_empty() {
         chart
@@ -127,6 +131,9 @@ where
                     .map(|&p| Cross::new(p, 7, BLACK.stroke_width(2))),
             )
             .map_err(err)?;
+    }
+    if c.lines.iter().all(|l| l.label.is_empty()) {
+        return Ok(());
     }
     chart
         .configure_series_labels()
@@ -322,6 +329,120 @@ pub fn write_figures(dir: &Path, runs: &[Run], path: &SquarePath<f64>) -> DrawRe
         "comparison",
         (1400, 900),
         errors_figure(&all, "All controllers")
+    );
+    Ok(())
+}
+
+/// The normalized fuzzy system as fuzzy-logic tools show it: the 9 input and 5 output membership
+/// functions, and the input–output curve (exact and table).
+fn membership_figure<DB: DrawingBackend, K: Kinematics<f64>>(
+    root: &DrawingArea<DB, Shift>,
+    fuzzy: &Fuzzy<f64, K>,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let panels = root.split_evenly((1, 3));
+    let fls = fuzzy.fls();
+    let grid = |lo: f64, hi: f64| (0..=500).map(move |i| lo + (hi - lo) * f64::from(i) / 500.0);
+    let palette = |j: usize| Palette99::pick(j).to_rgba();
+    let rgb = |c: RGBAColor| RGBColor(c.0, c.1, c.2);
+    let inputs: Vec<Line> = (0..9)
+        .map(|j| Line {
+            label: "",
+            color: rgb(palette(j)),
+            dashed: false,
+            points: grid(-1.25, 1.25)
+                .map(|x| (x, fls.input_memberships(x).get(j).copied().unwrap_or(0.0)))
+                .collect(),
+        })
+        .collect();
+    let outputs: Vec<Line> = (0..5)
+        .map(|j| Line {
+            label: "",
+            color: rgb(palette(j)),
+            dashed: false,
+            points: grid(0.0, 1.0)
+                .map(|y| (y, fls.output_memberships(y).get(j).copied().unwrap_or(0.0)))
+                .collect(),
+        })
+        .collect();
+    let curve = vec![
+        Line {
+            label: "exact",
+            color: BLACK,
+            dashed: false,
+            points: grid(-1.25, 1.25).map(|x| (x, fls.exact(x))).collect(),
+        },
+        Line {
+            label: "table",
+            color: RGBColor(255, 127, 14),
+            dashed: true,
+            points: grid(-1.25, 1.25)
+                .map(|x| (x, fuzzy.table().eval(x)))
+                .collect(),
+        },
+    ];
+    let [a, b, c] = [panels.first(), panels.get(1), panels.get(2)];
+    let (Some(a), Some(b), Some(c)) = (a, b, c) else {
+        return Err("cannot split the figure".into());
+    };
+    let charts = [
+        (
+            a,
+            "9 input MFs (normalized error)",
+            "g_i e_i",
+            "membership",
+            (-1.25, 1.25),
+            inputs,
+        ),
+        (
+            b,
+            "5 output MFs (normalized gain)",
+            "φ",
+            "membership",
+            (0.0, 1.0),
+            outputs,
+        ),
+        (
+            c,
+            "input–output curve",
+            "g_i e_i",
+            "φ(g_i e_i)",
+            (-1.25, 1.25),
+            curve,
+        ),
+    ];
+    for (area, title, x_desc, y_desc, x, lines) in charts {
+        draw_chart(
+            area,
+            &Chart {
+                title,
+                x_desc,
+                y_desc,
+                x,
+                y: (-0.02, 1.05),
+                lines,
+                marks: vec![],
+                legend: SeriesLabelPosition::LowerRight,
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// Writes `fuzzy-membership.png` and `.svg` into `dir`.
+pub fn write_membership_figure<K: Kinematics<f64>>(
+    dir: &Path,
+    fuzzy: &Fuzzy<f64, K>,
+) -> DrawResult {
+    register_font();
+    render!(
+        dir,
+        "fuzzy-membership",
+        (1800, 600),
+        membership_figure(fuzzy)
     );
     Ok(())
 }

@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use sac_adapt::{Controller, DsacGains, GainElements};
+use sac_adapt::{Controller, DsacGains, FuzzyGains, GainElements};
 use sac_plant::Kinematics;
 use sac_scenario::ClosedLoop;
 use serde::Serialize;
@@ -17,17 +17,24 @@ pub enum ControllerName {
     Dsac,
     /// DMSAC, the paper's case 1.
     Dmsac,
+    /// The decentralized fuzzy controller, the paper's case 2.
+    Fuzzy,
 }
 
 impl ControllerName {
     /// Every controller, in the order runs and tables list them.
-    pub const ALL: [ControllerName; 2] = [ControllerName::Dsac, ControllerName::Dmsac];
+    pub const ALL: [ControllerName; 3] = [
+        ControllerName::Dsac,
+        ControllerName::Fuzzy,
+        ControllerName::Dmsac,
+    ];
 
     /// The name in files and on the command line.
     pub fn as_str(self) -> &'static str {
         match self {
             ControllerName::Dsac => "dsac",
             ControllerName::Dmsac => "dmsac",
+            ControllerName::Fuzzy => "fuzzy",
         }
     }
 
@@ -36,6 +43,7 @@ impl ControllerName {
         match self {
             ControllerName::Dsac => "DSAC",
             ControllerName::Dmsac => "DMSAC",
+            ControllerName::Fuzzy => "Fuzzy",
         }
     }
 
@@ -50,6 +58,8 @@ impl ControllerName {
             // "with no overshoots"
             ControllerName::Dsac => [0.0; 3],
             ControllerName::Dmsac => [0.151, 0.129, 0.104],
+            // "0.100 m at each direction change"
+            ControllerName::Fuzzy => [0.100; 3],
         }
     }
 }
@@ -114,6 +124,12 @@ impl GainSize for GainElements<f64> {
     }
 }
 
+impl GainSize for FuzzyGains<f64> {
+    fn max_abs(&self) -> f64 {
+        self.gain.amax()
+    }
+}
+
 impl GainSize for DsacGains<f64> {
     fn max_abs(&self) -> f64 {
         self.e.max_abs().max(self.x.max_abs()).max(self.u.max_abs())
@@ -175,6 +191,7 @@ pub fn run_all(p: &Prepared, names: &[ControllerName]) -> Vec<Run> {
         .filter_map(|&name| match name {
             ControllerName::Dsac => p.dsac.as_ref().map(|c| simulate(c, p, name)),
             ControllerName::Dmsac => p.dmsac.as_ref().map(|c| simulate(c, p, name)),
+            ControllerName::Fuzzy => p.fuzzy.as_ref().map(|c| simulate(c, p, name)),
         })
         .collect()
 }

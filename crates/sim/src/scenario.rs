@@ -5,7 +5,7 @@ use std::fmt;
 use std::path::Path;
 
 use nalgebra::Vector2;
-use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams};
+use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams, Evaluation, Fuzzy, FuzzyParams};
 use sac_plant::{ArmParams, Elbow, ParamError, TwoLinkArm};
 use sac_scenario::{Corner, Direction, SquarePath};
 use serde::Deserialize;
@@ -29,6 +29,8 @@ pub struct Scenario {
     pub dsac: Option<DsacSection>,
     /// `[dmsac]`: present means "run DMSAC".
     pub dmsac: Option<DmsacSection>,
+    /// `[fuzzy]`: present means "run the fuzzy controller".
+    pub fuzzy: Option<FuzzySection>,
 }
 
 /// `[sim]`
@@ -155,6 +157,29 @@ pub struct DmsacSection {
     pub sigma_e: [f64; 4],
 }
 
+/// How the fuzzy systems are evaluated, as the file spells it.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EvaluationName {
+    /// The centroid computed by quadrature.
+    Exact,
+    /// The interpolated table (the firmware's choice).
+    #[default]
+    Table,
+}
+
+/// `[fuzzy]`: the paper's case 2 (eq. 30).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FuzzySection {
+    /// Half widths of the input universes (m, m, m/s, m/s): g_i = 1 / input_range_i.
+    pub input_range: [f64; 4],
+    /// The output scaling gains h_i.
+    pub output_scale: [f64; 4],
+    /// Optional: "exact" or "table" (default).
+    pub evaluation: Option<EvaluationName>,
+}
+
 /// A scenario that could not be read, parsed or validated. The message names the file, the
 /// key and (where the key is in the file) the line.
 #[derive(Clone, Debug, PartialEq)]
@@ -208,6 +233,8 @@ pub struct Prepared {
     pub dsac: Option<Dsac<f64, TwoLinkArm<f64>>>,
     /// DMSAC, if the scenario has `[dmsac]`.
     pub dmsac: Option<Dmsac<f64, TwoLinkArm<f64>>>,
+    /// The fuzzy controller, if the scenario has `[fuzzy]`.
+    pub fuzzy: Option<Fuzzy<f64, TwoLinkArm<f64>>>,
 }
 
 impl LoadedScenario {
@@ -266,6 +293,7 @@ impl LoadedScenario {
             && s.trajectory == paper.trajectory
             && s.dsac.is_none_or(|d| Some(d) == paper.dsac)
             && s.dmsac.is_none_or(|d| Some(d) == paper.dmsac)
+            && s.fuzzy.is_none_or(|d| Some(d) == paper.fuzzy)
     }
 
     fn error(&self, section: &str, key: &str, message: String) -> ScenarioError {
@@ -386,6 +414,24 @@ impl LoadedScenario {
                 .map_err(|e| with_model("dmsac", e))
             })
             .transpose()?;
+        let fuzzy = s
+            .fuzzy
+            .map(|f| {
+                FuzzyParams {
+                    dt,
+                    omega_n: rm.omega_n,
+                    zeta: rm.zeta,
+                    input_range: f.input_range,
+                    output_scale: f.output_scale,
+                    evaluation: match f.evaluation.unwrap_or_default() {
+                        EvaluationName::Exact => Evaluation::Exact,
+                        EvaluationName::Table => Evaluation::Table,
+                    },
+                }
+                .build(arm)
+                .map_err(|e| with_model("fuzzy", e))
+            })
+            .transpose()?;
         Ok(Prepared {
             arm,
             elbow,
@@ -394,6 +440,7 @@ impl LoadedScenario {
             steps: steps as u32,
             dsac,
             dmsac,
+            fuzzy,
         })
     }
 
@@ -503,6 +550,7 @@ mod tests {
         assert_eq!(p.steps, 60_001);
         assert_eq!(p.dsac.unwrap().params(), &DsacParams::paper());
         assert_eq!(p.dmsac.unwrap().params(), &DmsacParams::paper());
+        assert_eq!(p.fuzzy.unwrap().params(), &FuzzyParams::paper());
     }
 
     #[test]
