@@ -23,7 +23,7 @@ use super::{EMBEDDED_TARGET, cargo, ensure_target};
 /// is not listed here fails the check: every controller needs a budget.
 const BUDGETS: [(&str, u64); 3] = [("dsac_f32", 600), ("dmsac_f32", 450), ("fuzzy_f32", 450)];
 /// Controllers the firmware must report.
-const REQUIRED: [&str; 2] = ["dsac_f32", "dmsac_f32"];
+const REQUIRED: [&str; 3] = ["dsac_f32", "dmsac_f32", "fuzzy_f32"];
 const DSAC_STATE_BUDGET: u64 = 256;
 const QEMU_TIMEOUT: Duration = Duration::from_secs(600);
 
@@ -52,12 +52,24 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let dir = firmware_dir();
     let target_dir = dir.join("target");
 
+    // The firmware is its own workspace: the host workspace's fmt and clippy do not see it.
+    let mut fmt = cargo();
+    fmt.current_dir(&dir).args(["fmt", "--check"]);
+    super::run(fmt)?;
+    build(
+        &dir,
+        &target_dir,
+        "clippy",
+        &["--bins", "--", "-D", "warnings"],
+    )?;
+
     // The canary first (its own target dir, so the real build below stays cached): the check
     // must see the panic path that one bounds-checked index adds.
     let canary_dir = target_dir.join("canary");
     build(
         &dir,
         &canary_dir,
+        "build",
         &["--bin", NOPANIC_BIN, "--features", "panic-canary"],
     )?;
     let canary = Elf::read(&elf_path(&canary_dir, NOPANIC_BIN))?;
@@ -67,7 +79,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         );
     }
 
-    build(&dir, &target_dir, &["--bins"])?;
+    build(&dir, &target_dir, "build", &["--bins"])?;
     let nopanic = Elf::read(&elf_path(&target_dir, NOPANIC_BIN))?;
     let found = panic_symbols(&nopanic);
     if !found.is_empty() {
@@ -77,8 +89,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
         ));
     }
     println!(
-        "no_panic_symbols {NOPANIC_BIN} ok (the panic-canary build links {})",
-        panic_symbols(&canary).len()
+        "no_panic_symbols {NOPANIC_BIN} ok (its panic-canary build links: {})",
+        panic_symbols(&canary).join(", ")
     );
     let firmware_elf = elf_path(&target_dir, FIRMWARE_BIN);
     report_flash(&nopanic, &Elf::read(&firmware_elf)?)?;
@@ -108,13 +120,13 @@ fn elf_path(target_dir: &Path, bin: &str) -> PathBuf {
     target_dir.join(EMBEDDED_TARGET).join("release").join(bin)
 }
 
-/// `cargo build --release` of the firmware crate from its own folder, so that its
-/// `.cargo/config.toml` (the target) applies.
-fn build(dir: &Path, target_dir: &Path, args: &[&str]) -> Result<(), String> {
+/// `cargo <cmd> --release` of the firmware crate, run from its own folder so that its
+/// `.cargo/config.toml` applies.
+fn build(dir: &Path, target_dir: &Path, cmd: &str, args: &[&str]) -> Result<(), String> {
     let mut c = cargo();
     c.current_dir(dir)
         .args([
-            "build",
+            cmd,
             "--release",
             "--target",
             EMBEDDED_TARGET,

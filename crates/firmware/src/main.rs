@@ -20,6 +20,7 @@
 #![no_main]
 
 use core::cell::Cell;
+use core::f32::consts::TAU;
 use core::hint::black_box;
 use core::mem::size_of;
 
@@ -30,7 +31,8 @@ use cortex_m_semihosting::{debug, hprintln};
 use nalgebra::{Vector2, Vector4};
 use panic_semihosting as _;
 use sac_adapt::{
-    Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacParams, DsacState, StepOutput,
+    Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacParams, DsacState, Fuzzy, FuzzyParams,
+    FuzzyState, FuzzyTable, StepOutput, TABLE_INTERVALS,
 };
 use sac_plant::{ArmState, Elbow};
 use sac_scenario::ClosedLoop;
@@ -49,11 +51,14 @@ static DSAC_F32_REF: &[u8; REFERENCE_BYTES] =
     include_bytes!(concat!(env!("OUT_DIR"), "/dsac_f32.bin"));
 static DMSAC_F32_REF: &[u8; REFERENCE_BYTES] =
     include_bytes!(concat!(env!("OUT_DIR"), "/dmsac_f32.bin"));
+static FUZZY_F32_REF: &[u8; REFERENCE_BYTES] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/fuzzy_f32.bin"));
 
 /// Instruction budgets per controller step (issue 5), reference model, kinematics and adaptation
 /// included.
 const DSAC_BUDGET: u32 = 600;
 const DMSAC_BUDGET: u32 = 450;
+const FUZZY_BUDGET: u32 = 450;
 
 /// Under `-icount shift=0` one instruction takes 1 ns of virtual time; SysTick runs on the 25 MHz
 /// core clock of mps2-an386, so one tick is 40 instructions.
@@ -64,29 +69,98 @@ fn elapsed(t0: u32, t1: u32) -> u64 {
     u64::from(t0.wrapping_sub(t1) & 0x00FF_FFFF)
 }
 
-/// Runs `f` between two SysTick reads, returns its value and the ticks. The inputs pass through
-/// `black_box` after the first read and the output before the second, so the compiler can move
-/// none of `f`'s work out of the timed window.
+/// Runs `f(args)` between two SysTick reads and returns its value and the ticks taken.
+///
+/// `args` passes through `black_box` after the first read and the output's address before the
+/// second, so the compiler can move none of `f`'s work out of the window. `f` should call an
+/// `#[inline(never)]` function, as a firmware calls its control step from an interrupt handler:
+/// the count then includes the call, the argument set-up and the return of the output.
 #[inline(always)]
-fn timed<I, O>(input: I, f: impl FnOnce(I) -> O) -> (O, u64) {
+fn timed<A, O>(args: A, f: impl FnOnce(A) -> O) -> (O, u64) {
     let t0 = SYST::get_current();
-    let input = black_box(input);
-    let out = black_box(f(input));
+    let out = f(black_box(args));
+    black_box(&out);
     let t1 = SYST::get_current();
     (out, elapsed(t0, t1))
+}
+
+/// The same window as [`timed`] with the same kind of `args` and nothing in it: its own cost,
+/// subtracted from the timed calls (summed over a run, the 40-instruction quantisation of each
+/// window averages out).
+#[inline(always)]
+fn empty_window<A>(args: A) -> u64 {
+    let t0 = SYST::get_current();
+    black_box(black_box(args));
+    black_box(&());
+    let t1 = SYST::get_current();
+    elapsed(t0, t1)
+}
+
+/// Ticks of timed calls: the windows with the call, and the same windows empty.
+#[derive(Clone, Copy, Default)]
+struct Ticks {
+    gross: u64,
+    window: u64,
+}
+
+impl core::ops::Add for Ticks {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            gross: self.gross + o.gross,
+            window: self.window + o.window,
+        }
+    }
+}
+
+impl core::iter::Sum for Ticks {
+    fn sum<I: Iterator<Item = Self>>(iter: I) -> Self {
+        iter.fold(Self::default(), |a, b| a + b)
+    }
+}
+
+impl Ticks {
+    /// Net instructions per call over `calls` calls: `(gross − window) · 40 / calls`, rounded.
+    fn per_call(self, calls: u64) -> u64 {
+        (self.gross.saturating_sub(self.window) * INSNS_PER_TICK + calls / 2) / calls.max(1)
+    }
+}
+
+/// One control step, not inlined: what a firmware's sample interrupt would call.
+#[inline(never)]
+fn control_step<C: Controller<f32>>(
+    c: &C,
+    state: &mut C::State,
+    q: &Vector2<f32>,
+    q_dot: &Vector2<f32>,
+    u_m: &Vector4<f32>,
+) -> StepOutput<f32, C::Gains> {
+    c.step(state, q, q_dot, u_m)
+}
+
+/// One plant step, not inlined.
+#[inline(never)]
+fn plant_step(arm: &Arm, s: &ArmState<f32>, tau: &Vector2<f32>) -> ArmState<f32> {
+    arm.rk4_step(s, tau, DT)
+}
+
+/// One `sincos_f32`, not inlined.
+#[inline(never)]
+fn sincos_call(x: f32) -> (f32, f32) {
+    sac_scalar::sincos_f32(x)
 }
 
 /// A controller whose every step is timed (it forwards to the inner controller, nothing else).
 struct Timed<'a, C> {
     inner: &'a C,
-    ticks: Cell<u64>,
+    ticks: Cell<Ticks>,
 }
 
 impl<'a, C> Timed<'a, C> {
     fn new(inner: &'a C) -> Self {
         Self {
             inner,
-            ticks: Cell::new(0),
+            ticks: Cell::new(Ticks::default()),
         }
     }
 }
@@ -105,26 +179,13 @@ impl<C: Controller<f32>> Controller<f32> for Timed<'_, C> {
         q_dot: &Vector2<f32>,
         u_m: &Vector4<f32>,
     ) -> StepOutput<f32, Self::Gains> {
-        let (out, ticks) = timed((state, q, q_dot, u_m), |(s, q, qd, um)| {
-            self.inner.step(s, q, qd, um)
+        let window = empty_window((self.inner, &mut *state, q, q_dot, u_m));
+        let (out, gross) = timed((self.inner, state, q, q_dot, u_m), |(c, s, q, qd, um)| {
+            control_step(c, s, q, qd, um)
         });
-        self.ticks.set(self.ticks.get() + ticks);
+        self.ticks.set(self.ticks.get() + Ticks { gross, window });
         out
     }
-}
-
-/// The same timing window as [`Timed`] around nothing but the same `black_box`es: the
-/// measurement's own cost, in ticks summed over `STEPS` windows.
-fn overhead_ticks<S: Copy, G: Copy>(state: &mut S, out: StepOutput<f32, G>) -> u64 {
-    let (q, qd, um) = (Vector2::<f32>::zeros(), Vector2::<f32>::zeros(), Vector4::<f32>::zeros());
-    (0..STEPS)
-        .map(|_| timed((&mut *state, &q, &qd, &um), |_| out).1)
-        .sum()
-}
-
-/// Net instructions per call: `(ticks − overhead) · 40 / calls`, rounded.
-fn per_call(ticks: u64, overhead: u64, calls: u64) -> u64 {
-    (ticks.saturating_sub(overhead) * INSNS_PER_TICK + calls / 2) / calls.max(1)
 }
 
 /// The running verdict: every failed check is printed at once and makes the exit code 1.
@@ -141,12 +202,10 @@ impl Verdict {
 
 /// The `f32` values of one host record.
 fn host_record(bytes: &[u8]) -> impl Iterator<Item = f32> + '_ {
-    bytes
-        .chunks_exact(4)
-        .map(|b| match *b {
-            [a, b, c, d] => f32::from_le_bytes([a, b, c, d]),
-            _ => f32::NAN,
-        })
+    bytes.chunks_exact(4).map(|b| match *b {
+        [a, b, c, d] => f32::from_le_bytes([a, b, c, d]),
+        _ => f32::NAN,
+    })
 }
 
 /// Runs the closed loop with `controller`, compares every step with the host's `reference` and
@@ -165,15 +224,10 @@ fn check_controller<C: Controller<f32>>(
     let timed_controller = Timed::new(controller);
     let mut records = reference.chunks_exact(RECORD * 4);
     let (mut max_diff, mut mismatches, mut first_mismatch) = (0.0_f32, 0_u32, None);
-    let mut last: Option<(C::State, StepOutput<f32, C::Gains>)> = None;
     let result = shared::run(
         &timed_controller,
         s,
-        |sim: &mut ClosedLoop<'_, f32, Timed<'_, C>>| {
-            let sample = sim.step();
-            last = Some((sim.state, sample.out));
-            sample
-        },
+        |sim: &mut ClosedLoop<'_, f32, Timed<'_, C>>| sim.step(),
         |n, rec| {
             let host = records.next().unwrap_or(&[]);
             let mut values = host_record(host);
@@ -184,7 +238,11 @@ fn check_controller<C: Controller<f32>>(
                 if v.to_bits() != h.to_bits() {
                     mismatches += 1;
                     first_mismatch.get_or_insert(n);
-                    max_diff = if d > max_diff || d.is_nan() { d } else { max_diff };
+                    max_diff = if d > max_diff || d.is_nan() {
+                        d
+                    } else {
+                        max_diff
+                    };
                 }
             }
         },
@@ -196,12 +254,7 @@ fn check_controller<C: Controller<f32>>(
             return;
         }
     };
-    let Some((mut scratch, out)) = last else {
-        verdict.fail(format_args!("{name}: no step ran"));
-        return;
-    };
-    let overhead = overhead_ticks(&mut scratch, out);
-    let insns = per_call(timed_controller.ticks.get(), overhead, u64::from(STEPS));
+    let insns = timed_controller.ticks.get().per_call(u64::from(STEPS));
     hprintln!("insns_per_step {} {}", name, insns);
     hprintln!("max_abs_diff_vs_host {} {}", name, max_diff);
     if mismatches > 0 {
@@ -237,7 +290,7 @@ fn check_rk4(s: &Setup, verdict: &mut Verdict) {
         Err(e) => return verdict.fail(format_args!("rk4: {e}")),
     };
     let mut arm: ArmState<f32> = start;
-    let (mut ticks, mut mismatches) = (0_u64, 0_u32);
+    let (mut ticks, mut mismatches) = (Ticks::default(), 0_u32);
     for rec in DSAC_F32_REF.chunks_exact(RECORD * 4) {
         let v: [f32; RECORD] = {
             let mut v = [f32::NAN; RECORD];
@@ -248,21 +301,23 @@ fn check_rk4(s: &Setup, verdict: &mut Verdict) {
         };
         let [t1, t2, _, _, _, _, q1, q2, qd1, qd2] = v;
         let tau = Vector2::new(t1, t2);
-        let (next, t) = timed((&arm, &tau), |(a, tau)| s.arm.rk4_step(a, tau, DT));
-        ticks += t;
+        let window = empty_window((&s.arm, &arm, &tau));
+        let (next, gross) = timed((&s.arm, &arm, &tau), |(p, a, tau)| plant_step(p, a, tau));
+        ticks = ticks + Ticks { gross, window };
         let host = [q1, q2, qd1, qd2];
         let chip = [next.q.x, next.q.y, next.q_dot.x, next.q_dot.y];
-        if chip.iter().zip(host).any(|(c, h)| c.to_bits() != h.to_bits()) {
+        if chip
+            .iter()
+            .zip(host)
+            .any(|(c, h)| c.to_bits() != h.to_bits())
+        {
             mismatches += 1;
         }
         arm = next;
     }
-    let overhead: u64 = (0..STEPS)
-        .map(|_| timed((&arm, &Vector2::<f32>::zeros()), |(a, _)| *a).1)
-        .sum();
     hprintln!(
         "insns_per_step rk4_f32 {}",
-        per_call(ticks, overhead, u64::from(STEPS))
+        ticks.per_call(u64::from(STEPS))
     );
     if mismatches > 0 {
         verdict.fail(format_args!(
@@ -274,14 +329,16 @@ fn check_rk4(s: &Setup, verdict: &mut Verdict) {
 /// The cost of `sincos_f32` on angles spread over the arm's range (−2π..2π).
 fn check_sincos() {
     const CALLS: u32 = 4096;
-    let angle = |i: u32| (i as f32) * (4.0 * core::f32::consts::PI / CALLS as f32) - 6.28;
-    let ticks: u64 = (0..CALLS)
-        .map(|i| timed(angle(i), sac_scalar::sincos_f32).1)
+    let angle = |i: u32| (i as f32) * (2.0 * TAU / CALLS as f32) - TAU;
+    let ticks: Ticks = (0..CALLS)
+        .map(|i| Ticks {
+            window: empty_window(angle(i)),
+            gross: timed(angle(i), sincos_call).1,
+        })
         .sum();
-    let overhead: u64 = (0..CALLS).map(|i| timed(angle(i), |x| (x, x)).1).sum();
     hprintln!(
         "insns_per_call sincos_f32 {}",
-        per_call(ticks, overhead, u64::from(CALLS))
+        ticks.per_call(u64::from(CALLS))
     );
 }
 
@@ -310,6 +367,13 @@ fn print_sizes() {
     hprintln!("size_of DmsacState<f32> {}", size_of::<DmsacState<f32>>());
     hprintln!("size_of Dmsac<f32> {}", size_of::<Dmsac<f32, Arm>>());
     hprintln!("size_of DmsacParams<f32> {}", size_of::<DmsacParams<f32>>());
+    hprintln!("size_of FuzzyState<f32> {}", size_of::<FuzzyState<f32>>());
+    hprintln!("size_of Fuzzy<f32> {}", size_of::<Fuzzy<f32, Arm>>());
+    hprintln!("size_of FuzzyParams<f32> {}", size_of::<FuzzyParams<f32>>());
+    hprintln!(
+        "size_of FuzzyTable<f32> {}",
+        size_of::<FuzzyTable<f32, TABLE_INTERVALS>>()
+    );
 }
 
 #[entry]
@@ -326,7 +390,12 @@ fn main() -> ! {
         None => verdict.fail(format_args!("the core peripherals are already taken")),
     }
     check_clock(&mut verdict);
-    hprintln!("steps {} dt {} simulated_s {}", STEPS, DT, STEPS as f32 * DT);
+    hprintln!(
+        "steps {} dt {} simulated_s {}",
+        STEPS,
+        DT,
+        STEPS as f32 * DT
+    );
     match shared::setup() {
         Ok(s) => {
             check_controller(
@@ -345,6 +414,15 @@ fn main() -> ! {
                 DMSAC_F32_REF,
                 host::DMSAC_F32_STATE,
                 DMSAC_BUDGET,
+                &mut verdict,
+            );
+            check_controller(
+                "fuzzy_f32",
+                &s.fuzzy,
+                &s,
+                FUZZY_F32_REF,
+                host::FUZZY_F32_STATE,
+                FUZZY_BUDGET,
                 &mut verdict,
             );
             check_rk4(&s, &mut verdict);

@@ -7,7 +7,7 @@
 
 use core::fmt::{self, Debug, Write};
 
-use sac_adapt::{Controller, Dmsac, DmsacParams, Dsac, DsacParams, ParamError};
+use sac_adapt::{Controller, Dmsac, DmsacParams, Dsac, DsacParams, Fuzzy, FuzzyParams, ParamError};
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm, Unreachable};
 use sac_scenario::{ClosedLoop, Sample, SquarePath};
 
@@ -33,6 +33,8 @@ pub struct Setup {
     pub dsac: Dsac<f32, Arm>,
     /// Case 1, DMSAC with the paper's gains.
     pub dmsac: Dmsac<f32, Arm>,
+    /// Case 2, the fuzzy controller with the project's h_i, table evaluation.
+    pub fuzzy: Fuzzy<f32, Arm>,
 }
 
 /// Why the scenario could not be set up.
@@ -73,6 +75,7 @@ pub fn setup() -> Result<Setup, SetupError> {
         path: SquarePath::paper(),
         dsac: DsacParams::paper().build(arm)?,
         dmsac: DmsacParams::paper().build(arm)?,
+        fuzzy: FuzzyParams::paper().build(arm)?,
     })
 }
 
@@ -80,7 +83,16 @@ pub fn setup() -> Result<Setup, SetupError> {
 pub fn record<G>(sample: &Sample<f32, G>, next: &ArmState<f32>) -> [f32; RECORD] {
     let (tau, y_m) = (sample.out.tau, sample.out.y_m);
     [
-        tau.x, tau.y, y_m.x, y_m.y, y_m.z, y_m.w, next.q.x, next.q.y, next.q_dot.x, next.q_dot.y,
+        tau.x,
+        tau.y,
+        y_m.x,
+        y_m.y,
+        y_m.z,
+        y_m.w,
+        next.q.x,
+        next.q.y,
+        next.q_dot.x,
+        next.q_dot.y,
     ]
 }
 

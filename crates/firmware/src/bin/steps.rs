@@ -9,6 +9,8 @@
 //! `unwrap_failed`, …) is left. The `panic-canary` feature adds one bounds-checked index, to show
 //! that the check finds a panic path when there is one.
 //!
+//! The builders are in the same ELF, so the check covers them too (they return errors instead).
+//!
 //! Each step sits in its own `#[inline(never)]` function (`sac_fw_step_<controller>`), so its
 //! code size can be read from the symbol table too.
 #![no_std]
@@ -20,8 +22,8 @@ use core::panic::PanicInfo;
 use cortex_m_rt::entry;
 use nalgebra::{Vector2, Vector4};
 use sac_adapt::{
-    Dmsac, DmsacParams, DmsacState, Dsac, DsacGains, DsacParams, DsacState, GainElements,
-    StepOutput,
+    Dmsac, DmsacParams, DmsacState, Dsac, DsacGains, DsacParams, DsacState, Fuzzy, FuzzyGains,
+    FuzzyParams, FuzzyState, GainElements, StepOutput,
 };
 use sac_plant::{ArmParams, TwoLinkArm};
 
@@ -51,6 +53,18 @@ fn sac_fw_step_dmsac_f32(
     c.step(s, q, q_dot, u_m)
 }
 
+/// One fuzzy step (table evaluation, as configured by `FuzzyParams::paper()`).
+#[inline(never)]
+fn sac_fw_step_fuzzy_f32(
+    c: &Fuzzy<f32, Arm>,
+    s: &mut FuzzyState<f32>,
+    q: &Vector2<f32>,
+    q_dot: &Vector2<f32>,
+    u_m: &Vector4<f32>,
+) -> StepOutput<f32, FuzzyGains<f32>> {
+    c.step(s, q, q_dot, u_m)
+}
+
 /// Builds the controllers; the builders return errors instead of panicking, and an error here
 /// just parks the core (a real firmware would report it).
 #[entry]
@@ -58,15 +72,17 @@ fn main() -> ! {
     let Ok(arm) = TwoLinkArm::new(black_box(ArmParams::<f32>::paper())) else {
         park()
     };
-    let (Ok(dsac), Ok(dmsac)) = (
+    let (Ok(dsac), Ok(dmsac), Ok(fuzzy)) = (
         black_box(DsacParams::<f32>::paper()).build(arm),
         black_box(DmsacParams::<f32>::paper()).build(arm),
+        black_box(FuzzyParams::<f32>::paper()).build(arm),
     ) else {
         park()
     };
     let q0 = black_box(Vector2::new(-1.5_f32, 0.28));
     let mut dsac_state = dsac.initial_state(&q0);
     let mut dmsac_state = dmsac.initial_state(&q0);
+    let mut fuzzy_state = fuzzy.initial_state(&q0);
     loop {
         let (q, q_dot, u_m) = black_box((q0, Vector2::zeros(), Vector4::zeros()));
         black_box(sac_fw_step_dsac_f32(
@@ -83,7 +99,18 @@ fn main() -> ! {
             &q_dot,
             &u_m,
         ));
+        black_box(sac_fw_step_fuzzy_f32(
+            black_box(&fuzzy),
+            &mut fuzzy_state,
+            &q,
+            &q_dot,
+            &u_m,
+        ));
         #[cfg(feature = "panic-canary")]
+        #[allow(
+            clippy::indexing_slicing,
+            reason = "the canary: a deliberate bounds check"
+        )]
         {
             let table = [1_u8, 2, 3];
             black_box(table[black_box(7_usize)]);
