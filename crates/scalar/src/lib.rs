@@ -102,8 +102,10 @@ pub fn sincos_f32(x: f32) -> (f32, f32) {
     let ax = x.abs();
     // `as` saturates (NaN → 0): no panic, no undefined behaviour.
     let mut octant = (ax * FOUR_OVER_PI) as u32;
-    // Round the octant up to even, so that z ∈ [−π/4, π/4].
-    octant += octant & 1;
+    // Round the octant up to even, so that z ∈ [−π/4, π/4]. Wrapping: for ±∞ the octant is
+    // u32::MAX and wraps to 0 (the result is NaN either way); a plain `+=` would panic there in
+    // builds with overflow checks.
+    octant = octant.wrapping_add(octant & 1);
     let y = octant as f32;
     let z = ((ax - y * DP1) - y * DP2) - y * DP3;
     let zz = z * z;
