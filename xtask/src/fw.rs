@@ -531,14 +531,12 @@ impl Elf {
         let mut i = 0;
         while let Some(f) = found.get(i).cloned() {
             i += 1;
-            for target in self
+            let targets = self
                 .code(&f)
                 .map(|c| thumb_branch_targets(f.addr, c))
-                .unwrap_or_default()
-            {
-                if let Some(callee) = self.function_at(target)
-                    && !found.iter().any(|s| s.addr == callee.addr)
-                {
+                .unwrap_or_default();
+            for callee in targets.into_iter().filter_map(|t| self.function_at(t)) {
+                if !found.iter().any(|s| s.addr == callee.addr) {
                     found.push(callee.clone());
                 }
             }
