@@ -211,7 +211,8 @@ pub struct Sample<T: Real, G> {
     pub n: u32,
     /// Its time t = n T \[s\].
     pub t: T,
-    /// The arm as measured at t (before the torque was applied).
+    /// The arm's state at t, before the torque was applied (what the controller measured, unless
+    /// [`ClosedLoop::step_with`]'s `sense` hook changed that).
     pub arm: ArmState<T>,
     /// The command u_m(t).
     pub u_m: Vector4<T>,
@@ -261,17 +262,45 @@ impl<'a, T: Real, C: Controller<T>> ClosedLoop<'a, T, C> {
         self.n
     }
 
+    /// Replaces the simulated plant from the next step on (e.g. a payload picked up mid-run). The
+    /// controller keeps the kinematics it was built with; only the simulated dynamics change.
+    pub fn set_plant(&mut self, plant: &'a TwoLinkArm<T>) {
+        self.plant = plant;
+    }
+
+    /// The simulated plant in use.
+    pub fn plant(&self) -> &'a TwoLinkArm<T> {
+        self.plant
+    }
+
     /// One step at t = nT: u_m(t), the controller's step on the measured arm, then one RK4 step
     /// of the plant with τ held. Returns what the step saw and did.
+    ///
+    /// The same as [`step_with`](Self::step_with) with identity hooks.
     #[inline]
     pub fn step(&mut self) -> Sample<T, C::Gains> {
+        self.step_with(|arm| *arm, |tau| *tau)
+    }
+
+    /// One step with fault-injection hooks: the controller sees `sense(arm)` instead of the arm's
+    /// true state (noise, dropouts, NaN bursts), and the plant is driven by `actuate(τ)` instead of
+    /// the controller's torque τ (saturation, delay, disturbance). The returned [`Sample`] holds the
+    /// arm's *true* state and the controller's *commanded* torque (`out.tau`).
+    #[inline]
+    pub fn step_with(
+        &mut self,
+        sense: impl FnOnce(&ArmState<T>) -> ArmState<T>,
+        actuate: impl FnOnce(&Vector2<T>) -> Vector2<T>,
+    ) -> Sample<T, C::Gains> {
         let t = T::of_u32(self.n) * self.dt;
         let u_m = self.path.sample(t);
         let arm = self.arm;
+        let measured = sense(&arm);
         let out = self
             .controller
-            .step(&mut self.state, &arm.q, &arm.q_dot, &u_m);
-        self.arm = self.plant.rk4_step(&arm, &out.tau, self.dt);
+            .step(&mut self.state, &measured.q, &measured.q_dot, &u_m);
+        let applied = actuate(&out.tau);
+        self.arm = self.plant.rk4_step(&arm, &applied, self.dt);
         let sample = Sample {
             n: self.n,
             t,
@@ -378,5 +407,50 @@ mod tests {
             bad([f64::INFINITY, 0.0], 1.0, 1.0),
             Err(ParamError::NonFinite("center"))
         );
+    }
+
+    #[test]
+    fn step_with_identity_hooks_is_step_and_the_hooks_reach_controller_and_plant() {
+        let arm = TwoLinkArm::new(sac_plant::ArmParams::<f64>::paper()).unwrap();
+        let dsac = sac_adapt::DsacParams::paper().build(arm).unwrap();
+        let path = SquarePath::paper();
+        let mut a = ClosedLoop::start(&dsac, &arm, &path, 1e-3, Elbow::Positive).unwrap();
+        let mut b = a.clone();
+        for _ in 0..500 {
+            assert_eq!(a.step(), b.step_with(|s| *s, |t| *t));
+        }
+        assert_eq!(a.arm, b.arm);
+        // A dead actuator: the plant coasts under zero torque; the controller still commands one.
+        let mut c = a.clone();
+        let s = c.step_with(|s| *s, |_| Vector2::zeros());
+        assert!(s.out.tau.norm() > 0.0);
+        assert_eq!(c.arm, arm.rk4_step(&a.arm, &Vector2::zeros(), 1e-3));
+        let mut driven = a.clone();
+        driven.step();
+        assert_ne!(c.arm, driven.arm);
+        // A sensor offset changes what the controller sees, not the true state in the sample.
+        let mut d = a.clone();
+        let s = d.step_with(
+            |s| ArmState {
+                q: s.q + Vector2::new(0.01, 0.0),
+                q_dot: s.q_dot,
+            },
+            |t| *t,
+        );
+        let reference = a.clone().step();
+        assert_eq!(s.arm, reference.arm);
+        assert_ne!(s.out.tau, reference.out.tau);
+        // A heavier plant moves less under the same torque.
+        let heavy = TwoLinkArm::new(sac_plant::ArmParams {
+            mass: [3.0, 3.0],
+            ..sac_plant::ArmParams::paper()
+        })
+        .unwrap();
+        let (mut e, mut f) = (a.clone(), a.clone());
+        f.set_plant(&heavy);
+        assert_eq!(f.plant(), &heavy);
+        let (se, sf) = (e.step(), f.step());
+        assert_eq!(se.out, sf.out);
+        assert!((f.arm.q_dot - a.arm.q_dot).norm() < (e.arm.q_dot - a.arm.q_dot).norm());
     }
 }
