@@ -6,7 +6,8 @@ use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real};
 
 use crate::gain::{AdaptiveGain, GainElements, GainFields};
-use crate::tracking::{StepOutput, measure, torque};
+use crate::guard::{Fault, Limits, hold_growth, inputs_finite};
+use crate::tracking::{StepOutput, finish, measure};
 use crate::tustin::TustinState;
 
 /// The parameters of a DMSAC controller: the builder ([`build`](Self::build) validates and names
@@ -25,6 +26,8 @@ pub struct DmsacParams<T> {
     pub gamma_ie: [T; 4],
     /// σ_e: leakage of K_Ie (eq. 22).
     pub sigma_e: [T; 4],
+    /// Optional torque and gain limits ([`Limits::none`] in the preset; see [`guard`](crate::guard)).
+    pub limits: Limits<T>,
 }
 
 impl<T: Real> DmsacParams<T> {
@@ -39,12 +42,14 @@ impl<T: Real> DmsacParams<T> {
             gamma_pe: d(120.0, 15.0),
             gamma_ie: d(180.0, 30.0),
             sigma_e: [T::of(0.018); 4],
+            limits: Limits::none(),
         }
     }
 
     /// Validates the parameters and builds the controller for the arm `kinematics`.
     pub fn build<K: Kinematics<T>>(self, kinematics: K) -> Result<Dmsac<T, K>, ParamError> {
         let model = ReferenceModel::new(self.omega_n, self.zeta, self.dt)?;
+        self.limits.validate()?;
         let k_e = AdaptiveGain::new(
             &GainFields {
                 gamma_p: "gamma_pe",
@@ -115,7 +120,7 @@ impl<T: Real, K: Kinematics<T>> Dmsac<T, K> {
         DmsacState::at_rest(p.x, p.y)
     }
 
-    /// One control step, in the same order as [`Dsac::step`](crate::Dsac::step).
+    /// One control step, guarded and ordered as [`Dsac::step`](crate::Dsac::step).
     #[inline]
     pub fn step(
         &self,
@@ -124,19 +129,32 @@ impl<T: Real, K: Kinematics<T>> Dmsac<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, GainElements<T>> {
-        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
         let x_m = state.x_m;
-        let e_y = x_m - y;
-        let gains = self.k_e.step(&mut state.k_ie, &e_y.component_mul(&e_y));
-        let (force, tau) = torque(&jacobian, &gains.total().component_mul(&e_y));
-        state.x_m = self.model.step(&x_m, u_m);
-        StepOutput {
-            tau,
-            force,
-            e_y,
-            y_m: x_m,
-            gains,
+        if !inputs_finite(q, q_dot, u_m) {
+            return StepOutput::ignored(x_m, Fault::NonFiniteInput);
         }
+        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
+        let e_y = x_m - y;
+        let limits = &self.params.limits;
+        let (gains, k_ie) = self.k_e.next(&state.k_ie, &e_y.component_mul(&e_y), limits);
+        let x_m_next = self.model.step(&x_m, u_m);
+        let v = gains.total().component_mul(&e_y);
+        let Some(out) = finish(limits, &jacobian, &v, e_y, x_m, &x_m_next, gains) else {
+            return StepOutput::ignored(x_m, Fault::NonFiniteResult);
+        };
+        state.x_m = x_m_next;
+        state.k_ie = hold_growth(out.saturated, &state.k_ie, k_ie);
+        out
+    }
+
+    /// Restarts adaptation: integral gains and remembered regressors to zero (x_m kept).
+    pub fn reset_adaptation(&self, state: &mut DmsacState<T>) {
+        state.k_ie = TustinState::default();
+    }
+
+    /// Re-seeds the reference model at the measured output [Γ(q); J(q) q̇] (bumpless start).
+    pub fn reseed(&self, state: &mut DmsacState<T>, q: &Vector2<T>, q_dot: &Vector2<T>) {
+        state.x_m = measure(&self.kinematics, q, q_dot).0;
     }
 }
 

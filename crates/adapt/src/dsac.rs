@@ -6,7 +6,8 @@ use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real};
 
 use crate::gain::{AdaptiveGain, GainElements, GainFields};
-use crate::tracking::{StepOutput, measure, torque};
+use crate::guard::{Fault, Limits, hold_growth, inputs_finite};
+use crate::tracking::{StepOutput, finish, measure};
 use crate::tustin::TustinState;
 
 /// The parameters of a DSAC controller: the builder. Every field is public; [`build`](Self::build)
@@ -40,6 +41,8 @@ pub struct DsacParams<T> {
     pub gamma_iu: [T; 4],
     /// σ_u: leakage of K_Iu (eq. 28).
     pub sigma_u: [T; 4],
+    /// Optional torque and gain limits ([`Limits::none`] in the preset; see [`guard`](crate::guard)).
+    pub limits: Limits<T>,
 }
 
 impl<T: Real> DsacParams<T> {
@@ -61,12 +64,14 @@ impl<T: Real> DsacParams<T> {
             gamma_pu: c(100.0),
             gamma_iu: c(100.0),
             sigma_u: c(0.5),
+            limits: Limits::none(),
         }
     }
 
     /// Validates the parameters and builds the controller for the arm `kinematics`.
     pub fn build<K: Kinematics<T>>(self, kinematics: K) -> Result<Dsac<T, K>, ParamError> {
         let model = ReferenceModel::new(self.omega_n, self.zeta, self.dt)?;
+        self.limits.validate()?;
         let fields = |gamma_p, gamma_i, sigma| GainFields {
             gamma_p,
             gamma_i,
@@ -180,7 +185,7 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
         DsacState::at_rest(p.x, p.y)
     }
 
-    /// One control step at t = nT, in SPEC §8's order: output y and error e_y = y_m\[n\] − y;
+    /// One control step at t = nT, guarded as [`guard`](crate::guard) describes, in SPEC §8's order: output y and error e_y = y_m\[n\] − y;
     /// regressors e_i e_i, e_i x_mi, e_i u_mi; P gains and Tustin I gains (eqs. 22, 25–28);
     /// τ\[n\] = Jᵀ F (eq. 18); then the reference model advances to x_m\[n+1\] with `u_m` held.
     ///
@@ -194,26 +199,41 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, DsacGains<T>> {
-        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
         let x_m = state.x_m;
-        let e_y = x_m - y;
-        let gains = DsacGains {
-            e: self.k_e.step(&mut state.k_ie, &e_y.component_mul(&e_y)),
-            x: self.k_x.step(&mut state.k_ix, &e_y.component_mul(&x_m)),
-            u: self.k_u.step(&mut state.k_iu, &e_y.component_mul(u_m)),
-        };
-        let v = gains.e.total().component_mul(&e_y)
-            + gains.x.total().component_mul(&x_m)
-            + gains.u.total().component_mul(u_m);
-        let (force, tau) = torque(&jacobian, &v);
-        state.x_m = self.model.step(&x_m, u_m);
-        StepOutput {
-            tau,
-            force,
-            e_y,
-            y_m: x_m,
-            gains,
+        if !inputs_finite(q, q_dot, u_m) {
+            return StepOutput::ignored(x_m, Fault::NonFiniteInput);
         }
+        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
+        let e_y = x_m - y;
+        let limits = &self.params.limits;
+        let (e, k_ie) = self.k_e.next(&state.k_ie, &e_y.component_mul(&e_y), limits);
+        let (x, k_ix) = self.k_x.next(&state.k_ix, &e_y.component_mul(&x_m), limits);
+        let (u, k_iu) = self.k_u.next(&state.k_iu, &e_y.component_mul(u_m), limits);
+        let v = e.total().component_mul(&e_y)
+            + x.total().component_mul(&x_m)
+            + u.total().component_mul(u_m);
+        let x_m_next = self.model.step(&x_m, u_m);
+        let gains = DsacGains { e, x, u };
+        let Some(out) = finish(limits, &jacobian, &v, e_y, x_m, &x_m_next, gains) else {
+            return StepOutput::ignored(x_m, Fault::NonFiniteResult);
+        };
+        state.x_m = x_m_next;
+        state.k_ie = hold_growth(out.saturated, &state.k_ie, k_ie);
+        state.k_ix = hold_growth(out.saturated, &state.k_ix, k_ix);
+        state.k_iu = hold_growth(out.saturated, &state.k_iu, k_iu);
+        out
+    }
+
+    /// Restarts adaptation: integral gains and remembered regressors to zero (x_m kept).
+    pub fn reset_adaptation(&self, state: &mut DsacState<T>) {
+        state.k_ie = TustinState::default();
+        state.k_ix = TustinState::default();
+        state.k_iu = TustinState::default();
+    }
+
+    /// Re-seeds the reference model at the measured output [Γ(q); J(q) q̇] (bumpless start).
+    pub fn reseed(&self, state: &mut DsacState<T>, q: &Vector2<T>, q_dot: &Vector2<T>) {
+        state.x_m = measure(&self.kinematics, q, q_dot).0;
     }
 }
 

@@ -3,6 +3,7 @@
 use nalgebra::Vector4;
 use sac_scalar::{ParamError, Real, check_each, check_non_negative};
 
+use crate::guard::Limits;
 use crate::tustin::{Tustin, TustinState};
 
 /// The adaptation law of one gain matrix, element form (SPEC §5 **Reading**):
@@ -63,16 +64,19 @@ impl<T: Real> AdaptiveGain<T> {
         })
     }
 
-    /// Adapts from `regressor` (e_i s_i) and returns this step's elements.
+    /// Adapts from `regressor` (e_i s_i): this step's elements and the integral state to keep
+    /// if the step goes through. With bounded gains, both parts are clipped to ±`limits.gain`
+    /// (the integral state too, so it cannot wind beyond the bound).
     #[inline]
-    pub(crate) fn step(
+    pub(crate) fn next(
         &self,
-        state: &mut TustinState<T, 4>,
+        state: &TustinState<T, 4>,
         regressor: &Vector4<T>,
-    ) -> GainElements<T> {
-        GainElements {
-            p: self.gamma_p.component_mul(regressor),
-            i: self.integral.step(state, regressor),
-        }
+        limits: &Limits<T>,
+    ) -> (GainElements<T>, TustinState<T, 4>) {
+        let mut integral = self.integral.next(state, regressor);
+        integral.k = limits.bound_gains(integral.k);
+        let p = limits.bound_gains(self.gamma_p.component_mul(regressor));
+        (GainElements { p, i: integral.k }, integral)
     }
 }

@@ -6,6 +6,7 @@ mod dmsac;
 mod dsac;
 mod fuzzy;
 mod gain;
+pub mod guard;
 mod tracking;
 mod tustin;
 
@@ -16,6 +17,7 @@ pub use fuzzy::{
     TABLE_INTERVALS,
 };
 pub use gain::{AdaptiveGain, GainElements};
+pub use guard::{Fault, Limits};
 pub use sac_plant::Kinematics;
 pub use sac_scalar::{ParamError, Real};
 pub use tracking::{Controller, StepOutput};

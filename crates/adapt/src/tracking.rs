@@ -5,6 +5,8 @@ use nalgebra::{Matrix2, Vector2, Vector4};
 use sac_plant::Kinematics;
 use sac_scalar::Real;
 
+use crate::guard::{Fault, Limits, results_finite};
+
 /// The plant output y = [Γ(q); J(q) q̇] (eq. 8) and the Jacobian it came from.
 #[inline]
 pub(crate) fn measure<T: Real, K: Kinematics<T>>(
@@ -38,6 +40,55 @@ pub struct StepOutput<T: Real, G> {
     pub y_m: Vector4<T>,
     /// The controller's gains at this step.
     pub gains: G,
+    /// `Some` when the step was ignored (τ = 0, state untouched; see [`guard`](crate::guard)).
+    pub fault: Option<Fault>,
+    /// `true` when a torque limit clipped τ (integral gains were then not allowed to grow).
+    pub saturated: bool,
+}
+
+impl<T: Real, G: Default> StepOutput<T, G> {
+    /// The output of an ignored step: zero torque and force, zero error, the unchanged model
+    /// output, zero gains, and the reason.
+    pub(crate) fn ignored(y_m: Vector4<T>, fault: Fault) -> Self {
+        Self {
+            tau: Vector2::zeros(),
+            force: Vector2::zeros(),
+            e_y: Vector4::zeros(),
+            y_m,
+            gains: G::default(),
+            fault: Some(fault),
+            saturated: false,
+        }
+    }
+}
+
+/// The end of every controller step: F and τ from the per-channel signals `v`, the check that
+/// the step's results are finite (`None` if not: the caller then ignores the step), and the
+/// torque limits.
+#[inline]
+pub(crate) fn finish<T: Real, G>(
+    limits: &Limits<T>,
+    jacobian: &Matrix2<T>,
+    v: &Vector4<T>,
+    e_y: Vector4<T>,
+    y_m: Vector4<T>,
+    x_m_next: &Vector4<T>,
+    gains: G,
+) -> Option<StepOutput<T, G>> {
+    let (force, tau) = torque(jacobian, v);
+    if !results_finite(&tau, x_m_next) {
+        return None;
+    }
+    let (tau, saturated) = limits.saturate(&tau);
+    Some(StepOutput {
+        tau,
+        force,
+        e_y,
+        y_m,
+        gains,
+        fault: None,
+        saturated,
+    })
 }
 
 /// What the simulation harness, the firmware and the benchmarks need of any controller here:

@@ -6,7 +6,7 @@
 )] // hand-written reference formulas
 
 use nalgebra::{Matrix2, Vector2, Vector4};
-use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams, Kinematics, ParamError};
+use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams, Kinematics, Limits, ParamError};
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
 use sac_refmodel::ReferenceModel;
 
@@ -35,6 +35,7 @@ fn test_params() -> DsacParams<f64> {
         gamma_pu: [9.0, 8.0, 7.0, 6.0],
         gamma_iu: [1.25, 2.25, 3.25, 4.25],
         sigma_u: [0.0, 0.5, 1.5, 2.5],
+        limits: Limits::none(),
     }
 }
 

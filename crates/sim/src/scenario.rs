@@ -394,6 +394,7 @@ impl LoadedScenario {
                     gamma_pu: d.gamma_pu,
                     gamma_iu: d.gamma_iu,
                     sigma_u: d.sigma_u,
+                    limits: sac_adapt::Limits::none(),
                 }
                 .build(arm)
                 .map_err(|e| with_model("dsac", e))
@@ -409,6 +410,7 @@ impl LoadedScenario {
                     gamma_pe: d.gamma_pe,
                     gamma_ie: d.gamma_ie,
                     sigma_e: d.sigma_e,
+                    limits: sac_adapt::Limits::none(),
                 }
                 .build(arm)
                 .map_err(|e| with_model("dmsac", e))
@@ -427,6 +429,7 @@ impl LoadedScenario {
                         EvaluationName::Exact => Evaluation::Exact,
                         EvaluationName::Table => Evaluation::Table,
                     },
+                    limits: sac_adapt::Limits::none(),
                 }
                 .build(arm)
                 .map_err(|e| with_model("fuzzy", e))

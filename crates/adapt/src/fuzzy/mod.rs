@@ -15,7 +15,8 @@ use sac_plant::Kinematics;
 use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real, check_each, check_positive};
 
-use crate::tracking::{StepOutput, measure, torque};
+use crate::guard::{Fault, Limits, inputs_finite};
+use crate::tracking::{StepOutput, finish, measure};
 
 /// How the controller evaluates its fuzzy systems.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -47,6 +48,8 @@ pub struct FuzzyParams<T> {
     pub output_scale: [T; 4],
     /// Exact or table evaluation of the fuzzy systems.
     pub evaluation: Evaluation,
+    /// Optional torque and gain limits ([`Limits::none`] in the preset; see [`guard`](crate::guard)).
+    pub limits: Limits<T>,
 }
 
 impl<T: Real> FuzzyParams<T> {
@@ -72,6 +75,7 @@ impl<T: Real> FuzzyParams<T> {
             input_range: d(2.0, 10.0),
             output_scale: d(12800.0, 380.0),
             evaluation: Evaluation::Table,
+            limits: Limits::none(),
         }
     }
 
@@ -80,6 +84,7 @@ impl<T: Real> FuzzyParams<T> {
     /// controller for the arm `kinematics`.
     pub fn build<K: Kinematics<T>>(self, kinematics: K) -> Result<Fuzzy<T, K>, ParamError> {
         let model = ReferenceModel::new(self.omega_n, self.zeta, self.dt)?;
+        self.limits.validate()?;
         let range = check_each("input_range", self.input_range, check_positive)?;
         let scale = check_each("output_scale", self.output_scale, check_positive)?;
         let g = range.map(|r| T::one() / r);
@@ -223,20 +228,38 @@ impl<T: Real, K: Kinematics<T>> Fuzzy<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, FuzzyGains<T>> {
-        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
         let x_m = state.x_m;
-        let e_y = x_m - y;
-        let phi = self.g.component_mul(&e_y).map(|z| self.phi(z));
-        let gain = self.h.component_mul(&phi);
-        let (force, tau) = torque(&jacobian, &gain.component_mul(&e_y));
-        state.x_m = self.model.step(&x_m, u_m);
-        StepOutput {
-            tau,
-            force,
-            e_y,
-            y_m: x_m,
-            gains: FuzzyGains { phi, gain },
+        if !inputs_finite(q, q_dot, u_m) {
+            return StepOutput::ignored(x_m, Fault::NonFiniteInput);
         }
+        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
+        let e_y = x_m - y;
+        let limits = &self.params.limits;
+        let phi = self.g.component_mul(&e_y).map(|z| self.phi(z));
+        let gain = limits.bound_gains(self.h.component_mul(&phi));
+        let x_m_next = self.model.step(&x_m, u_m);
+        let v = gain.component_mul(&e_y);
+        let Some(out) = finish(
+            limits,
+            &jacobian,
+            &v,
+            e_y,
+            x_m,
+            &x_m_next,
+            FuzzyGains { phi, gain },
+        ) else {
+            return StepOutput::ignored(x_m, Fault::NonFiniteResult);
+        };
+        state.x_m = x_m_next;
+        out
+    }
+
+    /// The fuzzy controller's gains are memoryless: there is no adaptation state to reset.
+    pub fn reset_adaptation(&self, _state: &mut FuzzyState<T>) {}
+
+    /// Re-seeds the reference model at the measured output [Γ(q); J(q) q̇] (bumpless start).
+    pub fn reseed(&self, state: &mut FuzzyState<T>, q: &Vector2<T>, q_dot: &Vector2<T>) {
+        state.x_m = measure(&self.kinematics, q, q_dot).0;
     }
 }
 
