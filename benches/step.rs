@@ -1,0 +1,170 @@
+//! Group `step`: the cost of one controller step (reference model, kinematics, adaptation,
+//! torque) and of one plant RK4 step, on a ring of realistic inputs recorded from the paper's
+//! closed-loop run, every input and output `black_box`ed. `step/dsac_c` is the same DSAC step in
+//! plain C (crates/c-baseline), on the same inputs.
+//!
+//! Each controller keeps its state from step to step, as in a real loop; the inputs change every
+//! step. The fuzzy controllers run on a ring from their own (table) run; `fuzzy_exact_f64` is the
+//! centroid by quadrature. What is kept of the output is τ (the C step returns only τ; the Rust
+//! step's other fields are copies of intermediate values a caller may read or ignore).
+
+mod common;
+
+use common::{Input, RING, arm_f32, arm_f64, record};
+use criterion::{Criterion, criterion_group, criterion_main};
+use nalgebra::{Vector2, Vector4};
+use sac_adapt::{Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams};
+use sac_c_baseline::CDsac;
+use sac_plant::ArmState;
+use std::hint::black_box;
+
+/// The ring in f32 (each value rounded once).
+struct Input32 {
+    q: Vector2<f32>,
+    q_dot: Vector2<f32>,
+    u_m: Vector4<f32>,
+}
+
+fn to_f32(ring: &[Input]) -> Vec<Input32> {
+    ring.iter()
+        .map(|i| Input32 {
+            q: i.q.cast(),
+            q_dot: i.q_dot.cast(),
+            u_m: i.u_m.cast(),
+        })
+        .collect()
+}
+
+/// Benchmarks `ctrl.step` over the ring, the state carried from step to step.
+fn bench_controller<T, C>(
+    c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    id: &str,
+    ctrl: &C,
+    ring: &[(Vector2<T>, Vector2<T>, Vector4<T>)],
+) where
+    T: sac_adapt::Real,
+    C: Controller<T>,
+{
+    let first = ring.first().expect("a non-empty ring");
+    let mut state = ctrl.initial_state(&first.0);
+    let mut i = 0usize;
+    c.bench_function(id, |b| {
+        b.iter(|| {
+            let (q, q_dot, u_m) = &ring[i & (RING - 1)];
+            i = i.wrapping_add(1);
+            let out = ctrl.step(&mut state, black_box(q), black_box(q_dot), black_box(u_m));
+            black_box(out.tau)
+        })
+    });
+}
+
+fn step(c: &mut Criterion) {
+    let arm = arm_f64();
+    let arm32 = arm_f32();
+    let dsac = DsacParams::paper()
+        .build(arm)
+        .expect("paper gains are valid");
+    let dsac32 = DsacParams::<f32>::paper()
+        .build(arm32)
+        .expect("paper gains are valid");
+    let dmsac = DmsacParams::paper()
+        .build(arm)
+        .expect("paper gains are valid");
+    let dmsac32 = DmsacParams::<f32>::paper()
+        .build(arm32)
+        .expect("paper gains are valid");
+
+    let fuzzy_table = FuzzyParams::paper()
+        .build(arm)
+        .expect("paper fuzzy is valid");
+    let fuzzy_table32 = FuzzyParams::<f32>::paper()
+        .build(arm32)
+        .expect("paper fuzzy is valid");
+    let fuzzy_exact = FuzzyParams {
+        evaluation: Evaluation::Exact,
+        ..FuzzyParams::paper()
+    }
+    .build(arm)
+    .expect("paper fuzzy is valid");
+
+    let dsac_ring = record(&dsac);
+    let dmsac_ring = record(&dmsac);
+    let fuzzy_ring = record(&fuzzy_table);
+    let f64_ring = |r: &[Input]| -> Vec<_> { r.iter().map(|i| (i.q, i.q_dot, i.u_m)).collect() };
+    let f32_ring = |r: &[Input]| -> Vec<_> {
+        to_f32(r)
+            .into_iter()
+            .map(|i| (i.q, i.q_dot, i.u_m))
+            .collect()
+    };
+
+    let mut g = c.benchmark_group("step");
+    bench_controller(&mut g, "dsac_f64", &dsac, &f64_ring(&dsac_ring));
+    bench_controller(&mut g, "dsac_f32", &dsac32, &f32_ring(&dsac_ring));
+    bench_controller(&mut g, "dmsac_f64", &dmsac, &f64_ring(&dmsac_ring));
+    bench_controller(&mut g, "dmsac_f32", &dmsac32, &f32_ring(&dmsac_ring));
+    bench_controller(
+        &mut g,
+        "fuzzy_table_f64",
+        &fuzzy_table,
+        &f64_ring(&fuzzy_ring),
+    );
+    bench_controller(
+        &mut g,
+        "fuzzy_table_f32",
+        &fuzzy_table32,
+        &f32_ring(&fuzzy_ring),
+    );
+    bench_controller(
+        &mut g,
+        "fuzzy_exact_f64",
+        &fuzzy_exact,
+        &f64_ring(&fuzzy_ring),
+    );
+
+    // The C baseline on the same inputs, as plain arrays (no conversion inside the loop).
+    {
+        let cdsac = CDsac::from_rust(&dsac);
+        let c_ring: Vec<([f64; 2], [f64; 2], [f64; 4])> = dsac_ring
+            .iter()
+            .map(|i| (i.q.into(), i.q_dot.into(), i.u_m.into()))
+            .collect();
+        let mut state = cdsac.initial_state(&c_ring[0].0);
+        let mut i = 0usize;
+        g.bench_function("dsac_c", |b| {
+            b.iter(|| {
+                let (q, q_dot, u_m) = &c_ring[i & (RING - 1)];
+                i = i.wrapping_add(1);
+                black_box(cdsac.step(&mut state, black_box(q), black_box(q_dot), black_box(u_m)))
+            })
+        });
+    }
+
+    // The plant alone: one RK4 step (four forward dynamics) from recorded states and torques.
+    {
+        let plant_ring: Vec<(ArmState<f64>, Vector2<f64>)> = dsac_ring
+            .iter()
+            .map(|i| {
+                (
+                    ArmState {
+                        q: i.q,
+                        q_dot: i.q_dot,
+                    },
+                    i.tau,
+                )
+            })
+            .collect();
+        let mut i = 0usize;
+        g.bench_function("plant_rk4_f64", |b| {
+            b.iter(|| {
+                let (s, tau) = &plant_ring[i & (RING - 1)];
+                i = i.wrapping_add(1);
+                black_box(arm.rk4_step(black_box(s), black_box(tau), black_box(common::DT)))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, step);
+criterion_main!(benches);
