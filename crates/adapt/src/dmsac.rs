@@ -6,8 +6,8 @@ use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real};
 
 use crate::gain::{AdaptiveGain, GainElements, GainFields};
-use crate::guard::{Fault, Limits, hold_growth, inputs_finite};
-use crate::tracking::{StepOutput, finish, measure};
+use crate::guard::{Limits, hold_growth};
+use crate::tracking::{StepOutput, guarded_step, measure};
 use crate::tustin::TustinState;
 
 /// The parameters of a DMSAC controller: the builder ([`build`](Self::build) validates and names
@@ -129,21 +129,23 @@ impl<T: Real, K: Kinematics<T>> Dmsac<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, GainElements<T>> {
-        let x_m = state.x_m;
-        if !inputs_finite(q, q_dot, u_m) {
-            return StepOutput::ignored(x_m, Fault::NonFiniteInput);
-        }
-        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
-        let e_y = x_m - y;
         let limits = &self.params.limits;
-        let (gains, k_ie) = self.k_e.next(&state.k_ie, &e_y.component_mul(&e_y), limits);
-        let x_m_next = self.model.step(&x_m, u_m);
-        let v = gains.total().component_mul(&e_y);
-        let Some(out) = finish(limits, &jacobian, &v, e_y, x_m, &x_m_next, gains) else {
-            return StepOutput::ignored(x_m, Fault::NonFiniteResult);
-        };
-        state.x_m = x_m_next;
-        state.k_ie = hold_growth(out.saturated, &state.k_ie, k_ie);
+        let (out, adapted) = guarded_step(
+            &self.kinematics,
+            &self.model,
+            limits,
+            &mut state.x_m,
+            q,
+            q_dot,
+            u_m,
+            |e_y, _| {
+                let (gains, k_ie) = self.k_e.next(&state.k_ie, &e_y.component_mul(e_y), limits);
+                (gains.total().component_mul(e_y), gains, k_ie)
+            },
+        );
+        if let Some(k_ie) = adapted {
+            state.k_ie = hold_growth(out.saturated, &state.k_ie, k_ie);
+        }
         out
     }
 

@@ -6,8 +6,8 @@ use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real};
 
 use crate::gain::{AdaptiveGain, GainElements, GainFields};
-use crate::guard::{Fault, Limits, hold_growth, inputs_finite};
-use crate::tracking::{StepOutput, finish, measure};
+use crate::guard::{Limits, hold_growth};
+use crate::tracking::{StepOutput, guarded_step, measure};
 use crate::tustin::TustinState;
 
 /// The parameters of a DSAC controller: the builder. Every field is public; [`build`](Self::build)
@@ -199,28 +199,30 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, DsacGains<T>> {
-        let x_m = state.x_m;
-        if !inputs_finite(q, q_dot, u_m) {
-            return StepOutput::ignored(x_m, Fault::NonFiniteInput);
-        }
-        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
-        let e_y = x_m - y;
         let limits = &self.params.limits;
-        let (e, k_ie) = self.k_e.next(&state.k_ie, &e_y.component_mul(&e_y), limits);
-        let (x, k_ix) = self.k_x.next(&state.k_ix, &e_y.component_mul(&x_m), limits);
-        let (u, k_iu) = self.k_u.next(&state.k_iu, &e_y.component_mul(u_m), limits);
-        let v = e.total().component_mul(&e_y)
-            + x.total().component_mul(&x_m)
-            + u.total().component_mul(u_m);
-        let x_m_next = self.model.step(&x_m, u_m);
-        let gains = DsacGains { e, x, u };
-        let Some(out) = finish(limits, &jacobian, &v, e_y, x_m, &x_m_next, gains) else {
-            return StepOutput::ignored(x_m, Fault::NonFiniteResult);
-        };
-        state.x_m = x_m_next;
-        state.k_ie = hold_growth(out.saturated, &state.k_ie, k_ie);
-        state.k_ix = hold_growth(out.saturated, &state.k_ix, k_ix);
-        state.k_iu = hold_growth(out.saturated, &state.k_iu, k_iu);
+        let (out, adapted) = guarded_step(
+            &self.kinematics,
+            &self.model,
+            limits,
+            &mut state.x_m,
+            q,
+            q_dot,
+            u_m,
+            |e_y, x_m| {
+                let (e, k_ie) = self.k_e.next(&state.k_ie, &e_y.component_mul(e_y), limits);
+                let (x, k_ix) = self.k_x.next(&state.k_ix, &e_y.component_mul(x_m), limits);
+                let (u, k_iu) = self.k_u.next(&state.k_iu, &e_y.component_mul(u_m), limits);
+                let v = e.total().component_mul(e_y)
+                    + x.total().component_mul(x_m)
+                    + u.total().component_mul(u_m);
+                (v, DsacGains { e, x, u }, (k_ie, k_ix, k_iu))
+            },
+        );
+        if let Some((k_ie, k_ix, k_iu)) = adapted {
+            state.k_ie = hold_growth(out.saturated, &state.k_ie, k_ie);
+            state.k_ix = hold_growth(out.saturated, &state.k_ix, k_ix);
+            state.k_iu = hold_growth(out.saturated, &state.k_iu, k_iu);
+        }
         out
     }
 

@@ -3,9 +3,10 @@
 
 use nalgebra::{Matrix2, Vector2, Vector4};
 use sac_plant::Kinematics;
+use sac_refmodel::ReferenceModel;
 use sac_scalar::Real;
 
-use crate::guard::{Fault, Limits, results_finite};
+use crate::guard::{Fault, Limits, inputs_finite, results_finite};
 
 /// The plant output y = [Γ(q); J(q) q̇] (eq. 8) and the Jacobian it came from.
 #[inline]
@@ -62,25 +63,39 @@ impl<T: Real, G: Default> StepOutput<T, G> {
     }
 }
 
-/// The end of every controller step: F and τ from the per-channel signals `v`, the check that
-/// the step's results are finite (`None` if not: the caller then ignores the step), and the
-/// torque limits.
+/// The frame every controller step shares, in SPEC §8's order and guarded as
+/// [`guard`](crate::guard) describes: check the inputs; y, J(q) and e_y = y_m − y; the
+/// controller's `law(e_y, x_m)` gives the per-channel signals v, the gains to report and the
+/// tentative adaptation state; F, τ = Jᵀ F and x_m\[n+1\]; the result check; the torque limits.
+/// `x_m` advances only when the step goes through; the adaptation state to commit is returned
+/// (`None` for an ignored step).
 #[inline]
-pub(crate) fn finish<T: Real, G>(
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn guarded_step<T: Real, K: Kinematics<T>, G: Default, A>(
+    kinematics: &K,
+    model: &ReferenceModel<T>,
     limits: &Limits<T>,
-    jacobian: &Matrix2<T>,
-    v: &Vector4<T>,
-    e_y: Vector4<T>,
-    y_m: Vector4<T>,
-    x_m_next: &Vector4<T>,
-    gains: G,
-) -> Option<StepOutput<T, G>> {
-    let (force, tau) = torque(jacobian, v);
-    if !results_finite(&tau, x_m_next) {
-        return None;
+    x_m: &mut Vector4<T>,
+    q: &Vector2<T>,
+    q_dot: &Vector2<T>,
+    u_m: &Vector4<T>,
+    law: impl FnOnce(&Vector4<T>, &Vector4<T>) -> (Vector4<T>, G, A),
+) -> (StepOutput<T, G>, Option<A>) {
+    let y_m = *x_m;
+    if !inputs_finite(q, q_dot, u_m) {
+        return (StepOutput::ignored(y_m, Fault::NonFiniteInput), None);
+    }
+    let (y, jacobian) = measure(kinematics, q, q_dot);
+    let e_y = y_m - y;
+    let (v, gains, adaptation) = law(&e_y, &y_m);
+    let x_m_next = model.step(&y_m, u_m);
+    let (force, tau) = torque(&jacobian, &v);
+    if !results_finite(&tau, &x_m_next) {
+        return (StepOutput::ignored(y_m, Fault::NonFiniteResult), None);
     }
     let (tau, saturated) = limits.saturate(&tau);
-    Some(StepOutput {
+    *x_m = x_m_next;
+    let out = StepOutput {
         tau,
         force,
         e_y,
@@ -88,7 +103,8 @@ pub(crate) fn finish<T: Real, G>(
         gains,
         fault: None,
         saturated,
-    })
+    };
+    (out, Some(adaptation))
 }
 
 /// What the simulation harness, the firmware and the benchmarks need of any controller here:

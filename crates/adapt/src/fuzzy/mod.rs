@@ -15,8 +15,8 @@ use sac_plant::Kinematics;
 use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real, check_each, check_positive};
 
-use crate::guard::{Fault, Limits, inputs_finite};
-use crate::tracking::{StepOutput, finish, measure};
+use crate::guard::Limits;
+use crate::tracking::{StepOutput, guarded_step, measure};
 
 /// How the controller evaluates its fuzzy systems.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -228,29 +228,21 @@ impl<T: Real, K: Kinematics<T>> Fuzzy<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, FuzzyGains<T>> {
-        let x_m = state.x_m;
-        if !inputs_finite(q, q_dot, u_m) {
-            return StepOutput::ignored(x_m, Fault::NonFiniteInput);
-        }
-        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
-        let e_y = x_m - y;
         let limits = &self.params.limits;
-        let phi = self.g.component_mul(&e_y).map(|z| self.phi(z));
-        let gain = limits.bound_gains(self.h.component_mul(&phi));
-        let x_m_next = self.model.step(&x_m, u_m);
-        let v = gain.component_mul(&e_y);
-        let Some(out) = finish(
+        let (out, _) = guarded_step(
+            &self.kinematics,
+            &self.model,
             limits,
-            &jacobian,
-            &v,
-            e_y,
-            x_m,
-            &x_m_next,
-            FuzzyGains { phi, gain },
-        ) else {
-            return StepOutput::ignored(x_m, Fault::NonFiniteResult);
-        };
-        state.x_m = x_m_next;
+            &mut state.x_m,
+            q,
+            q_dot,
+            u_m,
+            |e_y, _| {
+                let phi = self.g.component_mul(e_y).map(|z| self.phi(z));
+                let gain = limits.bound_gains(self.h.component_mul(&phi));
+                (gain.component_mul(e_y), FuzzyGains { phi, gain }, ())
+            },
+        );
         out
     }
 
