@@ -19,7 +19,6 @@
 #![no_std]
 #![no_main]
 
-use core::cell::Cell;
 use core::f32::consts::TAU;
 use core::hint::black_box;
 use core::mem::size_of;
@@ -150,44 +149,6 @@ fn sincos_call(x: f32) -> (f32, f32) {
     sac_scalar::sincos_f32(x)
 }
 
-/// A controller whose every step is timed (it forwards to the inner controller, nothing else).
-struct Timed<'a, C> {
-    inner: &'a C,
-    ticks: Cell<Ticks>,
-}
-
-impl<'a, C> Timed<'a, C> {
-    fn new(inner: &'a C) -> Self {
-        Self {
-            inner,
-            ticks: Cell::new(Ticks::default()),
-        }
-    }
-}
-
-impl<C: Controller<f32>> Controller<f32> for Timed<'_, C> {
-    type State = C::State;
-    type Gains = C::Gains;
-    fn initial_state(&self, q: &Vector2<f32>) -> Self::State {
-        self.inner.initial_state(q)
-    }
-    #[inline(always)]
-    fn step(
-        &self,
-        state: &mut Self::State,
-        q: &Vector2<f32>,
-        q_dot: &Vector2<f32>,
-        u_m: &Vector4<f32>,
-    ) -> StepOutput<f32, Self::Gains> {
-        let window = empty_window((self.inner, &mut *state, q, q_dot, u_m));
-        let (out, gross) = timed((self.inner, state, q, q_dot, u_m), |(c, s, q, qd, um)| {
-            control_step(c, s, q, qd, um)
-        });
-        self.ticks.set(self.ticks.get() + Ticks { gross, window });
-        out
-    }
-}
-
 /// The running verdict: every failed check is printed at once and makes the exit code 1.
 struct Verdict {
     failures: u32,
@@ -208,8 +169,19 @@ fn host_record(bytes: &[u8]) -> impl Iterator<Item = f32> + '_ {
     })
 }
 
-/// Runs the closed loop with `controller`, compares every step with the host's `reference` and
-/// the final state with `state_fingerprint`, prints the figures and checks the `budget`.
+/// One host record as an array.
+fn host_array(bytes: &[u8]) -> [f32; RECORD] {
+    let mut v = [f32::NAN; RECORD];
+    for (d, h) in v.iter_mut().zip(host_record(bytes)) {
+        *d = h;
+    }
+    v
+}
+
+/// Runs the closed loop with `controller` (`ClosedLoop::step`, exactly as the host did), compares
+/// every step with the host's `reference` and the final state with `state_fingerprint`; then
+/// times the controller's steps on the same trajectory ([`time_controller`]). Prints the figures
+/// and checks the `budget`.
 fn check_controller<C: Controller<f32>>(
     name: &str,
     controller: &C,
@@ -221,13 +193,12 @@ fn check_controller<C: Controller<f32>>(
 ) where
     C::State: core::fmt::Debug,
 {
-    let timed_controller = Timed::new(controller);
     let mut records = reference.chunks_exact(RECORD * 4);
     let (mut max_diff, mut mismatches, mut first_mismatch) = (0.0_f32, 0_u32, None);
     let result = shared::run(
-        &timed_controller,
+        controller,
         s,
-        |sim: &mut ClosedLoop<'_, f32, Timed<'_, C>>| sim.step(),
+        |sim: &mut ClosedLoop<'_, f32, C>| sim.step(),
         |n, rec| {
             let host = records.next().unwrap_or(&[]);
             let mut values = host_record(host);
@@ -254,7 +225,19 @@ fn check_controller<C: Controller<f32>>(
             return;
         }
     };
-    let insns = timed_controller.ticks.get().per_call(u64::from(STEPS));
+    let insns = match time_controller(controller, s, reference) {
+        Ok((ticks, 0)) => ticks.per_call(u64::from(STEPS)),
+        Ok((_, differ)) => {
+            verdict.fail(format_args!(
+                "{name}: {differ} replayed steps differ from the run"
+            ));
+            u64::MAX
+        }
+        Err(e) => {
+            verdict.fail(format_args!("{name}: {e}"));
+            u64::MAX
+        }
+    };
     hprintln!("insns_per_step {} {}", name, insns);
     hprintln!("max_abs_diff_vs_host {} {}", name, max_diff);
     if mismatches > 0 {
@@ -282,6 +265,37 @@ fn check_controller<C: Controller<f32>>(
     }
 }
 
+/// Replays `controller`'s steps along the host's trajectory in `reference` — step n sees the arm
+/// state the host recorded after step n − 1 and u_m(nT), as in the closed loop — and times each
+/// call. Returns the ticks and the number of steps whose τ is not the recorded one bit for bit
+/// (none, when the closed loop matched: the replay computes the same thing).
+fn time_controller<C: Controller<f32>>(
+    controller: &C,
+    s: &Setup,
+    reference: &[u8; REFERENCE_BYTES],
+) -> Result<(Ticks, u32), sac_plant::Unreachable> {
+    let mut arm = ClosedLoop::start(controller, &s.arm, &s.path, DT, Elbow::Positive)?.arm;
+    let mut state = controller.initial_state(&arm.q);
+    let (mut ticks, mut differ) = (Ticks::default(), 0_u32);
+    for (n, rec) in (0_u32..).zip(reference.chunks_exact(RECORD * 4)) {
+        let [t1, t2, _, _, _, _, q1, q2, qd1, qd2] = host_array(rec);
+        // As `ClosedLoop::step`: t = n·T, computed as a product.
+        let u_m = s.path.sample(n as f32 * DT);
+        let args = (controller, &mut state, &arm.q, &arm.q_dot, &u_m);
+        let window = empty_window((args.0, &mut *args.1, args.2, args.3, args.4));
+        let (out, gross) = timed(args, |(c, st, q, qd, um)| control_step(c, st, q, qd, um));
+        ticks = ticks + Ticks { gross, window };
+        if out.tau.x.to_bits() != t1.to_bits() || out.tau.y.to_bits() != t2.to_bits() {
+            differ += 1;
+        }
+        arm = ArmState {
+            q: Vector2::new(q1, q2),
+            q_dot: Vector2::new(qd1, qd2),
+        };
+    }
+    Ok((ticks, differ))
+}
+
 /// Replays the plant's RK4 steps along the host's DSAC trajectory (its arm states and torques),
 /// timing each and checking it lands on the host's next state bit for bit.
 fn check_rk4(s: &Setup, verdict: &mut Verdict) {
@@ -292,14 +306,7 @@ fn check_rk4(s: &Setup, verdict: &mut Verdict) {
     let mut arm: ArmState<f32> = start;
     let (mut ticks, mut mismatches) = (Ticks::default(), 0_u32);
     for rec in DSAC_F32_REF.chunks_exact(RECORD * 4) {
-        let v: [f32; RECORD] = {
-            let mut v = [f32::NAN; RECORD];
-            for (d, h) in v.iter_mut().zip(host_record(rec)) {
-                *d = h;
-            }
-            v
-        };
-        let [t1, t2, _, _, _, _, q1, q2, qd1, qd2] = v;
+        let [t1, t2, _, _, _, _, q1, q2, qd1, qd2] = host_array(rec);
         let tau = Vector2::new(t1, t2);
         let window = empty_window((&s.arm, &arm, &tau));
         let (next, gross) = timed((&s.arm, &arm, &tau), |(p, a, tau)| plant_step(p, a, tau));
