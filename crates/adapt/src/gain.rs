@@ -32,7 +32,7 @@ pub struct GainElements<T: Real> {
 
 impl<T: Real> GainElements<T> {
     /// The total gain elements k_P,i + k_I,i.
-    #[inline]
+    #[inline(always)]
     pub fn total(&self) -> Vector4<T> {
         self.p + self.i
     }
@@ -67,7 +67,7 @@ impl<T: Real> AdaptiveGain<T> {
     /// Adapts from `regressor` (e_i s_i): this step's elements and the integral state to keep
     /// if the step goes through. With bounded gains, both parts are clipped to ±`limits.gain`
     /// (the integral state too, so it cannot wind beyond the bound).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn next(
         &self,
         state: &TustinState<T, 4>,

@@ -58,14 +58,14 @@ impl<T: Real> Limits<T> {
     }
 
     /// `true` when `gain` is finite, i.e. gain elements must be clamped.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn bounds_gains(&self) -> bool {
         self.gain.finite()
     }
 
     /// τ clipped to ±`torque`, and whether any joint was clipped. NaN passes through unclipped
     /// (callers have rejected non-finite τ before).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn saturate(&self, tau: &Vector2<T>) -> (Vector2<T>, bool) {
         let (x, sx) = clip(tau.x, self.torque[0]);
         let (y, sy) = clip(tau.y, self.torque[1]);
@@ -75,7 +75,7 @@ impl<T: Real> Limits<T> {
     /// Every element of `v` clipped to ±`gain` (when gains are bounded). A non-finite element
     /// becomes NaN, never a bound: it must still reach τ, where the step's result check catches
     /// it (a clipped infinity would hide an overflowed regressor in the state).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn bound_gains(&self, v: Vector4<T>) -> Vector4<T> {
         if !self.bounds_gains() {
             return v;
@@ -98,7 +98,7 @@ impl<T: Real> Default for Limits<T> {
 }
 
 /// `x` clipped to [−limit, limit] and whether it was; NaN in, NaN out, never a bound.
-#[inline]
+#[inline(always)]
 fn clip<T: Real>(x: T, limit: T) -> (T, bool) {
     if x > limit {
         (limit, true)
@@ -119,24 +119,30 @@ pub enum Fault {
 }
 
 /// `true` when every measured and commanded value is finite.
-#[inline]
+#[inline(always)]
 pub(crate) fn inputs_finite<T: Real>(q: &Vector2<T>, q_dot: &Vector2<T>, u_m: &Vector4<T>) -> bool {
-    q.iter()
-        .chain(q_dot.iter())
-        .chain(u_m.iter())
-        .all(|v| v.finite())
+    all_finite(q.iter().chain(q_dot.iter()).chain(u_m.iter()))
+}
+
+/// `true` when every value is finite, without a branch per value: v − v is 0 for a finite v and
+/// NaN for NaN or ±∞, and a sum of zeros and NaNs is NaN exactly when one term is (it cannot
+/// overflow). Same answer as `all(finite)`, about half the instructions on a Cortex-M4F.
+#[inline(always)]
+#[allow(clippy::eq_op, reason = "v - v is the point: 0 when finite, NaN otherwise")]
+fn all_finite<'a, T: Real>(values: impl Iterator<Item = &'a T>) -> bool {
+    values.fold(T::zero(), |acc, &v| acc + (v - v)) == T::zero()
 }
 
 /// `true` when τ and the next reference state are finite. A non-finite gain or regressor
 /// always reaches τ (0 · NaN and 0 · ∞ are NaN), so these six values vouch for the whole state.
-#[inline]
+#[inline(always)]
 pub(crate) fn results_finite<T: Real>(tau: &Vector2<T>, x_m_next: &Vector4<T>) -> bool {
-    tau.iter().chain(x_m_next.iter()).all(|v| v.finite())
+    all_finite(tau.iter().chain(x_m_next.iter()))
 }
 
 /// Anti-windup: while the output saturates, an integral element keeps its previous value where
 /// the update would grow it in magnitude. The regressor memory always advances.
-#[inline]
+#[inline(always)]
 pub(crate) fn hold_growth<T: Real>(
     saturated: bool,
     old: &TustinState<T, 4>,

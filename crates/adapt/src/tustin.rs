@@ -71,14 +71,14 @@ impl<T: Real, const N: usize> Tustin<T, N> {
 
     /// The state after one sample with input `u` = u\[n\]; its `k` is k\[n\]. Pure: the caller
     /// decides whether to keep it (the controllers' guards may not).
-    #[inline]
+    #[inline(always)]
     pub fn next(&self, state: &TustinState<T, N>, u: &SVector<T, N>) -> TustinState<T, N> {
         let k = self.pole.component_mul(&state.k) + self.gain.component_mul(&(u + state.u_prev));
         TustinState { k, u_prev: *u }
     }
 
     /// Advances every element by one sample with input `u` = u\[n\]; returns k\[n\].
-    #[inline]
+    #[inline(always)]
     pub fn step(&self, state: &mut TustinState<T, N>, u: &SVector<T, N>) -> SVector<T, N> {
         *state = self.next(state, u);
         state.k
