@@ -128,7 +128,10 @@ pub(crate) fn inputs_finite<T: Real>(q: &Vector2<T>, q_dot: &Vector2<T>, u_m: &V
 /// NaN for NaN or ±∞, and a sum of zeros and NaNs is NaN exactly when one term is (it cannot
 /// overflow). Same answer as `all(finite)`, about half the instructions on a Cortex-M4F.
 #[inline(always)]
-#[allow(clippy::eq_op, reason = "v - v is the point: 0 when finite, NaN otherwise")]
+#[allow(
+    clippy::eq_op,
+    reason = "v - v is the point: 0 when finite, NaN otherwise"
+)]
 fn all_finite<'a, T: Real>(values: impl Iterator<Item = &'a T>) -> bool {
     values.fold(T::zero(), |acc, &v| acc + (v - v)) == T::zero()
 }
