@@ -3,6 +3,7 @@
 //! * `sim [ARGS]` — run the simulation harness, optimised (`sac-sim`'s own `--help` lists ARGS).
 //! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build.
 
+mod bench;
 mod fw;
 
 use std::env;
@@ -22,6 +23,7 @@ fn main() -> ExitCode {
         "sim" => sim(rest),
         "ci" => ci(),
         "fw" => fw::run(rest),
+        "bench" => bench::run(rest),
         "help" | "--help" | "-h" => {
             println!("usage: cargo xtask <sim [ARGS] | ci>");
             Ok(())
@@ -130,6 +132,7 @@ fn ci() -> Result<(), String> {
     }
     run(cross)?;
     fw::run(&[])?;
+    run(cargo_with(&["bench", "--no-run"]))?;
     eprintln!("xtask ci: all checks passed");
     Ok(())
 }
