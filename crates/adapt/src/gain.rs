@@ -75,8 +75,12 @@ impl<T: Real> AdaptiveGain<T> {
         limits: &Limits<T>,
     ) -> (GainElements<T>, TustinState<T, 4>) {
         let mut integral = self.integral.next(state, regressor);
-        integral.k = limits.bound_gains(integral.k);
-        let p = limits.bound_gains(self.gamma_p.component_mul(regressor));
+        let mut p = self.gamma_p.component_mul(regressor);
+        // One test of the bound per gain; the unbounded presets pay nothing else.
+        if limits.bounds_gains() {
+            integral.k = limits.clip_gains(integral.k);
+            p = limits.clip_gains(p);
+        }
         (GainElements { p, i: integral.k }, integral)
     }
 }

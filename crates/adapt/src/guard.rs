@@ -77,9 +77,17 @@ impl<T: Real> Limits<T> {
     /// it (a clipped infinity would hide an overflowed regressor in the state).
     #[inline(always)]
     pub(crate) fn bound_gains(&self, v: Vector4<T>) -> Vector4<T> {
-        if !self.bounds_gains() {
-            return v;
+        if self.bounds_gains() {
+            self.clip_gains(v)
+        } else {
+            v
         }
+    }
+
+    /// Every element of `v` clipped to ±`gain`, non-finite elements made NaN (see
+    /// [`bound_gains`](Self::bound_gains)); for callers that tested [`bounds_gains`](Self::bounds_gains).
+    #[inline(always)]
+    pub(crate) fn clip_gains(&self, v: Vector4<T>) -> Vector4<T> {
         let nan = T::zero() / T::zero();
         v.map(|e| {
             if e.finite() {
