@@ -1,6 +1,7 @@
 //! The desktop harness of the sac controllers: scenario files ([`scenario`]), closed-loop runs
 //! ([`run`]), figures of merit ([`metrics`]), CSV / JSON outputs written atomically ([`output`]),
-//! figures ([`plot`]), the report ([`report`]) and the command line ([`cli`]).
+//! figures ([`plot`]), the report ([`report`]), fault injection ([`faults`]), Monte Carlo
+//! campaigns ([`campaign`]) and the command line ([`cli`]).
 //!
 //! ```
 //! use sac_sim::run::{ControllerName, run_all};
@@ -13,7 +14,9 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod campaign;
 pub mod cli;
+pub mod faults;
 pub mod metrics;
 pub mod output;
 pub mod plot;

@@ -26,33 +26,73 @@ pub struct Metrics {
 
 /// Computes the metrics of `rows` on `path`.
 pub fn metrics(rows: &[Row], path: &SquarePath<f64>) -> Metrics {
-    let mut overshoot = [0.0_f64; 3];
-    let (mut sq, mut sq_model, mut max_error) = (0.0, 0.0, 0.0_f64);
-    let mut peak = [0.0_f64; 2];
-    let side = path.side_time();
+    let mut acc = MetricsAccumulator::new(path);
     for r in rows {
-        let p = Vector2::new(r.x, r.y);
-        let e = (p - Vector2::new(r.xd, r.yd)).norm();
-        sq += e * e;
-        max_error = max_error.max(e);
-        sq_model += (p - Vector2::new(r.xm, r.ym)).norm_squared();
-        peak = [peak[0].max(r.tau1.abs()), peak[1].max(r.tau2.abs())];
-        for (k, o) in (1..=3).zip(overshoot.iter_mut()) {
-            let start = side * f64::from(k);
-            if r.t >= start && r.t < start + side {
-                let d_in = path.side_velocity(k as usize - 1).normalize();
-                *o = o.max((p - path.corner(k as usize)).dot(&d_in));
-            }
+        acc.push(r);
+    }
+    acc.finish()
+}
+
+/// The metrics computed row by row, for runs too long to keep their rows (campaigns, long runs):
+/// pushing every row and finishing gives exactly [`metrics`] of those rows.
+#[derive(Clone, Debug)]
+pub struct MetricsAccumulator<'a> {
+    path: &'a SquarePath<f64>,
+    overshoot: [f64; 3],
+    sq: f64,
+    sq_model: f64,
+    max_error: f64,
+    peak: [f64; 2],
+    steps: usize,
+}
+
+impl<'a> MetricsAccumulator<'a> {
+    /// No rows yet.
+    pub fn new(path: &'a SquarePath<f64>) -> Self {
+        Self {
+            path,
+            overshoot: [0.0; 3],
+            sq: 0.0,
+            sq_model: 0.0,
+            max_error: 0.0,
+            peak: [0.0; 2],
+            steps: 0,
         }
     }
-    let n = rows.len().max(1) as f64;
-    Metrics {
-        overshoot_m: overshoot,
-        rms_error_m: (sq / n).sqrt(),
-        max_error_m: max_error,
-        rms_model_error_m: (sq_model / n).sqrt(),
-        peak_torque_nm: peak,
-        steps: rows.len(),
+
+    /// Adds one row.
+    pub fn push(&mut self, r: &Row) {
+        let p = Vector2::new(r.x, r.y);
+        let e = (p - Vector2::new(r.xd, r.yd)).norm();
+        self.sq += e * e;
+        self.max_error = self.max_error.max(e);
+        self.sq_model += (p - Vector2::new(r.xm, r.ym)).norm_squared();
+        self.peak = [
+            self.peak[0].max(r.tau1.abs()),
+            self.peak[1].max(r.tau2.abs()),
+        ];
+        let side = self.path.side_time();
+        for (k, o) in (1..=3).zip(self.overshoot.iter_mut()) {
+            let start = side * f64::from(k);
+            if r.t >= start && r.t < start + side {
+                let d_in = self.path.side_velocity(k as usize - 1).normalize();
+                *o = o.max((p - self.path.corner(k as usize)).dot(&d_in));
+            }
+        }
+        self.steps += 1;
+    }
+
+    /// The metrics of every row pushed.
+    pub fn finish(&self) -> Metrics {
+        let n = self.steps.max(1) as f64;
+        Metrics {
+            overshoot_m: self.overshoot,
+            rms_error_m: (self.sq / n).sqrt(),
+            max_error_m: self.max_error,
+            rms_model_error_m: (self.sq_model / n).sqrt(),
+            peak_torque_nm: self.peak,
+            steps: self.steps,
+        }
     }
 }
 
@@ -108,7 +148,9 @@ mod tests {
         ];
         let rms = (e.iter().map(|v| v * v).sum::<f64>() / 4.0).sqrt();
         assert!((m.rms_error_m - rms).abs() < 1e-12);
-        assert!((m.max_error_m - e[1]).abs() < 1e-12);
+        // The largest error is at 31 s (and again at 46 s): |(0.1, 0.84)|.
+        assert!((m.max_error_m - e[2]).abs() < 1e-12);
+        assert!(e[2] > e[1]);
         assert_eq!(m.rms_model_error_m, 0.0);
         assert_eq!(m.peak_torque_nm, [46.0, 23.0]);
         assert_eq!(m.steps, 4);

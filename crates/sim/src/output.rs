@@ -17,11 +17,18 @@ pub fn write_csv(path: &Path, run: &Run) -> io::Result<()> {
     w.flush()
 }
 
-/// `metrics.json`: `{ "<controller>": { …Metrics } }`.
-pub fn write_metrics(path: &Path, runs: &[Run]) -> io::Result<()> {
+/// `metrics.json`: `{ "<controller>": { …Metrics } }`; with `faulted`, each controller's object
+/// also has `fault_steps` (the steps at which the controller reported a fault).
+pub fn write_metrics(path: &Path, runs: &[Run], faulted: bool) -> io::Result<()> {
     let map: serde_json::Map<String, serde_json::Value> = runs
         .iter()
-        .map(|r| serde_json::to_value(r.metrics).map(|v| (r.controller.as_str().to_string(), v)))
+        .map(|r| {
+            let mut v = serde_json::to_value(r.metrics)?;
+            if let (true, Some(o)) = (faulted, v.as_object_mut()) {
+                o.insert("fault_steps".into(), r.fault_steps.into());
+            }
+            Ok::<_, serde_json::Error>((r.controller.as_str().to_string(), v))
+        })
         .collect::<Result<_, _>>()?;
     let mut text = serde_json::to_string_pretty(&map)?;
     text.push('\n');

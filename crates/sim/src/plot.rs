@@ -446,3 +446,136 @@ pub fn write_membership_figure<K: Kinematics<f64>>(
     );
     Ok(())
 }
+
+/// A campaign's sorted-CDF panel: for each controller, the fraction of runs whose metric is at
+/// most x, against x on a logarithmic axis. Runs whose metric is not finite never count, so a
+/// curve that stops below 1 shows the unbounded runs.
+fn cdf_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_desc: &str,
+    curves: &[(ControllerName, Vec<f64>, usize)],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    // Values below 0.1 mm are drawn at 0.1 mm (a log axis has no zero).
+    const FLOOR: f64 = 1e-4;
+    let (lo, hi) = curves
+        .iter()
+        .flat_map(|(_, v, _)| v.iter().copied())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v.max(FLOOR)), h.max(v.max(FLOOR)))
+        });
+    let (lo, hi) = if lo.is_finite() {
+        (lo / 1.25, hi * 1.25)
+    } else {
+        (FLOOR, 1.0)
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FAMILY, 26))
+        .margin(18)
+        .x_label_area_size(55)
+        .y_label_area_size(80)
+        .build_cartesian_2d((lo..hi).log_scale(), 0.0..1.02)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc("fraction of runs ≤ x")
+        .label_style((FAMILY, 17))
+        .axis_desc_style((FAMILY, 20))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(err)?;
+    for (name, values, total) in curves {
+        let n = (*total).max(1) as f64;
+        let mut points = Vec::with_capacity(2 * values.len());
+        for (k, v) in values.iter().enumerate() {
+            let x = v.max(FLOOR);
+            points.push((x, k as f64 / n));
+            points.push((x, (k + 1) as f64 / n));
+        }
+        let color = color(*name);
+        chart
+            .draw_series(LineSeries::new(points, color.stroke_width(2)))
+            .map_err(err)?
+            .label(name.label())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, 18))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+/// `campaign-errors`: the distributions of RMS error and of the largest corner overshoot over a
+/// campaign's runs, one sorted-CDF curve per controller.
+fn campaign_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    meta: &crate::campaign::CampaignMeta,
+    records: &[crate::campaign::RunRecord],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
+    type Pick = fn(&crate::campaign::ControllerResult) -> Option<f64>;
+    let panels: [(&DrawingArea<DB, Shift>, &str, &str, Pick); 2] = [
+        (
+            &left,
+            "RMS position error over each run",
+            "RMS |p − p_d| [m]",
+            |c| c.rms_error_m,
+        ),
+        (
+            &right,
+            "largest corner overshoot of each run",
+            "max overshoot [m]",
+            |c| c.max_overshoot_m,
+        ),
+    ];
+    for (area, title, x_desc, pick) in panels {
+        let curves: Vec<(ControllerName, Vec<f64>, usize)> = meta
+            .controllers
+            .iter()
+            .enumerate()
+            .filter_map(|(k, name)| {
+                let c = ControllerName::parse(name)?;
+                let mut v: Vec<f64> = records
+                    .iter()
+                    .filter_map(|r| r.results.get(k).and_then(pick))
+                    .collect();
+                v.sort_by(f64::total_cmp);
+                Some((c, v, records.len()))
+            })
+            .collect();
+        let title = format!("{title} ({} runs, seed {})", meta.runs, meta.seed);
+        cdf_panel(area, &title, x_desc, &curves)?;
+    }
+    Ok(())
+}
+
+/// Writes `campaign-errors.png` and `.svg` into `dir`.
+pub fn write_campaign_figure(
+    dir: &Path,
+    meta: &crate::campaign::CampaignMeta,
+    records: &[crate::campaign::RunRecord],
+) -> DrawResult {
+    register_font();
+    render!(
+        dir,
+        "campaign-errors",
+        (1600, 700),
+        campaign_figure(meta, records)
+    );
+    Ok(())
+}

@@ -7,7 +7,8 @@ use sac_plant::Kinematics;
 use sac_scenario::ClosedLoop;
 use serde::Serialize;
 
-use crate::metrics::{Metrics, metrics};
+use crate::faults::{Actuator, FaultPlan, Sensor};
+use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::scenario::Prepared;
 
 /// The controllers the harness runs, by the names scenario sections and `--controller` use.
@@ -110,6 +111,12 @@ pub struct Run {
     pub max_abs_gain: f64,
     /// The figures of merit.
     pub metrics: Metrics,
+    /// Steps at which the controller reported a fault (and ignored its input).
+    pub fault_steps: u64,
+    /// Steps at which a torque limit clipped the controller's output.
+    pub saturated_steps: u64,
+    /// `true` when every logged joint state and torque stayed finite.
+    pub finite: bool,
 }
 
 /// The size of a controller's gains, to check they stay bounded.
@@ -136,24 +143,63 @@ impl GainSize for DsacGains<f64> {
     }
 }
 
-/// Runs one controller over the prepared scenario.
+/// Runs one controller over the prepared scenario, with the scenario's `[faults]` if it has any.
 pub fn simulate<C>(controller: &C, p: &Prepared, name: ControllerName) -> Run
 where
     C: Controller<f64>,
     C::Gains: GainSize,
 {
-    // The path's start is checked reachable when the scenario is prepared.
-    let mut sim = match ClosedLoop::start(controller, &p.arm, &p.path, p.dt, p.elbow) {
+    simulate_with(controller, p, name, p.faults.as_ref(), true)
+}
+
+/// Runs one controller over the prepared scenario with the faults `faults` (`None`: the plain
+/// closed loop of [`ClosedLoop::step`]); `keep_rows = false` computes the metrics on the fly and
+/// returns no rows (for campaigns and long runs).
+pub fn simulate_with<C>(
+    controller: &C,
+    p: &Prepared,
+    name: ControllerName,
+    faults: Option<&FaultPlan>,
+    keep_rows: bool,
+) -> Run
+where
+    C: Controller<f64>,
+    C::Gains: GainSize,
+{
+    let plant = faults.map_or(&p.arm, |f| &f.plant);
+    // The path's start is checked reachable (by the simulated plant too) when the scenario is
+    // prepared; campaign draws do not change link lengths.
+    let mut sim = match ClosedLoop::start(controller, plant, &p.path, p.dt, p.elbow) {
         Ok(s) => s,
         Err(e) => unreachable!("start corner checked reachable: {e}"),
     };
-    let mut rows = Vec::with_capacity(p.steps as usize);
+    let mut hooks = faults.map(|f| (f, Sensor::new(f), Actuator::new(f)));
+    let mut rows = Vec::with_capacity(if keep_rows { p.steps as usize } else { 0 });
+    let mut acc = MetricsAccumulator::new(&p.path);
     let mut max_abs_gain = 0.0_f64;
+    let (mut fault_steps, mut saturated_steps, mut finite) = (0_u64, 0_u64, true);
     for _ in 0..p.steps {
-        let s = sim.step();
-        let y = p.arm.output(&s.arm.q, &s.arm.q_dot);
+        let s = match &mut hooks {
+            None => sim.step(),
+            Some((plan, sensor, actuator)) => {
+                let t = f64::from(sim.n()) * p.dt;
+                sim.set_plant(plan.plant_at(t));
+                sim.step_with(|a| sensor.measure(t, a), |tau| actuator.apply(t, tau))
+            }
+        };
+        // The true end-effector, by the simulated arm's own kinematics.
+        let y = sim.plant().output(&s.arm.q, &s.arm.q_dot);
         max_abs_gain = max_abs_gain.max(s.out.gains.max_abs());
-        rows.push(Row {
+        fault_steps += u64::from(s.out.fault.is_some());
+        saturated_steps += u64::from(s.out.saturated);
+        finite &= s
+            .arm
+            .q
+            .iter()
+            .chain(s.arm.q_dot.iter())
+            .chain(s.out.tau.iter())
+            .all(|v| v.is_finite());
+        let row = Row {
             t: f64::from(s.n) * p.dt,
             q1: s.arm.q.x,
             q2: s.arm.q.y,
@@ -173,25 +219,50 @@ where
             yd_dot: s.u_m.w,
             tau1: s.out.tau.x,
             tau2: s.out.tau.y,
-        });
+        };
+        acc.push(&row);
+        if keep_rows {
+            rows.push(row);
+        }
     }
-    let metrics = metrics(&rows, &p.path);
     Run {
         controller: name,
         rows,
         max_abs_gain,
-        metrics,
+        metrics: acc.finish(),
+        fault_steps,
+        saturated_steps,
+        finite,
     }
 }
 
 /// Runs the named controllers the scenario configures, in the order given.
 pub fn run_all(p: &Prepared, names: &[ControllerName]) -> Vec<Run> {
+    run_all_with(p, names, p.faults.as_ref(), true)
+}
+
+/// [`run_all`] with the faults `faults` and the choice to keep the rows.
+pub fn run_all_with(
+    p: &Prepared,
+    names: &[ControllerName],
+    faults: Option<&FaultPlan>,
+    keep_rows: bool,
+) -> Vec<Run> {
     names
         .iter()
         .filter_map(|&name| match name {
-            ControllerName::Dsac => p.dsac.as_ref().map(|c| simulate(c, p, name)),
-            ControllerName::Dmsac => p.dmsac.as_ref().map(|c| simulate(c, p, name)),
-            ControllerName::Fuzzy => p.fuzzy.as_ref().map(|c| simulate(c, p, name)),
+            ControllerName::Dsac => p
+                .dsac
+                .as_ref()
+                .map(|c| simulate_with(c, p, name, faults, keep_rows)),
+            ControllerName::Dmsac => p
+                .dmsac
+                .as_ref()
+                .map(|c| simulate_with(c, p, name, faults, keep_rows)),
+            ControllerName::Fuzzy => p
+                .fuzzy
+                .as_ref()
+                .map(|c| simulate_with(c, p, name, faults, keep_rows)),
         })
         .collect()
 }

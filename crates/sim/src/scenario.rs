@@ -5,13 +5,19 @@ use std::fmt;
 use std::path::Path;
 
 use nalgebra::Vector2;
-use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams, Evaluation, Fuzzy, FuzzyParams};
+use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams, Evaluation, Fuzzy, FuzzyParams, Limits};
 use sac_plant::{ArmParams, Elbow, ParamError, TwoLinkArm};
 use sac_scenario::{Corner, Direction, SquarePath};
 use serde::Deserialize;
 
+use crate::campaign::{CampaignSpec, DEFAULT_BOUND_M};
+use crate::faults::FaultPlan;
+
 /// The paper's scenario, as shipped in `crates/sim/scenarios/paper.toml`.
 pub const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
+
+/// The faults-and-uncertainty scenario, as shipped in `crates/sim/scenarios/faults.toml`.
+pub const FAULTS_TOML: &str = include_str!("../scenarios/faults.toml");
 
 /// A scenario file's contents. Every section and key is required unless documented optional.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -31,6 +37,77 @@ pub struct Scenario {
     pub dmsac: Option<DmsacSection>,
     /// `[fuzzy]`: present means "run the fuzzy controller".
     pub fuzzy: Option<FuzzySection>,
+    /// `[faults]`: optional fault injection (see `scenarios/faults.toml`).
+    pub faults: Option<FaultsSection>,
+    /// `[campaign]`: optional Monte Carlo distributions for `sac-sim campaign`.
+    pub campaign: Option<CampaignSection>,
+}
+
+/// `[faults]`: every key optional; absent means "no such fault". Documented key by key in
+/// `crates/sim/scenarios/faults.toml`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FaultsSection {
+    /// Seed of the measurement noise (default 0).
+    pub seed: Option<u64>,
+    /// Noise standard deviations of q1, q2 \[rad\], q̇1, q̇2 \[rad/s\].
+    pub noise_std: Option<[f64; 4]>,
+    /// `[start, end)` intervals \[s\] in which the measurement is frozen.
+    pub dropouts: Option<Vec<[f64; 2]>>,
+    /// `[start, end)` intervals \[s\] in which the measurement is NaN.
+    pub nan_bursts: Option<Vec<[f64; 2]>>,
+    /// Point mass at the tip \[kg\].
+    pub payload_mass: Option<f64>,
+    /// When the payload is picked up \[s\] (default 0).
+    pub payload_time: Option<f64>,
+    /// Constant joint torque disturbance \[N·m\].
+    pub disturbance_constant: Option<[f64; 2]>,
+    /// Sinusoidal joint torque disturbance amplitude \[N·m\].
+    pub disturbance_amplitude: Option<[f64; 2]>,
+    /// Its frequency \[Hz\].
+    pub disturbance_frequency: Option<[f64; 2]>,
+    /// Actuator delay in samples.
+    pub delay_steps: Option<u32>,
+    /// Per-joint torque limit \[N·m\]: the controllers' `limits.torque` and the actuator's clamp.
+    pub torque_limit: Option<[f64; 2]>,
+    /// `[faults.plant]`: the simulated plant's parameters where they differ from `[plant]`.
+    pub plant: Option<FaultsPlantSection>,
+}
+
+/// `[faults.plant]`: overrides of `[plant]` for the simulated arm only (the controllers keep
+/// `[plant]`). Every key optional.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FaultsPlantSection {
+    /// Link masses \[kg\].
+    pub mass: Option<[f64; 2]>,
+    /// Link lengths \[m\].
+    pub length: Option<[f64; 2]>,
+    /// Joint-to-centre-of-mass distances \[m\].
+    pub com: Option<[f64; 2]>,
+    /// Link inertias about their centres of mass \[kg m²\].
+    pub inertia: Option<[f64; 2]>,
+}
+
+/// `[campaign]`: the distributions a Monte Carlo campaign draws each run from. Every range is
+/// `[low, high]`, drawn uniformly; an absent key does not vary.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignSection {
+    /// A run stayed bounded when its state stayed finite and max |p − p_d| ≤ `bound_m` (default 1 m).
+    pub bound_m: Option<f64>,
+    /// Factor on each link's mass (drawn per link).
+    pub mass_scale: Option<[f64; 2]>,
+    /// Factor on each link's centre-of-mass distance (drawn per link).
+    pub com_scale: Option<[f64; 2]>,
+    /// Factor on each link's inertia (drawn per link); default: the link's mass factor.
+    pub inertia_scale: Option<[f64; 2]>,
+    /// Payload mass \[kg\] (replaces `[faults] payload_mass`).
+    pub payload_mass: Option<[f64; 2]>,
+    /// Payload time \[s\] (replaces `[faults] payload_time`).
+    pub payload_time: Option<[f64; 2]>,
+    /// Factor on all four `[faults] noise_std`.
+    pub noise_scale: Option<[f64; 2]>,
 }
 
 /// `[sim]`
@@ -235,6 +312,10 @@ pub struct Prepared {
     pub dmsac: Option<Dmsac<f64, TwoLinkArm<f64>>>,
     /// The fuzzy controller, if the scenario has `[fuzzy]`.
     pub fuzzy: Option<Fuzzy<f64, TwoLinkArm<f64>>>,
+    /// The faults to inject, if the scenario has `[faults]`.
+    pub faults: Option<FaultPlan>,
+    /// The campaign's distributions, if the scenario has `[campaign]`.
+    pub campaign: Option<CampaignSpec>,
 }
 
 impl LoadedScenario {
@@ -294,6 +375,7 @@ impl LoadedScenario {
             && s.dsac.is_none_or(|d| Some(d) == paper.dsac)
             && s.dmsac.is_none_or(|d| Some(d) == paper.dmsac)
             && s.fuzzy.is_none_or(|d| Some(d) == paper.fuzzy)
+            && s.faults.is_none()
     }
 
     fn error(&self, section: &str, key: &str, message: String) -> ScenarioError {
@@ -368,12 +450,34 @@ impl LoadedScenario {
             t.laps.unwrap_or(1),
         )
         .map_err(|e| self.param_error("trajectory", e))?;
-        self.check_reachable(&arm, &path)?;
+        self.check_reachable(&arm, &path)
+            .map_err(|m| self.error("trajectory", m.0, m.1))?;
+        let faults = s
+            .faults
+            .as_ref()
+            .map(|f| self.prepare_faults(f, &arm, &path, steps as u32))
+            .transpose()?;
+        let limits = Limits {
+            torque: faults
+                .as_ref()
+                .and_then(|f| f.torque_limit)
+                .unwrap_or(Limits::none().torque),
+            gain: f64::INFINITY,
+        };
+        let campaign = s
+            .campaign
+            .map(|c| {
+                let base = faults.as_ref().map_or(*arm.params(), |f| *f.plant.params());
+                self.prepare_campaign(&c, &base)
+            })
+            .transpose()?;
         let with_model = |section: &str, e: ParamError| {
-            // dt, omega_n and zeta live in [sim] and [reference_model], not in the controller's section.
+            // dt, omega_n and zeta live in [sim] and [reference_model], the torque limit in
+            // [faults], not in the controller's section.
             match e.field() {
                 "dt" => self.param_error("sim", e),
                 "omega_n" | "zeta" => self.param_error("reference_model", e),
+                "torque_limit" => self.param_error("faults", e),
                 _ => self.param_error(section, e),
             }
         };
@@ -394,7 +498,7 @@ impl LoadedScenario {
                     gamma_pu: d.gamma_pu,
                     gamma_iu: d.gamma_iu,
                     sigma_u: d.sigma_u,
-                    limits: sac_adapt::Limits::none(),
+                    limits,
                 }
                 .build(arm)
                 .map_err(|e| with_model("dsac", e))
@@ -410,7 +514,7 @@ impl LoadedScenario {
                     gamma_pe: d.gamma_pe,
                     gamma_ie: d.gamma_ie,
                     sigma_e: d.sigma_e,
-                    limits: sac_adapt::Limits::none(),
+                    limits,
                 }
                 .build(arm)
                 .map_err(|e| with_model("dmsac", e))
@@ -429,7 +533,7 @@ impl LoadedScenario {
                         EvaluationName::Exact => Evaluation::Exact,
                         EvaluationName::Table => Evaluation::Table,
                     },
-                    limits: sac_adapt::Limits::none(),
+                    limits,
                 }
                 .build(arm)
                 .map_err(|e| with_model("fuzzy", e))
@@ -444,6 +548,195 @@ impl LoadedScenario {
             dsac,
             dmsac,
             fuzzy,
+            faults,
+            campaign,
+        })
+    }
+
+    /// `[faults]` validated into a plan: every value finite and in range, the simulated plant a
+    /// valid arm that reaches the path, with and without the payload.
+    fn prepare_faults(
+        &self,
+        f: &FaultsSection,
+        arm: &TwoLinkArm<f64>,
+        path: &SquarePath<f64>,
+        steps: u32,
+    ) -> Result<FaultPlan, ScenarioError> {
+        let sec = "faults";
+        let each = |key: &str, v: &[f64], ok: fn(f64) -> bool, what: &str| match v
+            .iter()
+            .find(|x| !ok(**x))
+        {
+            Some(bad) => Err(self.error(sec, key, format!("must be {what} (got {bad})"))),
+            None => Ok(()),
+        };
+        let non_negative = |x: f64| x.is_finite() && x >= 0.0;
+        let mut plan = FaultPlan::none(*arm);
+        plan.seed = f.seed.unwrap_or(0);
+        if let Some(n) = f.noise_std {
+            each("noise_std", &n, non_negative, "finite numbers ≥ 0")?;
+            plan.noise_std = n;
+        }
+        for (key, intervals, target) in [
+            ("dropouts", &f.dropouts, &mut plan.dropouts),
+            ("nan_bursts", &f.nan_bursts, &mut plan.nan_bursts),
+        ] {
+            for (k, &[a, b]) in intervals.iter().flatten().enumerate() {
+                if !(non_negative(a) && non_negative(b) && a <= b) {
+                    return Err(self.error(
+                        sec,
+                        key,
+                        format!(
+                            "interval {} is [{a}, {b}]: it must be [start, end] in seconds with 0 ≤ start ≤ end, both finite",
+                            k + 1
+                        ),
+                    ));
+                }
+                target.push([a, b]);
+            }
+        }
+        let payload_mass = f.payload_mass.unwrap_or(0.0);
+        each(
+            "payload_mass",
+            &[payload_mass],
+            non_negative,
+            "a finite number ≥ 0 [kg]",
+        )?;
+        let payload_time = f.payload_time.unwrap_or(0.0);
+        each(
+            "payload_time",
+            &[payload_time],
+            non_negative,
+            "a finite number ≥ 0 [s]",
+        )?;
+        if let Some(d) = f.disturbance_constant {
+            each(
+                "disturbance_constant",
+                &d,
+                f64::is_finite,
+                "finite numbers [N·m]",
+            )?;
+            plan.disturbance_constant = d;
+        }
+        if let Some(d) = f.disturbance_amplitude {
+            each(
+                "disturbance_amplitude",
+                &d,
+                f64::is_finite,
+                "finite numbers [N·m]",
+            )?;
+            plan.disturbance_amplitude = d;
+        }
+        if let Some(d) = f.disturbance_frequency {
+            each(
+                "disturbance_frequency",
+                &d,
+                non_negative,
+                "finite numbers ≥ 0 [Hz]",
+            )?;
+            plan.disturbance_frequency = d;
+        }
+        if let Some(d) = f.delay_steps {
+            if d > steps {
+                return Err(self.error(
+                    sec,
+                    "delay_steps",
+                    format!("{d} samples is longer than the run ({steps} steps)"),
+                ));
+            }
+            plan.delay_steps = d;
+        }
+        if let Some(l) = f.torque_limit {
+            each(
+                "torque_limit",
+                &l,
+                |x| x.is_finite() && x > 0.0,
+                "finite numbers > 0 [N·m]",
+            )?;
+            plan.torque_limit = Some(l);
+        }
+        let nominal = arm.params();
+        let o = f.plant.unwrap_or(FaultsPlantSection {
+            mass: None,
+            length: None,
+            com: None,
+            inertia: None,
+        });
+        let simulated = ArmParams {
+            mass: o.mass.unwrap_or(nominal.mass),
+            length: o.length.unwrap_or(nominal.length),
+            com: o.com.unwrap_or(nominal.com),
+            inertia: o.inertia.or(nominal.inertia),
+        };
+        let plan = plan
+            .with_plant(simulated, payload_mass, payload_time)
+            .map_err(|e| self.param_error("faults.plant", e))?;
+        self.check_reachable(&plan.plant, path).map_err(|(_, m)| {
+            self.error(
+                "faults.plant",
+                "length",
+                format!("the simulated arm cannot follow the path: {m}"),
+            )
+        })?;
+        Ok(plan)
+    }
+
+    /// `[campaign]` validated: every range `[low, high]` finite with low ≤ high and within what
+    /// keeps every drawn arm valid (`base`: the simulated plant's parameters).
+    fn prepare_campaign(
+        &self,
+        c: &CampaignSection,
+        base: &ArmParams<f64>,
+    ) -> Result<CampaignSpec, ScenarioError> {
+        let sec = "campaign";
+        let bound_m = c.bound_m.unwrap_or(DEFAULT_BOUND_M);
+        if !(bound_m.is_finite() && bound_m > 0.0) {
+            return Err(self.error(
+                sec,
+                "bound_m",
+                format!("must be a finite number > 0 [m] (got {bound_m})"),
+            ));
+        }
+        let range = |key: &str, r: Option<[f64; 2]>, strict: bool| match r {
+            None => Ok(None),
+            Some([lo, hi]) => {
+                let lo_ok = if strict { lo > 0.0 } else { lo >= 0.0 };
+                if lo.is_finite() && hi.is_finite() && lo_ok && lo <= hi {
+                    Ok(Some([lo, hi]))
+                } else {
+                    let low = if strict { "0 < low" } else { "0 ≤ low" };
+                    Err(self.error(
+                        sec,
+                        key,
+                        format!("must be a range [low, high] with {low} ≤ high, both finite (got [{lo}, {hi}])"),
+                    ))
+                }
+            }
+        };
+        let com_scale = range("com_scale", c.com_scale, false)?;
+        if let Some([_, hi]) = com_scale {
+            for (i, (com, l)) in base.com.into_iter().zip(base.length).enumerate() {
+                let com = com * hi;
+                if com > l {
+                    return Err(self.error(
+                        sec,
+                        "com_scale",
+                        format!(
+                            "a factor of {hi} puts link {}'s centre of mass at {com:.3} m, beyond its length of {l:.3} m",
+                            i + 1
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(CampaignSpec {
+            bound_m,
+            mass_scale: range("mass_scale", c.mass_scale, true)?,
+            com_scale,
+            inertia_scale: range("inertia_scale", c.inertia_scale, false)?,
+            payload_mass: range("payload_mass", c.payload_mass, false)?,
+            payload_time: range("payload_time", c.payload_time, false)?,
+            noise_scale: range("noise_scale", c.noise_scale, false)?,
         })
     }
 
@@ -453,14 +746,13 @@ impl LoadedScenario {
         &self,
         arm: &TwoLinkArm<f64>,
         path: &SquarePath<f64>,
-    ) -> Result<(), ScenarioError> {
+    ) -> Result<(), (&'static str, String)> {
         let [l1, l2] = arm.params().length;
         let (min_reach, max_reach) = ((l1 - l2).abs(), l1 + l2);
         for k in 0..4 {
             let c = path.corner(k);
             if c.norm() > max_reach {
-                return Err(self.error(
-                    "trajectory",
+                return Err((
                     "side",
                     format!(
                         "corner ({:.3}, {:.3}) m is {:.3} m from the shoulder, beyond the arm's reach of {max_reach:.3} m",
@@ -472,8 +764,7 @@ impl LoadedScenario {
             }
             let d = distance_to_segment(&c, &path.corner(k + 1));
             if d < min_reach {
-                return Err(self.error(
-                    "trajectory",
+                return Err((
                     "center",
                     format!(
                         "the path passes {d:.3} m from the shoulder, inside the arm's inner reach of {min_reach:.3} m"
@@ -554,6 +845,34 @@ mod tests {
         assert_eq!(p.dsac.unwrap().params(), &DsacParams::paper());
         assert_eq!(p.dmsac.unwrap().params(), &DmsacParams::paper());
         assert_eq!(p.fuzzy.unwrap().params(), &FuzzyParams::paper());
+    }
+
+    #[test]
+    fn the_shipped_faults_scenario_sets_every_fault() {
+        let s = LoadedScenario::parse("faults.toml", "faults", FAULTS_TOML).unwrap();
+        assert!(!s.is_paper());
+        let p = s.prepare().unwrap();
+        let f = p.faults.unwrap();
+        assert_eq!(f.seed, 7);
+        assert!(f.noise_std.iter().all(|&v| v > 0.0));
+        assert_eq!((f.dropouts.len(), f.nan_bursts.len()), (1, 1));
+        assert_eq!(
+            (f.payload_mass, f.payload_time, f.delay_steps),
+            (1.0, 30.0, 1)
+        );
+        assert_eq!(f.plant.params().mass, [1.6, 1.4]);
+        assert_eq!(
+            p.arm.params().mass,
+            [1.5075, 1.5075],
+            "the controllers keep [plant]"
+        );
+        assert_eq!(f.torque_limit, Some([1000.0, 200.0]));
+        assert_eq!(p.dsac.unwrap().params().limits.torque, [1000.0, 200.0]);
+        assert_eq!(p.fuzzy.unwrap().params().limits.torque, [1000.0, 200.0]);
+        let c = p.campaign.unwrap();
+        assert_eq!(c.mass_scale, Some([0.7, 1.3]));
+        assert_eq!(c.payload_mass, Some([0.0, 2.0]));
+        assert_eq!(c.bound_m, 1.0);
     }
 
     #[test]
