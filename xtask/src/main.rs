@@ -4,6 +4,8 @@
 //! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build.
 
 mod bench;
+mod campaign;
+mod fuzz;
 mod fw;
 
 use std::env;
@@ -24,6 +26,9 @@ fn main() -> ExitCode {
         "ci" => ci(),
         "fw" => fw::run(rest),
         "bench" => bench::run(rest),
+        "campaign" => campaign::run(rest),
+        "campaign-merge" => campaign::merge(rest),
+        "fuzz" => fuzz::run(rest),
         "help" | "--help" | "-h" => {
             println!("usage: cargo xtask <sim [ARGS] | ci>");
             Ok(())

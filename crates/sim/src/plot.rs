@@ -482,6 +482,17 @@ where
     chart
         .configure_mesh()
         .x_desc(x_desc)
+        .x_labels(20)
+        .x_label_formatter(&|v| {
+            // Three significant digits, no float noise (0.30000000000000004).
+            let digits = (2 - v.abs().log10().floor() as i32).clamp(0, 8) as usize;
+            let text = format!("{v:.digits$}");
+            if text.contains('.') {
+                text.trim_end_matches('0').trim_end_matches('.').to_string()
+            } else {
+                text
+            }
+        })
         .y_desc("fraction of runs ≤ x")
         .label_style((FAMILY, 17))
         .axis_desc_style((FAMILY, 20))
