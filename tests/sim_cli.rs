@@ -291,6 +291,12 @@ fn bad_faults_and_campaign_values_name_the_key_and_line() {
             "torque_limit =",
         ),
         (
+            "# gain_limit = 10000.0",
+            "gain_limit = -1.0",
+            "[faults] gain_limit",
+            "gain_limit =",
+        ),
+        (
             "disturbance_frequency = [0.5, 1.5]",
             "disturbance_frequency = [0.5, -inf]",
             "[faults] disturbance_frequency",

@@ -1,7 +1,12 @@
 //! `cargo xtask <command>`: the project's automation (the xtask pattern; no dependencies).
 //!
 //! * `sim [ARGS]` — run the simulation harness, optimised (`sac-sim`'s own `--help` lists ARGS).
-//! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build.
+//! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build,
+//!   the firmware in QEMU, and compile the benches.
+//! * `fw [--no-run]` — the firmware on an emulated Cortex-M4F (see `fw.rs`).
+//! * `bench [--quick]` — the criterion benches and a table against the C baseline.
+//! * `campaign ARGS`, `campaign-merge DIR...` — Monte Carlo campaigns of the harness.
+//! * `fuzz --seconds N` — run each cargo-fuzz target for N seconds.
 
 mod bench;
 mod campaign;
@@ -12,7 +17,13 @@ use std::env;
 use std::process::{Command, ExitCode};
 
 /// The no_std crates that must cross-build for the microcontroller without `alloc`.
-const NO_STD_CRATES: [&str; 4] = ["sac-scalar", "sac-plant", "sac-refmodel", "sac-adapt"];
+const NO_STD_CRATES: [&str; 5] = [
+    "sac-scalar",
+    "sac-plant",
+    "sac-refmodel",
+    "sac-adapt",
+    "sac-scenario",
+];
 const EMBEDDED_TARGET: &str = "thumbv7em-none-eabihf";
 
 fn main() -> ExitCode {
@@ -30,7 +41,16 @@ fn main() -> ExitCode {
         "campaign-merge" => campaign::merge(rest),
         "fuzz" => fuzz::run(rest),
         "help" | "--help" | "-h" => {
-            println!("usage: cargo xtask <sim [ARGS] | ci>");
+            println!(
+                "usage: cargo xtask <command>\n\
+                 \n  sim [--scenario FILE] [--controller NAME]... [--out DIR]   reproduce the paper (or your scenario)\
+                 \n  ci                                                      the full test gate (what CI runs)\
+                 \n  fw [--no-run]                                           the controllers on an emulated Cortex-M4F\
+                 \n  bench [--quick]                                         criterion benches vs the C baseline\
+                 \n  campaign --scenario FILE --runs N --seed S [--jobs J] [--shard K/N] [--out DIR]\
+                 \n  campaign-merge DIR...                                   combine campaign shards\
+                 \n  fuzz --seconds N                                        run the fuzz targets"
+            );
             Ok(())
         }
         other => Err(format!(

@@ -70,6 +70,9 @@ pub struct FaultsSection {
     pub delay_steps: Option<u32>,
     /// Per-joint torque limit \[N·m\]: the controllers' `limits.torque` and the actuator's clamp.
     pub torque_limit: Option<[f64; 2]>,
+    /// Bound on every adaptive gain element (P and I parts, and the fuzzy h_i φ_i): the
+    /// controllers' `limits.gain` (> 0; default unbounded).
+    pub gain_limit: Option<f64>,
     /// `[faults.plant]`: the simulated plant's parameters where they differ from `[plant]`.
     pub plant: Option<FaultsPlantSection>,
 }
@@ -462,7 +465,11 @@ impl LoadedScenario {
                 .as_ref()
                 .and_then(|f| f.torque_limit)
                 .unwrap_or(Limits::none().torque),
-            gain: f64::INFINITY,
+            gain: s
+                .faults
+                .as_ref()
+                .and_then(|f| f.gain_limit)
+                .unwrap_or(f64::INFINITY),
         };
         let campaign = s
             .campaign
@@ -477,7 +484,7 @@ impl LoadedScenario {
             match e.field() {
                 "dt" => self.param_error("sim", e),
                 "omega_n" | "zeta" => self.param_error("reference_model", e),
-                "torque_limit" => self.param_error("faults", e),
+                "torque_limit" | "gain_limit" => self.param_error("faults", e),
                 _ => self.param_error(section, e),
             }
         };
