@@ -6,7 +6,7 @@ use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real};
 
 use crate::gain::{AdaptiveGain, GainElements, GainFields};
-use crate::guard::{Limits, hold_growth};
+use crate::guard::{ActiveLimits, Limits, hold_growth};
 use crate::tracking::{StepOutput, guarded_step, measure};
 use crate::tustin::TustinState;
 
@@ -49,7 +49,7 @@ impl<T: Real> DmsacParams<T> {
     /// Validates the parameters and builds the controller for the arm `kinematics`.
     pub fn build<K: Kinematics<T>>(self, kinematics: K) -> Result<Dmsac<T, K>, ParamError> {
         let model = ReferenceModel::new(self.omega_n, self.zeta, self.dt)?;
-        self.limits.validate()?;
+        let limits = self.limits.activate()?;
         let k_e = AdaptiveGain::new(
             &GainFields {
                 gamma_p: "gamma_pe",
@@ -62,6 +62,7 @@ impl<T: Real> DmsacParams<T> {
             self.dt,
         )?;
         Ok(Dmsac {
+            limits,
             params: self,
             kinematics,
             model,
@@ -73,6 +74,7 @@ impl<T: Real> DmsacParams<T> {
 /// A DMSAC controller's configuration: `τ = Jᵀ(q) W (k_e ∘ e_y)` (eq. 29), K_e adapted by eqs. 22–23.
 #[derive(Clone, Copy, Debug)]
 pub struct Dmsac<T: Real, K> {
+    limits: ActiveLimits<T>,
     params: DmsacParams<T>,
     kinematics: K,
     model: ReferenceModel<T>,
@@ -129,7 +131,7 @@ impl<T: Real, K: Kinematics<T>> Dmsac<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, GainElements<T>> {
-        let limits = &self.params.limits;
+        let limits = &self.limits;
         let (out, adapted) = guarded_step(
             &self.kinematics,
             &self.model,

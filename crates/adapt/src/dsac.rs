@@ -6,7 +6,7 @@ use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real};
 
 use crate::gain::{AdaptiveGain, GainElements, GainFields};
-use crate::guard::{Limits, hold_growth};
+use crate::guard::{ActiveLimits, Limits, hold_growth};
 use crate::tracking::{StepOutput, guarded_step, measure};
 use crate::tustin::TustinState;
 
@@ -71,7 +71,7 @@ impl<T: Real> DsacParams<T> {
     /// Validates the parameters and builds the controller for the arm `kinematics`.
     pub fn build<K: Kinematics<T>>(self, kinematics: K) -> Result<Dsac<T, K>, ParamError> {
         let model = ReferenceModel::new(self.omega_n, self.zeta, self.dt)?;
-        self.limits.validate()?;
+        let limits = self.limits.activate()?;
         let fields = |gamma_p, gamma_i, sigma| GainFields {
             gamma_p,
             gamma_i,
@@ -99,6 +99,7 @@ impl<T: Real> DsacParams<T> {
             self.dt,
         )?;
         Ok(Dsac {
+            limits,
             params: self,
             kinematics,
             model,
@@ -118,6 +119,7 @@ impl<T: Real> DsacParams<T> {
 /// One configuration can drive any number of [`DsacState`]s.
 #[derive(Clone, Copy, Debug)]
 pub struct Dsac<T: Real, K> {
+    limits: ActiveLimits<T>,
     params: DsacParams<T>,
     kinematics: K,
     model: ReferenceModel<T>,
@@ -199,7 +201,7 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, DsacGains<T>> {
-        let limits = &self.params.limits;
+        let limits = &self.limits;
         let (out, adapted) = guarded_step(
             &self.kinematics,
             &self.model,

@@ -3,7 +3,7 @@
 use nalgebra::Vector4;
 use sac_scalar::{ParamError, Real, check_each, check_non_negative};
 
-use crate::guard::Limits;
+use crate::guard::{ActiveLimits, clip_gains};
 use crate::tustin::{Tustin, TustinState};
 
 /// The adaptation law of one gain matrix, element form (SPEC §5 **Reading**):
@@ -72,14 +72,14 @@ impl<T: Real> AdaptiveGain<T> {
         &self,
         state: &TustinState<T, 4>,
         regressor: &Vector4<T>,
-        limits: &Limits<T>,
+        limits: &ActiveLimits<T>,
     ) -> (GainElements<T>, TustinState<T, 4>) {
         let mut integral = self.integral.next(state, regressor);
         let mut p = self.gamma_p.component_mul(regressor);
         // One test of the bound per gain; the unbounded presets pay nothing else.
-        if limits.bounds_gains() {
-            integral.k = limits.clip_gains(integral.k);
-            p = limits.clip_gains(p);
+        if let Some(bound) = limits.gain {
+            integral.k = clip_gains(integral.k, bound);
+            p = clip_gains(p, bound);
         }
         (GainElements { p, i: integral.k }, integral)
     }

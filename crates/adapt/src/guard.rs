@@ -41,8 +41,9 @@ impl<T: Real> Limits<T> {
         }
     }
 
-    /// Validates: every limit > 0 (`+∞` allowed); errors name `torque_limit` or `gain_limit`.
-    pub(crate) fn validate(&self) -> Result<(), ParamError> {
+    /// Validates (every limit > 0, `+∞` allowed; errors name `torque_limit` or `gain_limit`)
+    /// and prepares the limits for the step.
+    pub(crate) fn activate(&self) -> Result<ActiveLimits<T>, ParamError> {
         let check = |field: &'static str, v: T| {
             if v.partial_cmp(&v).is_none() {
                 Err(ParamError::NonFinite(field)) // NaN; +∞ means "no limit"
@@ -54,49 +55,56 @@ impl<T: Real> Limits<T> {
         };
         check("torque_limit", self.torque[0])?;
         check("torque_limit", self.torque[1])?;
-        check("gain_limit", self.gain)
+        check("gain_limit", self.gain)?;
+        let [t1, t2] = self.torque;
+        Ok(ActiveLimits {
+            torque: (t1.finite() || t2.finite()).then_some(self.torque),
+            gain: self.gain.finite().then_some(self.gain),
+        })
     }
+}
 
-    /// `true` when `gain` is finite, i.e. gain elements must be clamped.
-    #[inline(always)]
-    pub(crate) fn bounds_gains(&self) -> bool {
-        self.gain.finite()
-    }
+/// [`Limits`] as a step uses them: `None` where nothing is limited, so that an unlimited
+/// controller pays one branch per check and nothing else.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ActiveLimits<T> {
+    torque: Option<[T; 2]>,
+    /// The gain bound, if gains are bounded.
+    pub(crate) gain: Option<T>,
+}
 
+impl<T: Real> ActiveLimits<T> {
     /// τ clipped to ±`torque`, and whether any joint was clipped. NaN passes through unclipped
     /// (callers have rejected non-finite τ before).
     #[inline(always)]
     pub(crate) fn saturate(&self, tau: &Vector2<T>) -> (Vector2<T>, bool) {
-        let (x, sx) = clip(tau.x, self.torque[0]);
-        let (y, sy) = clip(tau.y, self.torque[1]);
-        (Vector2::new(x, y), sx | sy)
-    }
-
-    /// Every element of `v` clipped to ±`gain` (when gains are bounded). A non-finite element
-    /// becomes NaN, never a bound: it must still reach τ, where the step's result check catches
-    /// it (a clipped infinity would hide an overflowed regressor in the state).
-    #[inline(always)]
-    pub(crate) fn bound_gains(&self, v: Vector4<T>) -> Vector4<T> {
-        if self.bounds_gains() {
-            self.clip_gains(v)
-        } else {
-            v
+        match self.torque {
+            None => (*tau, false),
+            Some([l1, l2]) => {
+                let (x, sx) = clip(tau.x, l1);
+                let (y, sy) = clip(tau.y, l2);
+                (Vector2::new(x, y), sx | sy)
+            }
         }
     }
 
-    /// Every element of `v` clipped to ±`gain`, non-finite elements made NaN (see
-    /// [`bound_gains`](Self::bound_gains)); for callers that tested [`bounds_gains`](Self::bounds_gains).
+    /// Every element of `v` within the gain bound, if there is one (see [`clip_gains`]).
     #[inline(always)]
-    pub(crate) fn clip_gains(&self, v: Vector4<T>) -> Vector4<T> {
-        let nan = T::zero() / T::zero();
-        v.map(|e| {
-            if e.finite() {
-                clip(e, self.gain).0
-            } else {
-                nan
-            }
-        })
+    pub(crate) fn bound_gains(&self, v: Vector4<T>) -> Vector4<T> {
+        match self.gain {
+            None => v,
+            Some(bound) => clip_gains(v, bound),
+        }
     }
+}
+
+/// Every element of `v` clipped to ±`bound`. A non-finite element becomes NaN, never a bound: it
+/// must still reach τ, where the step's result check catches it (a clipped infinity would hide an
+/// overflowed regressor in the state).
+#[inline(always)]
+pub(crate) fn clip_gains<T: Real>(v: Vector4<T>, bound: T) -> Vector4<T> {
+    let nan = T::zero() / T::zero();
+    v.map(|e| if e.finite() { clip(e, bound).0 } else { nan })
 }
 
 impl<T: Real> Default for Limits<T> {
@@ -129,26 +137,29 @@ pub enum Fault {
 /// `true` when every measured and commanded value is finite.
 #[inline(always)]
 pub(crate) fn inputs_finite<T: Real>(q: &Vector2<T>, q_dot: &Vector2<T>, u_m: &Vector4<T>) -> bool {
-    all_finite(q.iter().chain(q_dot.iter()).chain(u_m.iter()))
-}
-
-/// `true` when every value is finite, without a branch per value: v − v is 0 for a finite v and
-/// NaN for NaN or ±∞, and a sum of zeros and NaNs is NaN exactly when one term is (it cannot
-/// overflow). Same answer as `all(finite)`, about half the instructions on a Cortex-M4F.
-#[inline(always)]
-#[allow(
-    clippy::eq_op,
-    reason = "v - v is the point: 0 when finite, NaN otherwise"
-)]
-fn all_finite<'a, T: Real>(values: impl Iterator<Item = &'a T>) -> bool {
-    values.fold(T::zero(), |acc, &v| acc + (v - v)) == T::zero()
+    let (a, b, c) = (zeros_or_nan(q), zeros_or_nan(q_dot), zeros_or_nan(u_m));
+    ((a.x + a.y) + (b.x + b.y)) + ((c.x + c.y) + (c.z + c.w)) == T::zero()
 }
 
 /// `true` when τ and the next reference state are finite. A non-finite gain or regressor
 /// always reaches τ (0 · NaN and 0 · ∞ are NaN), so these six values vouch for the whole state.
 #[inline(always)]
 pub(crate) fn results_finite<T: Real>(tau: &Vector2<T>, x_m_next: &Vector4<T>) -> bool {
-    all_finite(tau.iter().chain(x_m_next.iter()))
+    let (a, c) = (zeros_or_nan(tau), zeros_or_nan(x_m_next));
+    (a.x + a.y) + ((c.x + c.y) + (c.z + c.w)) == T::zero()
+}
+
+/// v − v element by element: 0 for a finite v, NaN for NaN or ±∞. A sum of such terms is NaN
+/// exactly when one of them is (it cannot overflow), so the finiteness checks above need no
+/// branch per value — the same answer as `all(finite)`, about half the instructions on a
+/// Cortex-M4F; the sums are written as trees to keep the dependency chains short on the host.
+#[inline(always)]
+#[allow(
+    clippy::eq_op,
+    reason = "v - v is the point: 0 when finite, NaN otherwise"
+)]
+fn zeros_or_nan<T: Real, const N: usize>(v: &nalgebra::SVector<T, N>) -> nalgebra::SVector<T, N> {
+    v - v
 }
 
 /// Anti-windup: while the output saturates, an integral element keeps its previous value where

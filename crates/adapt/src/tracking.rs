@@ -6,7 +6,7 @@ use sac_plant::Kinematics;
 use sac_refmodel::ReferenceModel;
 use sac_scalar::Real;
 
-use crate::guard::{Fault, Limits, inputs_finite, results_finite};
+use crate::guard::{ActiveLimits, Fault, inputs_finite, results_finite};
 
 /// The plant output y = [Γ(q); J(q) q̇] (eq. 8) and the Jacobian it came from.
 #[inline]
@@ -74,7 +74,7 @@ impl<T: Real, G: Default> StepOutput<T, G> {
 pub(crate) fn guarded_step<T: Real, K: Kinematics<T>, G: Default, A>(
     kinematics: &K,
     model: &ReferenceModel<T>,
-    limits: &Limits<T>,
+    limits: &ActiveLimits<T>,
     x_m: &mut Vector4<T>,
     q: &Vector2<T>,
     q_dot: &Vector2<T>,

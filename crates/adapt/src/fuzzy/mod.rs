@@ -15,7 +15,7 @@ use sac_plant::Kinematics;
 use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real, check_each, check_positive};
 
-use crate::guard::Limits;
+use crate::guard::{ActiveLimits, Limits};
 use crate::tracking::{StepOutput, guarded_step, measure};
 
 /// How the controller evaluates its fuzzy systems.
@@ -84,7 +84,7 @@ impl<T: Real> FuzzyParams<T> {
     /// controller for the arm `kinematics`.
     pub fn build<K: Kinematics<T>>(self, kinematics: K) -> Result<Fuzzy<T, K>, ParamError> {
         let model = ReferenceModel::new(self.omega_n, self.zeta, self.dt)?;
-        self.limits.validate()?;
+        let limits = self.limits.activate()?;
         let range = check_each("input_range", self.input_range, check_positive)?;
         let scale = check_each("output_scale", self.output_scale, check_positive)?;
         let g = range.map(|r| T::one() / r);
@@ -94,6 +94,7 @@ impl<T: Real> FuzzyParams<T> {
         let fls = PaperFls::paper();
         let table = FuzzyTable::new(&fls);
         Ok(Fuzzy {
+            limits,
             params: self,
             kinematics,
             model,
@@ -134,6 +135,7 @@ impl<T: Real> FuzzyParams<T> {
 /// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Fuzzy<T: Real, K> {
+    limits: ActiveLimits<T>,
     params: FuzzyParams<T>,
     kinematics: K,
     model: ReferenceModel<T>,
@@ -228,7 +230,7 @@ impl<T: Real, K: Kinematics<T>> Fuzzy<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, FuzzyGains<T>> {
-        let limits = &self.params.limits;
+        let limits = &self.limits;
         let (out, _) = guarded_step(
             &self.kinematics,
             &self.model,
