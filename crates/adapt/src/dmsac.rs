@@ -6,8 +6,8 @@ use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real};
 
 use crate::gain::{AdaptiveGain, GainElements, GainFields};
-use crate::guard::{ActiveLimits, Limits, hold_growth};
-use crate::tracking::{StepOutput, guarded_step, measure};
+use crate::guard::{Limits, hold_growth};
+use crate::tracking::{StepOutput, Tracker};
 use crate::tustin::TustinState;
 
 /// The parameters of a DMSAC controller: the builder ([`build`](Self::build) validates and names
@@ -48,8 +48,7 @@ impl<T: Real> DmsacParams<T> {
 
     /// Validates the parameters and builds the controller for the arm `kinematics`.
     pub fn build<K: Kinematics<T>>(self, kinematics: K) -> Result<Dmsac<T, K>, ParamError> {
-        let model = ReferenceModel::new(self.omega_n, self.zeta, self.dt)?;
-        let limits = self.limits.activate()?;
+        let tracker = Tracker::new(kinematics, self.omega_n, self.zeta, self.dt, &self.limits)?;
         let k_e = AdaptiveGain::new(
             &GainFields {
                 gamma_p: "gamma_pe",
@@ -62,10 +61,8 @@ impl<T: Real> DmsacParams<T> {
             self.dt,
         )?;
         Ok(Dmsac {
-            limits,
             params: self,
-            kinematics,
-            model,
+            tracker,
             k_e,
         })
     }
@@ -74,10 +71,8 @@ impl<T: Real> DmsacParams<T> {
 /// A DMSAC controller's configuration: `τ = Jᵀ(q) W (k_e ∘ e_y)` (eq. 29), K_e adapted by eqs. 22–23.
 #[derive(Clone, Copy, Debug)]
 pub struct Dmsac<T: Real, K> {
-    limits: ActiveLimits<T>,
     params: DmsacParams<T>,
-    kinematics: K,
-    model: ReferenceModel<T>,
+    tracker: Tracker<T, K>,
     k_e: AdaptiveGain<T>,
 }
 
@@ -108,17 +103,17 @@ impl<T: Real, K: Kinematics<T>> Dmsac<T, K> {
 
     /// The arm's kinematics the controller uses.
     pub fn kinematics(&self) -> &K {
-        &self.kinematics
+        &self.tracker.kinematics
     }
 
     /// The discretised reference model.
     pub fn reference_model(&self) -> &ReferenceModel<T> {
-        &self.model
+        &self.tracker.model
     }
 
     /// The initial state of SPEC §8 for an arm at rest at `q`.
     pub fn initial_state(&self, q: &Vector2<T>) -> DmsacState<T> {
-        let p = self.kinematics.position(q);
+        let p = self.tracker.kinematics.position(q);
         DmsacState::at_rest(p.x, p.y)
     }
 
@@ -131,20 +126,11 @@ impl<T: Real, K: Kinematics<T>> Dmsac<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, GainElements<T>> {
-        let limits = &self.limits;
-        let (out, adapted) = guarded_step(
-            &self.kinematics,
-            &self.model,
-            limits,
-            &mut state.x_m,
-            q,
-            q_dot,
-            u_m,
-            |e_y, _| {
-                let (gains, k_ie) = self.k_e.next(&state.k_ie, &e_y.component_mul(e_y), limits);
-                (gains.total().component_mul(e_y), gains, k_ie)
-            },
-        );
+        let limits = &self.tracker.limits;
+        let (out, adapted) = self.tracker.step(&mut state.x_m, q, q_dot, u_m, |e_y, _| {
+            let (gains, k_ie) = self.k_e.next(&state.k_ie, &e_y.component_mul(e_y), limits);
+            (gains.total().component_mul(e_y), gains, k_ie)
+        });
         if let Some(k_ie) = adapted {
             state.k_ie = hold_growth(out.saturated, &state.k_ie, k_ie);
         }
@@ -158,7 +144,7 @@ impl<T: Real, K: Kinematics<T>> Dmsac<T, K> {
 
     /// Re-seeds the reference model at the measured output [Γ(q); J(q) q̇] (bumpless start).
     pub fn reseed(&self, state: &mut DmsacState<T>, q: &Vector2<T>, q_dot: &Vector2<T>) {
-        state.x_m = measure(&self.kinematics, q, q_dot).0;
+        state.x_m = self.tracker.output(q, q_dot);
     }
 }
 

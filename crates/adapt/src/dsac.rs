@@ -6,8 +6,8 @@ use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real};
 
 use crate::gain::{AdaptiveGain, GainElements, GainFields};
-use crate::guard::{ActiveLimits, Limits, hold_growth};
-use crate::tracking::{StepOutput, guarded_step, measure};
+use crate::guard::{Limits, hold_growth};
+use crate::tracking::{StepOutput, Tracker};
 use crate::tustin::TustinState;
 
 /// The parameters of a DSAC controller: the builder. Every field is public; [`build`](Self::build)
@@ -70,8 +70,7 @@ impl<T: Real> DsacParams<T> {
 
     /// Validates the parameters and builds the controller for the arm `kinematics`.
     pub fn build<K: Kinematics<T>>(self, kinematics: K) -> Result<Dsac<T, K>, ParamError> {
-        let model = ReferenceModel::new(self.omega_n, self.zeta, self.dt)?;
-        let limits = self.limits.activate()?;
+        let tracker = Tracker::new(kinematics, self.omega_n, self.zeta, self.dt, &self.limits)?;
         let fields = |gamma_p, gamma_i, sigma| GainFields {
             gamma_p,
             gamma_i,
@@ -99,10 +98,8 @@ impl<T: Real> DsacParams<T> {
             self.dt,
         )?;
         Ok(Dsac {
-            limits,
             params: self,
-            kinematics,
-            model,
+            tracker,
             k_e,
             k_x,
             k_u,
@@ -119,10 +116,8 @@ impl<T: Real> DsacParams<T> {
 /// One configuration can drive any number of [`DsacState`]s.
 #[derive(Clone, Copy, Debug)]
 pub struct Dsac<T: Real, K> {
-    limits: ActiveLimits<T>,
     params: DsacParams<T>,
-    kinematics: K,
-    model: ReferenceModel<T>,
+    tracker: Tracker<T, K>,
     k_e: AdaptiveGain<T>,
     k_x: AdaptiveGain<T>,
     k_u: AdaptiveGain<T>,
@@ -172,18 +167,18 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
 
     /// The arm's kinematics the controller uses.
     pub fn kinematics(&self) -> &K {
-        &self.kinematics
+        &self.tracker.kinematics
     }
 
     /// The discretised reference model.
     pub fn reference_model(&self) -> &ReferenceModel<T> {
-        &self.model
+        &self.tracker.model
     }
 
     /// The initial state of SPEC §8 for an arm at rest at `q`: the reference model at rest at the
     /// end-effector's position Γ(q), all integral gains zero.
     pub fn initial_state(&self, q: &Vector2<T>) -> DsacState<T> {
-        let p = self.kinematics.position(q);
+        let p = self.tracker.kinematics.position(q);
         DsacState::at_rest(p.x, p.y)
     }
 
@@ -201,16 +196,10 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, DsacGains<T>> {
-        let limits = &self.limits;
-        let (out, adapted) = guarded_step(
-            &self.kinematics,
-            &self.model,
-            limits,
-            &mut state.x_m,
-            q,
-            q_dot,
-            u_m,
-            |e_y, x_m| {
+        let limits = &self.tracker.limits;
+        let (out, adapted) = self
+            .tracker
+            .step(&mut state.x_m, q, q_dot, u_m, |e_y, x_m| {
                 let (e, k_ie) = self.k_e.next(&state.k_ie, &e_y.component_mul(e_y), limits);
                 let (x, k_ix) = self.k_x.next(&state.k_ix, &e_y.component_mul(x_m), limits);
                 let (u, k_iu) = self.k_u.next(&state.k_iu, &e_y.component_mul(u_m), limits);
@@ -218,8 +207,7 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
                     + x.total().component_mul(x_m)
                     + u.total().component_mul(u_m);
                 (v, DsacGains { e, x, u }, (k_ie, k_ix, k_iu))
-            },
-        );
+            });
         if let Some((k_ie, k_ix, k_iu)) = adapted {
             state.k_ie = hold_growth(out.saturated, &state.k_ie, k_ie);
             state.k_ix = hold_growth(out.saturated, &state.k_ix, k_ix);
@@ -237,7 +225,7 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
 
     /// Re-seeds the reference model at the measured output [Γ(q); J(q) q̇] (bumpless start).
     pub fn reseed(&self, state: &mut DsacState<T>, q: &Vector2<T>, q_dot: &Vector2<T>) {
-        state.x_m = measure(&self.kinematics, q, q_dot).0;
+        state.x_m = self.tracker.output(q, q_dot);
     }
 }
 

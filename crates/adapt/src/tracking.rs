@@ -4,9 +4,9 @@
 use nalgebra::{Matrix2, Vector2, Vector4};
 use sac_plant::Kinematics;
 use sac_refmodel::ReferenceModel;
-use sac_scalar::Real;
+use sac_scalar::{ParamError, Real};
 
-use crate::guard::{ActiveLimits, Fault, inputs_finite, results_finite};
+use crate::guard::{ActiveLimits, Fault, Limits, inputs_finite, results_finite};
 
 /// The plant output y = [Γ(q); J(q) q̇] (eq. 8) and the Jacobian it came from.
 #[inline]
@@ -63,48 +63,77 @@ impl<T: Real, G: Default> StepOutput<T, G> {
     }
 }
 
-/// The frame every controller step shares, in SPEC §8's order and guarded as
-/// [`guard`](crate::guard) describes: check the inputs; y, J(q) and e_y = y_m − y; the
-/// controller's `law(e_y, x_m)` gives the per-channel signals v, the gains to report and the
-/// tentative adaptation state; F, τ = Jᵀ F and x_m\[n+1\]; the result check; the torque limits.
-/// `x_m` advances only when the step goes through; the adaptation state to commit is returned
-/// (`None` for an ignored step).
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn guarded_step<T: Real, K: Kinematics<T>, G: Default, A>(
-    kinematics: &K,
-    model: &ReferenceModel<T>,
-    limits: &ActiveLimits<T>,
-    x_m: &mut Vector4<T>,
-    q: &Vector2<T>,
-    q_dot: &Vector2<T>,
-    u_m: &Vector4<T>,
-    law: impl FnOnce(&Vector4<T>, &Vector4<T>) -> (Vector4<T>, G, A),
-) -> (StepOutput<T, G>, Option<A>) {
-    let y_m = *x_m;
-    if !inputs_finite(q, q_dot, u_m) {
-        return (StepOutput::ignored(y_m, Fault::NonFiniteInput), None);
+/// What every controller of this crate is built around: the arm's kinematics, the discretised
+/// reference model and the prepared limits — and the frame of every step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Tracker<T: Real, K> {
+    pub(crate) kinematics: K,
+    pub(crate) model: ReferenceModel<T>,
+    pub(crate) limits: ActiveLimits<T>,
+}
+
+impl<T: Real, K: Kinematics<T>> Tracker<T, K> {
+    /// Validates the reference model's `omega_n`, `zeta`, `dt`, then the `limits`.
+    pub(crate) fn new(
+        kinematics: K,
+        omega_n: T,
+        zeta: T,
+        dt: T,
+        limits: &Limits<T>,
+    ) -> Result<Self, ParamError> {
+        let model = ReferenceModel::new(omega_n, zeta, dt)?;
+        Ok(Self {
+            kinematics,
+            model,
+            limits: limits.activate()?,
+        })
     }
-    let (y, jacobian) = measure(kinematics, q, q_dot);
-    let e_y = y_m - y;
-    let (v, gains, adaptation) = law(&e_y, &y_m);
-    let x_m_next = model.step(&y_m, u_m);
-    let (force, tau) = torque(&jacobian, &v);
-    if !results_finite(&tau, &x_m_next) {
-        return (StepOutput::ignored(y_m, Fault::NonFiniteResult), None);
+
+    /// The measured output y = [Γ(q); J(q) q̇], for re-seeding the reference model.
+    pub(crate) fn output(&self, q: &Vector2<T>, q_dot: &Vector2<T>) -> Vector4<T> {
+        measure(&self.kinematics, q, q_dot).0
     }
-    let (tau, saturated) = limits.saturate(&tau);
-    *x_m = x_m_next;
-    let out = StepOutput {
-        tau,
-        force,
-        e_y,
-        y_m,
-        gains,
-        fault: None,
-        saturated,
-    };
-    (out, Some(adaptation))
+
+    /// The frame of every step, in SPEC §8's order and guarded as [`guard`](crate::guard)
+    /// describes: check the inputs; y, J(q) and e_y = y_m − y; the controller's `law(e_y, x_m)`
+    /// gives the per-channel signals v, the gains to report and the tentative adaptation state;
+    /// F, τ = Jᵀ F and x_m\[n+1\]; the result check; the torque limits. `x_m` advances only when
+    /// the step goes through; the adaptation state to commit is returned (`None` for an ignored
+    /// step).
+    #[inline(always)]
+    pub(crate) fn step<G: Default, A>(
+        &self,
+        x_m: &mut Vector4<T>,
+        q: &Vector2<T>,
+        q_dot: &Vector2<T>,
+        u_m: &Vector4<T>,
+        law: impl FnOnce(&Vector4<T>, &Vector4<T>) -> (Vector4<T>, G, A),
+    ) -> (StepOutput<T, G>, Option<A>) {
+        let y_m = *x_m;
+        if !inputs_finite(q, q_dot, u_m) {
+            return (StepOutput::ignored(y_m, Fault::NonFiniteInput), None);
+        }
+        let (y, jacobian) = measure(&self.kinematics, q, q_dot);
+        let e_y = y_m - y;
+        let (v, gains, adaptation) = law(&e_y, &y_m);
+        let x_m_next = self.model.step(&y_m, u_m);
+        let (force, tau) = torque(&jacobian, &v);
+        if !results_finite(&tau, &x_m_next) {
+            return (StepOutput::ignored(y_m, Fault::NonFiniteResult), None);
+        }
+        let (tau, saturated) = self.limits.saturate(&tau);
+        *x_m = x_m_next;
+        let out = StepOutput {
+            tau,
+            force,
+            e_y,
+            y_m,
+            gains,
+            fault: None,
+            saturated,
+        };
+        (out, Some(adaptation))
+    }
 }
 
 /// What the simulation harness, the firmware and the benchmarks need of any controller here:

@@ -15,8 +15,8 @@ use sac_plant::Kinematics;
 use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real, check_each, check_positive};
 
-use crate::guard::{ActiveLimits, Limits};
-use crate::tracking::{StepOutput, guarded_step, measure};
+use crate::guard::Limits;
+use crate::tracking::{StepOutput, Tracker};
 
 /// How the controller evaluates its fuzzy systems.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -83,8 +83,7 @@ impl<T: Real> FuzzyParams<T> {
     /// `input_range`, `output_scale`), builds the fuzzy system and its table, and returns the
     /// controller for the arm `kinematics`.
     pub fn build<K: Kinematics<T>>(self, kinematics: K) -> Result<Fuzzy<T, K>, ParamError> {
-        let model = ReferenceModel::new(self.omega_n, self.zeta, self.dt)?;
-        let limits = self.limits.activate()?;
+        let tracker = Tracker::new(kinematics, self.omega_n, self.zeta, self.dt, &self.limits)?;
         let range = check_each("input_range", self.input_range, check_positive)?;
         let scale = check_each("output_scale", self.output_scale, check_positive)?;
         let g = range.map(|r| T::one() / r);
@@ -94,10 +93,8 @@ impl<T: Real> FuzzyParams<T> {
         let fls = PaperFls::paper();
         let table = FuzzyTable::new(&fls);
         Ok(Fuzzy {
-            limits,
             params: self,
-            kinematics,
-            model,
+            tracker,
             g: Vector4::from(g),
             h: Vector4::from(scale),
             fls,
@@ -135,10 +132,8 @@ impl<T: Real> FuzzyParams<T> {
 /// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Fuzzy<T: Real, K> {
-    limits: ActiveLimits<T>,
     params: FuzzyParams<T>,
-    kinematics: K,
-    model: ReferenceModel<T>,
+    tracker: Tracker<T, K>,
     g: Vector4<T>,
     h: Vector4<T>,
     fls: PaperFls<T>,
@@ -179,12 +174,12 @@ impl<T: Real, K: Kinematics<T>> Fuzzy<T, K> {
 
     /// The arm's kinematics the controller uses.
     pub fn kinematics(&self) -> &K {
-        &self.kinematics
+        &self.tracker.kinematics
     }
 
     /// The discretised reference model.
     pub fn reference_model(&self) -> &ReferenceModel<T> {
-        &self.model
+        &self.tracker.model
     }
 
     /// The normalized fuzzy system shared by the four channels (exact evaluation, MFs, rules).
@@ -215,7 +210,7 @@ impl<T: Real, K: Kinematics<T>> Fuzzy<T, K> {
     /// The initial state of SPEC §8 for an arm at rest at `q`: the reference model at rest at
     /// Γ(q).
     pub fn initial_state(&self, q: &Vector2<T>) -> FuzzyState<T> {
-        let p = self.kinematics.position(q);
+        let p = self.tracker.kinematics.position(q);
         FuzzyState::at_rest(p.x, p.y)
     }
 
@@ -230,21 +225,12 @@ impl<T: Real, K: Kinematics<T>> Fuzzy<T, K> {
         q_dot: &Vector2<T>,
         u_m: &Vector4<T>,
     ) -> StepOutput<T, FuzzyGains<T>> {
-        let limits = &self.limits;
-        let (out, _) = guarded_step(
-            &self.kinematics,
-            &self.model,
-            limits,
-            &mut state.x_m,
-            q,
-            q_dot,
-            u_m,
-            |e_y, _| {
-                let phi = self.g.component_mul(e_y).map(|z| self.phi(z));
-                let gain = limits.bound_gains(self.h.component_mul(&phi));
-                (gain.component_mul(e_y), FuzzyGains { phi, gain }, ())
-            },
-        );
+        let limits = &self.tracker.limits;
+        let (out, _) = self.tracker.step(&mut state.x_m, q, q_dot, u_m, |e_y, _| {
+            let phi = self.g.component_mul(e_y).map(|z| self.phi(z));
+            let gain = limits.bound_gains(self.h.component_mul(&phi));
+            (gain.component_mul(e_y), FuzzyGains { phi, gain }, ())
+        });
         out
     }
 
@@ -253,7 +239,7 @@ impl<T: Real, K: Kinematics<T>> Fuzzy<T, K> {
 
     /// Re-seeds the reference model at the measured output [Γ(q); J(q) q̇] (bumpless start).
     pub fn reseed(&self, state: &mut FuzzyState<T>, q: &Vector2<T>, q_dot: &Vector2<T>) {
-        state.x_m = measure(&self.kinematics, q, q_dot).0;
+        state.x_m = self.tracker.output(q, q_dot);
     }
 }
 
