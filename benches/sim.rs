@@ -2,6 +2,7 @@
 //! square path and RK4 plant), no output; `sim/paper_dsac_c` is the same loop in plain C.
 //! Group `scaling`: the DSAC loop over 1,000 to 60,001 steps, to show the cost per step does not
 //! grow with the length of the run (the cost is linear in the number of steps).
+#![allow(clippy::expect_used, clippy::indexing_slicing)] // benchmark set-up on known-good fixtures
 
 #[allow(dead_code)] // the ring recorder is for the step benches
 mod common;

@@ -7,6 +7,7 @@
 //! step. The fuzzy controllers run on a ring from their own (table) run; `fuzzy_exact_f64` is the
 //! centroid by quadrature. What is kept of the output is τ (the C step returns only τ; the Rust
 //! step's other fields are copies of intermediate values a caller may read or ignore).
+#![allow(clippy::expect_used, clippy::indexing_slicing)] // benchmark set-up on known-good fixtures
 
 mod common;
 

@@ -8,6 +8,7 @@
 //! end-effector position (1e-15 m) reaches the torque multiplied by γ_Px x_m² |J| ≈ 4e4. Measured
 //! here: about 3e-12 of the peak, so 1e-9 has a wide margin and still catches any real mismatch
 //! (see `a_different_gain_is_detected`).
+#![allow(clippy::unwrap_used)] // test helpers unwrap known-good fixtures
 
 use nalgebra::Vector2;
 use sac_adapt::{Dsac, DsacParams, DsacState};

@@ -5,6 +5,7 @@
 //! Tolerances: the largest |gain element| over the last 10 laps may exceed the largest over laps
 //! 1–10 by at most 2 %, and the mean per-lap RMS position error of the last 5 laps may exceed that
 //! of laps 2–6 by at most 2 % (lap 1 starts from zero gains and is left out).
+#![allow(clippy::indexing_slicing)] // per-lap tables of known length
 #![allow(clippy::unwrap_used)]
 
 use sac_adapt::Controller;

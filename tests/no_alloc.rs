@@ -2,6 +2,7 @@
 //! crate, which counts per thread, so other tests running in parallel do not interfere) sees
 //! zero allocations over a whole paper run once the loop is set up, for each controller and both
 //! precisions (the fuzzy controller in both evaluations). The first test shows the counter does see allocations in this binary.
+#![allow(clippy::unwrap_used)] // test helpers unwrap known-good fixtures
 
 use allocation_counter::measure;
 use sac_adapt::{Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams, Real};

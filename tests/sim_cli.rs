@@ -1,5 +1,5 @@
 //! Bad scenarios fail with a message naming the problem, exit code 2 and no output directory.
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::panic)] // test helpers fail loudly on known-good fixtures
 
 use std::path::PathBuf;
 

@@ -1,6 +1,6 @@
 //! The paper scenario end to end, through the harness: the paper's qualitative findings hold,
 //! gains stay within what σ-modification allows, and runs are byte-for-byte reproducible.
-#![allow(clippy::unwrap_used)]
+#![allow(clippy::unwrap_used, clippy::indexing_slicing)] // test helpers on known-good fixtures
 
 use sac_sim::output::write_csv;
 use sac_sim::run::{CSV_HEADER, ControllerName, Row, Run, run_all};

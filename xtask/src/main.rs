@@ -151,6 +151,10 @@ fn ci() -> Result<(), String> {
         "warnings",
     ]))?;
     run(cargo_with(&["test", "--workspace"]))?;
+    // Every public item is documented (`missing_docs`); its links must resolve too.
+    let mut doc = cargo_with(&["doc", "--workspace", "--no-deps"]);
+    doc.env("RUSTDOCFLAGS", "-D warnings");
+    run(doc)?;
     let mut cross = cargo_with(&["build", "--release", "--target", EMBEDDED_TARGET]);
     for p in NO_STD_CRATES {
         cross.args(["-p", p]);
