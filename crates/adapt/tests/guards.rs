@@ -11,17 +11,9 @@ use sac_adapt::{
 };
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
 
-/// Every scalar of a controller state, as bits (for "bit-identical") and for finiteness.
+/// Every scalar of a controller state: as bits (for "bit-identical") and for finiteness.
 trait StateBits {
-    fn bits(&self) -> Vec<u32>;
-    fn finite(&self) -> bool;
-}
-
-fn tustin_vals(t: &TustinState<f32, 4>) -> impl Iterator<Item = f32> + '_ {
-    t.k.iter().chain(t.u_prev.iter()).copied()
-}
-
-impl StateBits for DsacState<f32> {
+    fn vals(&self) -> Box<dyn Iterator<Item = f32> + '_>;
     fn bits(&self) -> Vec<u32> {
         self.vals().map(f32::to_bits).collect()
     }
@@ -29,10 +21,12 @@ impl StateBits for DsacState<f32> {
         self.vals().all(f32::is_finite)
     }
 }
-trait Vals {
-    fn vals(&self) -> Box<dyn Iterator<Item = f32> + '_>;
+
+fn tustin_vals(t: &TustinState<f32, 4>) -> impl Iterator<Item = f32> + '_ {
+    t.k.iter().chain(t.u_prev.iter()).copied()
 }
-impl Vals for DsacState<f32> {
+
+impl StateBits for DsacState<f32> {
     fn vals(&self) -> Box<dyn Iterator<Item = f32> + '_> {
         Box::new(
             self.x_m
@@ -44,30 +38,14 @@ impl Vals for DsacState<f32> {
         )
     }
 }
-impl Vals for DmsacState<f32> {
+impl StateBits for DmsacState<f32> {
     fn vals(&self) -> Box<dyn Iterator<Item = f32> + '_> {
         Box::new(self.x_m.iter().copied().chain(tustin_vals(&self.k_ie)))
     }
 }
-impl Vals for FuzzyState<f32> {
+impl StateBits for FuzzyState<f32> {
     fn vals(&self) -> Box<dyn Iterator<Item = f32> + '_> {
         Box::new(self.x_m.iter().copied())
-    }
-}
-impl StateBits for DmsacState<f32> {
-    fn bits(&self) -> Vec<u32> {
-        self.vals().map(f32::to_bits).collect()
-    }
-    fn finite(&self) -> bool {
-        self.vals().all(f32::is_finite)
-    }
-}
-impl StateBits for FuzzyState<f32> {
-    fn bits(&self) -> Vec<u32> {
-        self.vals().map(f32::to_bits).collect()
-    }
-    fn finite(&self) -> bool {
-        self.vals().all(f32::is_finite)
     }
 }
 
