@@ -5,8 +5,12 @@
 //! * the no-panic bin's optimised ELF holds no panic machinery symbol, and the same bin built
 //!   with `panic-canary` (one bounds-checked index added) does: the check can fail;
 //! * QEMU exits 0 (the firmware exits 1 on a mismatch, an over-budget count or a panic);
-//! * every controller prints `max_abs_diff_vs_host <name> 0`, `state_fingerprint_vs_host <name> ok`
-//!   and `insns_per_step <name> N` within its budget; `size_of DsacState<f32>` ≤ 256 bytes.
+//! * every controller prints `max_abs_diff_vs_host <name> 0`, `state_fingerprint_vs_host <name> ok`,
+//!   `insns_per_step <name> N` and `within_budget <name> ok`; `size_of DsacState<f32>` ≤ 256 bytes.
+//!
+//! The instruction budgets are the firmware's (`crates/firmware/src/main.rs`, the only place they
+//! are written): the firmware compares its counts with them and prints the verdict, which is all
+//! this reads.
 //!
 //! Options: `--no-run` (build and check the ELFs only).
 
@@ -19,10 +23,8 @@ use std::{env, fs, thread};
 
 use super::{EMBEDDED_TARGET, cargo, ensure_target};
 
-/// Instruction budgets per controller step (issue 5). A controller the firmware reports and that
-/// is not listed here fails the check: every controller needs a budget.
-const BUDGETS: [(&str, u64); 3] = [("dsac_f32", 600), ("dmsac_f32", 450), ("fuzzy_f32", 450)];
-/// Controllers the firmware must report.
+/// Controllers the firmware must report. Every controller it reports (these or more) must also
+/// report its budget verdict `within_budget <name> ok`: a controller without a budget fails.
 const REQUIRED: [&str; 3] = ["dsac_f32", "dmsac_f32", "fuzzy_f32"];
 const DSAC_STATE_BUDGET: u64 = 256;
 const QEMU_TIMEOUT: Duration = Duration::from_secs(600);
@@ -357,15 +359,22 @@ fn check_output(out: &str) -> Result<(), String> {
         }
     }
     for c in &controllers {
-        let budget = BUDGETS.iter().find(|(n, _)| n == c).map(|(_, b)| *b);
-        match (
-            get("insns_per_step", c).and_then(|v| v.parse::<u64>().ok()),
-            budget,
-        ) {
-            (Some(n), Some(b)) if n <= b => {}
-            (Some(n), Some(b)) => problems.push(format!("{c}: {n} instructions per step > {b}")),
-            (None, _) => problems.push(format!("{c}: unreadable instruction count")),
-            (_, None) => problems.push(format!("{c}: no instruction budget in xtask/src/fw.rs")),
+        if get("insns_per_step", c)
+            .and_then(|v| v.parse::<u64>().ok())
+            .is_none()
+        {
+            problems.push(format!("{c}: unreadable instruction count"));
+        }
+        let budget = get("insns_budget", c).map_or("?", String::as_str);
+        match get("within_budget", c).map(String::as_str) {
+            Some("ok") => {}
+            Some(v) => problems.push(format!(
+                "{c}: instruction count over its budget of {budget} (within_budget {v})"
+            )),
+            None => problems.push(format!(
+                "{c}: no `within_budget` verdict (every controller needs a budget in \
+                 crates/firmware/src/main.rs)"
+            )),
         }
         match get("max_abs_diff_vs_host", c).map(String::as_str) {
             Some("0") => {}
@@ -576,4 +585,48 @@ fn thumb_branch_targets(addr: u64, code: &[u8]) -> Vec<u64> {
         o += 4;
     }
     targets
+}
+
+#[cfg(test)]
+mod tests {
+    use super::check_output;
+
+    /// What a passing firmware prints, except that DMSAC's budget verdict is `dmsac_verdict`.
+    fn output(dmsac_verdict: &str) -> String {
+        let mut out = String::from("insns_per_systick_tick 40.00\n");
+        for c in ["dsac_f32", "dmsac_f32", "fuzzy_f32"] {
+            out.push_str(&format!(
+                "insns_per_step {c} 500\nmax_abs_diff_vs_host {c} 0\n\
+                 state_fingerprint_vs_host {c} ok\ninsns_budget {c} 600\n"
+            ));
+            let v = if c == "dmsac_f32" {
+                dmsac_verdict
+            } else {
+                "ok"
+            };
+            out.push_str(&format!("within_budget {c} {v}\n"));
+        }
+        out.push_str("size_of DsacState<f32> 112\nresult pass\n");
+        out
+    }
+
+    #[test]
+    fn the_budget_verdict_is_the_firmwares() {
+        assert_eq!(check_output(&output("ok")), Ok(()));
+        let over = check_output(&output("over")).unwrap_err();
+        assert!(
+            over.contains("dmsac_f32") && over.contains("budget of 600"),
+            "{over}"
+        );
+        // A controller that reports no verdict has no budget: that fails too.
+        let without = output("ok").replace("within_budget dmsac_f32 ok\n", "");
+        let missing = check_output(&without).unwrap_err();
+        assert!(
+            missing.contains("dmsac_f32: no `within_budget`"),
+            "{missing}"
+        );
+        // A new controller the firmware reports must bring its own verdict.
+        let extra = format!("{}insns_per_step new_f32 100\n", output("ok"));
+        assert!(check_output(&extra).unwrap_err().contains("new_f32"));
+    }
 }

@@ -161,7 +161,18 @@ fn ci() -> Result<(), String> {
     }
     run(cross)?;
     fw::run(&[])?;
-    run(cargo_with(&["bench", "--no-run"]))?;
+    // Each criterion bench once (criterion's test mode): the benches build, set up and run. The
+    // criterion-only `--warm-up-time` keeps `cargo bench -- <criterion flags>` working: libtest
+    // rejects it, so this fails if any member's lib or bin target loses `bench = false` (libtest
+    // alone would accept `--test` and pass).
+    run(cargo_with(&[
+        "bench",
+        "--workspace",
+        "--",
+        "--test",
+        "--warm-up-time",
+        "1",
+    ]))?;
     eprintln!("xtask ci: all checks passed");
     Ok(())
 }

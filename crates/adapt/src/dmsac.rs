@@ -1,4 +1,5 @@
-//! Decentralized modified simple adaptive control, DMSAC (SPEC §6 case 1, eq. 29; ref. \[9\]).
+//! Decentralized modified simple adaptive control, DMSAC (docs/model.md §6 case 1, eq. 29; the
+//! paper's ref. \[9\]).
 
 use nalgebra::{Vector2, Vector4};
 use sac_plant::Kinematics;
@@ -22,17 +23,18 @@ pub struct DmsacParams<T> {
     pub zeta: T,
     /// Γ_Pe: proportional rate of K_e (eq. 22).
     pub gamma_pe: [T; 4],
-    /// Γ_Ie: integral rate of K_e (eq. 22).
+    /// Γ_Ie: integral rate of K_e (eq. 23).
     pub gamma_ie: [T; 4],
-    /// σ_e: leakage of K_Ie (eq. 22).
+    /// σ_e: leakage of K_Ie (eq. 23).
     pub sigma_e: [T; 4],
     /// Optional torque and gain limits ([`Limits::none`] in the preset; see [`guard`](crate::guard)).
     pub limits: Limits<T>,
 }
 
 impl<T: Real> DmsacParams<T> {
-    /// The paper's case 1 (SPEC §6): Γ_Pe = diag(120, 120, 15, 15), Γ_Ie = diag(180, 180, 30, 30),
-    /// σ_e = 0.018; ωn = 10 rad/s, ζ = 0.9; T = 1 ms (SPEC §8).
+    /// The paper's case 1 (docs/model.md §6): Γ_Pe = diag(120, 120, 15, 15),
+    /// Γ_Ie = diag(180, 180, 30, 30), σ_e = 0.018; ωn = 10 rad/s, ζ = 0.9; T = 1 ms
+    /// (docs/model.md §8.1).
     pub fn paper() -> Self {
         let d = |a: f64, b: f64| [T::of(a), T::of(a), T::of(b), T::of(b)];
         Self {
@@ -111,7 +113,7 @@ impl<T: Real, K: Kinematics<T>> Dmsac<T, K> {
         &self.tracker.model
     }
 
-    /// The initial state of SPEC §8 for an arm at rest at `q`.
+    /// The initial state of docs/model.md §8.3 for an arm at rest at `q`.
     pub fn initial_state(&self, q: &Vector2<T>) -> DmsacState<T> {
         let p = self.tracker.kinematics.position(q);
         DmsacState::at_rest(p.x, p.y)

@@ -1,4 +1,5 @@
-//! Decentralized simple adaptive control, DSAC (SPEC §5, eqs. 18–28): the paper's contribution.
+//! Decentralized simple adaptive control, DSAC (docs/model.md §5, eqs. 18–28): the paper's
+//! contribution.
 
 use nalgebra::{Vector2, Vector4};
 use sac_plant::Kinematics;
@@ -13,7 +14,7 @@ use crate::tustin::TustinState;
 /// The parameters of a DSAC controller: the builder. Every field is public; [`build`](Self::build)
 /// validates them all and names the first bad one.
 ///
-/// Each `[T; 4]` is the diagonal of one of SPEC §5's 4×4 matrices, in channel order
+/// Each `[T; 4]` is the diagonal of one of the 4×4 matrices of docs/model.md §5, in channel order
 /// `[x, y, ẋ, ẏ]`. Rates γ and leakages σ must be finite and ≥ 0; `dt`, `omega_n`, `zeta` > 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DsacParams<T> {
@@ -25,9 +26,9 @@ pub struct DsacParams<T> {
     pub zeta: T,
     /// Γ_Pe: proportional rate of the error gain K_e (eq. 22).
     pub gamma_pe: [T; 4],
-    /// Γ_Ie: integral rate of K_e (eq. 22).
+    /// Γ_Ie: integral rate of K_e (eq. 23).
     pub gamma_ie: [T; 4],
-    /// σ_e: leakage of K_Ie (eq. 22).
+    /// σ_e: leakage of K_Ie (eq. 23).
     pub sigma_e: [T; 4],
     /// Γ_Px: proportional rate of the state gain K_x (eq. 25).
     pub gamma_px: [T; 4],
@@ -46,8 +47,9 @@ pub struct DsacParams<T> {
 }
 
 impl<T: Real> DsacParams<T> {
-    /// The paper's case 3 (SPEC §6): Γ_Pe = Γ_Ie = diag(1500, 1500, 125, 125), σ_e = 0.018,
-    /// Γ_Px = Γ_Ix = Γ_Pu = Γ_Iu = 100, σ_x = σ_u = 0.5; ωn = 10 rad/s, ζ = 0.9; T = 1 ms (SPEC §8).
+    /// The paper's case 3 (docs/model.md §6): Γ_Pe = Γ_Ie = diag(1500, 1500, 125, 125),
+    /// σ_e = 0.018, Γ_Px = Γ_Ix = Γ_Pu = Γ_Iu = 100, σ_x = σ_u = 0.5; ωn = 10 rad/s, ζ = 0.9;
+    /// T = 1 ms (docs/model.md §8.1).
     pub fn paper() -> Self {
         let c = |v: f64| [T::of(v); 4];
         let e = [T::of(1500.0), T::of(1500.0), T::of(125.0), T::of(125.0)];
@@ -151,11 +153,11 @@ impl<T: Real> DsacState<T> {
 /// DSAC's gains at one step.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct DsacGains<T: Real> {
-    /// K_e = K_Pe + K_Ie (eq. 19, 22).
+    /// K_e = K_Pe + K_Ie (eqs. 19, 22–23).
     pub e: GainElements<T>,
-    /// K_x = K_Px + K_Ix (eq. 20, 25–26).
+    /// K_x = K_Px + K_Ix (eqs. 20, 25–26).
     pub x: GainElements<T>,
-    /// K_u = K_Pu + K_Iu (eq. 21, 27–28).
+    /// K_u = K_Pu + K_Iu (eqs. 21, 27–28).
     pub u: GainElements<T>,
 }
 
@@ -175,16 +177,17 @@ impl<T: Real, K: Kinematics<T>> Dsac<T, K> {
         &self.tracker.model
     }
 
-    /// The initial state of SPEC §8 for an arm at rest at `q`: the reference model at rest at the
-    /// end-effector's position Γ(q), all integral gains zero.
+    /// The initial state of docs/model.md §8.3 for an arm at rest at `q`: the reference model at
+    /// rest at the end-effector's position Γ(q), all integral gains zero.
     pub fn initial_state(&self, q: &Vector2<T>) -> DsacState<T> {
         let p = self.tracker.kinematics.position(q);
         DsacState::at_rest(p.x, p.y)
     }
 
-    /// One control step at t = nT, guarded as [`guard`](crate::guard) describes, in SPEC §8's order: output y and error e_y = y_m\[n\] − y;
-    /// regressors e_i e_i, e_i x_mi, e_i u_mi; P gains and Tustin I gains (eqs. 22, 25–28);
-    /// τ\[n\] = Jᵀ F (eq. 18); then the reference model advances to x_m\[n+1\] with `u_m` held.
+    /// One control step at t = nT, guarded as [`guard`](crate::guard) describes, in the order of
+    /// docs/model.md §8.2: output y and error e_y = y_m\[n\] − y; regressors e_i e_i, e_i x_mi,
+    /// e_i u_mi; P gains and Tustin I gains (eqs. 22–23, 25–28); τ\[n\] = Jᵀ F (eq. 18); then
+    /// the reference model advances to x_m\[n+1\] with `u_m` held.
     ///
     /// `q`, `q_dot` are the measured joint positions and velocities, `u_m = [x_d; ẋ_d]` the
     /// command. No allocation, no panic.

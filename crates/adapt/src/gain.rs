@@ -1,4 +1,5 @@
-//! One decentralized adaptive gain K = K_P + K_I = W diag(k_P + k_I) (SPEC §5, eqs. 19–28).
+//! One decentralized adaptive gain K = K_P + K_I = W diag(k_P + k_I) (docs/model.md §5,
+//! eqs. 19–28).
 
 use nalgebra::Vector4;
 use sac_scalar::{ParamError, Real, check_each, check_non_negative};
@@ -6,7 +7,8 @@ use sac_scalar::{ParamError, Real, check_each, check_non_negative};
 use crate::guard::{ActiveLimits, clip_gains};
 use crate::tustin::{Tustin, TustinState};
 
-/// The adaptation law of one gain matrix, element form (SPEC §5 **Reading**):
+/// The adaptation law of one gain matrix, element form (docs/model.md §5, "How we read
+/// eqs. 22–28"):
 ///
 /// ```text
 /// k_P,i = γ_P,i r_i          k̇_I,i = γ_I,i r_i − σ_i k_I,i        i = 1..4

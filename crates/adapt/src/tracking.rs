@@ -20,7 +20,7 @@ pub(crate) fn measure<T: Real, K: Kinematics<T>>(
     (Vector4::new(p.x, p.y, v.x, v.y), j)
 }
 
-/// The Cartesian force F = W v = [v₁ + v₃; v₂ + v₄] (W = [I₂ I₂], eq. 23) and the joint torque
+/// The Cartesian force F = W v = [v₁ + v₃; v₂ + v₄] (W = [I₂ I₂], eq. 24) and the joint torque
 /// τ = Jᵀ(q) F (eq. 18), from the per-channel control signals v.
 #[inline]
 pub(crate) fn torque<T: Real>(jacobian: &Matrix2<T>, v: &Vector4<T>) -> (Vector2<T>, Vector2<T>) {
@@ -94,12 +94,12 @@ impl<T: Real, K: Kinematics<T>> Tracker<T, K> {
         measure(&self.kinematics, q, q_dot).0
     }
 
-    /// The frame of every step, in SPEC §8's order and guarded as [`guard`](crate::guard)
-    /// describes: check the inputs; y, J(q) and e_y = y_m − y; the controller's `law(e_y, x_m)`
-    /// gives the per-channel signals v, the gains to report and the tentative adaptation state;
-    /// F, τ = Jᵀ F and x_m\[n+1\]; the result check; the torque limits. `x_m` advances only when
-    /// the step goes through; the adaptation state to commit is returned (`None` for an ignored
-    /// step).
+    /// The frame of every step, in the order of docs/model.md §8.2 and guarded as
+    /// [`guard`](crate::guard) describes: check the inputs; y, J(q) and e_y = y_m − y; the
+    /// controller's `law(e_y, x_m)` gives the per-channel signals v, the gains to report and the
+    /// tentative adaptation state; F, τ = Jᵀ F and x_m\[n+1\]; the result check; the torque limits.
+    /// `x_m` advances only when the step goes through; the adaptation state to commit is returned
+    /// (`None` for an ignored step).
     #[inline(always)]
     pub(crate) fn step<G: Default, A>(
         &self,
@@ -144,7 +144,7 @@ pub trait Controller<T: Real> {
     type State: Copy;
     /// The gains it reports at each step.
     type Gains: Copy;
-    /// The initial state of SPEC §8 for an arm at rest at `q`.
+    /// The initial state of docs/model.md §8.3 for an arm at rest at `q`.
     fn initial_state(&self, q: &Vector2<T>) -> Self::State;
     /// One control step (see [`Dsac::step`](crate::Dsac::step)).
     fn step(

@@ -4,7 +4,7 @@ use nalgebra::SVector;
 use sac_scalar::{ParamError, Real, check_each, check_non_negative, check_positive};
 
 /// Coefficients of `N` independent first-order elements k̇ = γ u − σ k (transfer function
-/// γ/(s + σ)), discretised with the bilinear transform at sample time T (SPEC §5):
+/// γ/(s + σ)), discretised with the bilinear transform at sample time T (docs/model.md §5):
 ///
 /// ```text
 /// k[n] = ( (1 − σT/2) k[n−1] + γ (T/2) (u[n] + u[n−1]) ) / (1 + σT/2),   k[−1] = u[−1] = 0
@@ -12,7 +12,7 @@ use sac_scalar::{ParamError, Real, check_each, check_non_negative, check_positiv
 ///
 /// Both quotients are precomputed at construction, so a step is two multiplications and two
 /// additions per element. With σ = 0 the element is the trapezoidal integral of γ u. With σ > 0
-/// (the σ-modification of eqs. 22, 26, 28) it is a stable low-pass filter: a bounded regressor
+/// (the σ-modification of eqs. 23, 26, 28) it is a stable low-pass filter: a bounded regressor
 /// gives a bounded gain, |k| ≤ γ max|u| / σ.
 ///
 /// ```

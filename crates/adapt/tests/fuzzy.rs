@@ -1,4 +1,5 @@
-//! The fuzzy system of SPEC §6 case 2 / §8 (exact and table) and the controller of eq. 30.
+//! The fuzzy system of docs/model.md §6 case 2 / §8.5 (exact and table) and the controller of
+//! eq. 30.
 // Test code: a failed index or unwrap is a failed test (clippy.toml allows them in #[test] fns;
 // this extends that to the helpers).
 #![allow(clippy::indexing_slicing, clippy::unwrap_used)]
@@ -10,8 +11,8 @@ use sac_adapt::{
 };
 use sac_plant::{ArmParams, ArmState, TwoLinkArm};
 
-/// SPEC §8: every MF's standard deviation, 0.25 / (2 √(2 ln 2)).
-fn spec_sigma() -> f64 {
+/// docs/model.md §8.5: every MF's standard deviation, 0.25 / (2 √(2 ln 2)).
+fn model_sigma() -> f64 {
     0.25 / (2.0 * (2.0 * std::f64::consts::LN_2).sqrt())
 }
 
@@ -50,7 +51,7 @@ fn erf(z: f64) -> f64 {
 /// φ(1) = ΣM / ΣA
 /// ```
 fn hand_derived_phi_at_one() -> (f64, f64) {
-    let s = spec_sigma();
+    let s = model_sigma();
     let big_s = s * (std::f64::consts::PI / 2.0).sqrt();
     let ln2 = std::f64::consts::LN_2;
     let (e1, e2) = (erf(2.0 * ln2.sqrt()), erf(4.0 * ln2.sqrt()));
@@ -83,7 +84,7 @@ fn centroid_matches_the_hand_derived_case() {
     assert!((fls.exact(0.5) - 0.5).abs() < 1e-14);
     assert!((fls.exact(-0.5) - 0.5).abs() < 1e-14);
     // The pieces of the derivation are the aggregated set the code sees.
-    let s2 = 2.0 * spec_sigma() * spec_sigma();
+    let s2 = 2.0 * model_sigma() * model_sigma();
     let gauss = |y: f64, d: f64| (-(y - d) * (y - d) / s2).exp();
     for i in 0..=1000 {
         let y = f64::from(i) / 1000.0;
@@ -102,11 +103,11 @@ fn centroid_matches_the_hand_derived_case() {
     assert!((area - 0.14869).abs() < 1e-5, "{area}");
 }
 
-/// A straightforward Mamdani implementation written from SPEC §8 alone: dense midpoint sampling
-/// of the aggregated set. Returns the centroid and the area of the aggregated set.
+/// A straightforward Mamdani implementation written from docs/model.md §8.5 alone: dense midpoint
+/// sampling of the aggregated set. Returns the centroid and the area of the aggregated set.
 fn reference_mamdani(x: f64, samples: u32) -> (f64, f64) {
     let x = x.clamp(-1.0, 1.0);
-    let s2 = 2.0 * spec_sigma() * spec_sigma();
+    let s2 = 2.0 * model_sigma() * model_sigma();
     let mut alpha = [0.0_f64; 5];
     for j in 0..9_i32 {
         let c = -1.0 + f64::from(j) / 4.0;
@@ -139,14 +140,15 @@ fn an_independent_mamdani_implementation_agrees() {
         min_area = min_area.min(area);
     }
     println!("worst |exact − reference| {worst:e}, smallest area {min_area}");
-    // The issue asks for 1e-3; the midpoint rule at 20 000 samples is good to ~1e-9.
+    // Agreement to 1e-3 would already show the two implement the same system; the midpoint
+    // rule at 20 000 samples is good to ~1e-9, so the check is held far tighter.
     assert!(worst < 1e-8, "worst difference {worst:e}");
     // The exact evaluation's error bound uses ∫μ_agg ≥ 0.148 (the minimum is at x = 0, ±1).
     assert!(min_area > 0.1486 && min_area < 0.1488, "{min_area}");
 }
 
 #[test]
-fn the_system_is_configured_as_spec_8_fixes_it() {
+fn the_system_is_configured_as_the_model_fixes_it() {
     let fls = PaperFls::<f64>::paper();
     for (j, c) in fls.input_centres().iter().enumerate() {
         assert!((c - (-1.0 + 0.25 * j as f64)).abs() < 1e-15);
@@ -223,25 +225,58 @@ fn table_error<const N: usize>() -> (f64, f64) {
     (w64, w32)
 }
 
+/// max |φ''| of the exact curve inside the table's range |x| ∈ (0, 1), by central second
+/// differences of step d = 1e-3 on 20 001 points of [d, 1 − d]. (The table interpolates φ(|x|),
+/// so what φ does across 0, and the clip at 1, do not enter.)
+fn max_second_derivative() -> f64 {
+    let fls = PaperFls::<f64>::paper();
+    let d = 1e-3;
+    (0..=20_000)
+        .map(|i| {
+            let x = d + (1.0 - 2.0 * d) * f64::from(i) / 20_000.0;
+            ((fls.exact(x + d) - 2.0 * fls.exact(x) + fls.exact(x - d)) / (d * d)).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The table's error against the bound of linear interpolation, h²/8 · max|φ''| with h = 1/N:
+/// within it (1 % for the finite-difference estimate of φ'', 1e-6 for rounding in `f32`), and
+/// within 15 % of it, for N = 32, 64 and 128 — so the error is the interpolation's, and halving h
+/// quarters it.
 #[test]
 fn table_error_bound() {
-    // The controller's table: 64 segments, 512 bytes in f32, within 2.6e-4 (documented).
+    let curvature = max_second_derivative();
+    let bound = |n: usize| curvature / (8.0 * (n * n) as f64);
+    // The controller's table: 64 segments, 512 bytes in f32.
     let (w64, w32) = table_error::<TABLE_INTERVALS>();
-    assert!(
-        w64 <= 2.6e-4 && w32 <= 2.6e-4,
-        "N = 64: {w64:e} (f64), {w32:e} (f32)"
+    println!(
+        "N = 64: worst |table − exact| {w64:.3e} (f64), {w32:.3e} (f32); h²/8 max|φ''| {:.3e}",
+        bound(TABLE_INTERVALS)
     );
-    assert!(w64 > 1e-4, "the bound is tight: {w64:e}");
     assert_eq!(TABLE_INTERVALS, 64);
     assert_eq!(
         core::mem::size_of::<FuzzyTable<f32, TABLE_INTERVALS>>(),
         512
     );
-    // Halving h quarters the error (linear interpolation): the documented neighbours.
     let (w32_intervals, _) = table_error::<32>();
     let (w128, _) = table_error::<128>();
-    assert!(w32_intervals <= 1e-3, "N = 32: {w32_intervals:e}");
-    assert!(w128 <= 7e-5, "N = 128: {w128:e}");
+    println!("N = 32: {w32_intervals:.3e}, N = 128: {w128:.3e} (f64)");
+    for (n, w, rounding) in [
+        (TABLE_INTERVALS, w64, 1e-12),
+        (TABLE_INTERVALS, w32, 1e-6),
+        (32, w32_intervals, 1e-12),
+        (128, w128, 1e-12),
+    ] {
+        let b = bound(n);
+        assert!(
+            w <= 1.01 * b + rounding,
+            "N = {n}: {w:e} above h²/8 max|φ''| = {b:e}"
+        );
+        assert!(
+            w >= 0.85 * b,
+            "N = {n}: {w:e} far below h²/8 max|φ''| = {b:e}"
+        );
+    }
 }
 
 #[test]

@@ -1,4 +1,5 @@
-//! The adaptation laws of DSAC and DMSAC checked element by element against SPEC §5's formulas.
+//! The adaptation laws of DSAC and DMSAC checked element by element against the formulas of
+//! docs/model.md §5.
 #![allow(
     clippy::unwrap_used,
     clippy::indexing_slicing,
@@ -6,7 +7,7 @@
 )] // hand-written reference formulas
 
 use nalgebra::{Matrix2, Vector2, Vector4};
-use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams, Kinematics, Limits, ParamError};
+use sac_adapt::{Dmsac, DmsacParams, DsacParams, GainElements, Kinematics, Limits, ParamError};
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
 use sac_refmodel::ReferenceModel;
 
@@ -39,7 +40,8 @@ fn test_params() -> DsacParams<f64> {
     }
 }
 
-/// SPEC §5's element form, written out with scalars: k_P = γ_P r, Tustin for k_I, v_i, F, τ = F.
+/// The element form of docs/model.md §5, written out with scalars: k_P = γ_P r, Tustin for k_I,
+/// v_i, F, τ = F.
 struct HandDsac {
     p: DsacParams<f64>,
     k_i: [[f64; 4]; 3],
@@ -214,6 +216,115 @@ fn each_channel_adapts_from_its_own_channel_only() {
     }
 }
 
+/// Checks one gain's elements against their own σ-modification bounds (docs/model.md §5): with
+/// R_i the largest |r_i| so far, |k_P,i| ≤ γ_P,i R_i and, the Tustin element being a stable
+/// filter of DC gain γ_I,i/σ_i started at zero, |k_I,i| ≤ γ_I,i R_i / σ_i. Element by element:
+/// a σ or γ applied to the wrong channel breaks the bound of one element even when the largest
+/// element stays below the largest bound.
+fn within_own_bounds(
+    what: &str,
+    g: &GainElements<f64>,
+    (gamma_p, gamma_i, sigma): ([f64; 4], [f64; 4], [f64; 4]),
+    r_max: [f64; 4],
+) {
+    let slack = 1.0 + 1e-12;
+    for i in 0..4 {
+        let (p_bound, i_bound) = (gamma_p[i] * r_max[i], gamma_i[i] * r_max[i] / sigma[i]);
+        assert!(
+            g.p[i].abs() <= p_bound * slack,
+            "{what} k_P,{i} = {} > {p_bound}",
+            g.p[i]
+        );
+        assert!(
+            g.i[i].abs() <= i_bound * slack,
+            "{what} k_I,{i} = {} > {i_bound}",
+            g.i[i]
+        );
+    }
+}
+
+/// Every integral gain element stays within its own σ-modification bound γ_I,i R_i / σ_i, and
+/// with a constant regressor reaches it (the Tustin element keeps the DC gain γ/σ exactly), so
+/// the bound is the element's own and not a neighbour's. The leakages differ by 32× or more
+/// across the elements of each gain; the regressors are held constant by setting x_m before each
+/// step and measuring y = x_m − e (Cartesian arm: y = [q; q̇]).
+#[test]
+fn each_gain_element_stays_within_its_own_sigma_modification_bound() {
+    let params = DsacParams {
+        dt: 0.01,
+        omega_n: 4.0,
+        zeta: 0.7,
+        gamma_pe: [1.0, 2.0, 3.0, 4.0],
+        gamma_ie: [5.0, 6.0, 7.0, 8.0],
+        sigma_e: [0.5, 2.0, 8.0, 32.0],
+        gamma_px: [0.5, 1.5, 2.5, 3.5],
+        gamma_ix: [4.5, 5.5, 6.5, 7.5],
+        sigma_x: [32.0, 8.0, 2.0, 0.5],
+        gamma_pu: [9.0, 8.0, 7.0, 6.0],
+        gamma_iu: [1.25, 2.25, 3.25, 4.25],
+        sigma_u: [2.0, 0.5, 32.0, 8.0],
+        limits: Limits::none(),
+    };
+    let dsac = params.build(Cartesian).unwrap();
+    let dmsac = DmsacParams {
+        dt: params.dt,
+        omega_n: params.omega_n,
+        zeta: params.zeta,
+        gamma_pe: params.gamma_pe,
+        gamma_ie: params.gamma_ie,
+        sigma_e: [16.0, 1.0, 0.5, 4.0],
+        limits: Limits::none(),
+    }
+    .build(Cartesian)
+    .unwrap();
+    let m = dmsac.params();
+    let rates = [
+        (params.gamma_pe, params.gamma_ie, params.sigma_e),
+        (params.gamma_px, params.gamma_ix, params.sigma_x),
+        (params.gamma_pu, params.gamma_iu, params.sigma_u),
+        (m.gamma_pe, m.gamma_ie, m.sigma_e),
+    ];
+    let x_m = Vector4::new(1.5, -0.75, 0.2, 0.6);
+    let u_m = Vector4::new(2.0, -1.0, 0.84, -0.3);
+    let (q, q_dot) = (Vector2::new(1.2, -0.55), Vector2::new(-0.3, 1.0));
+    let e = x_m - Vector4::new(q.x, q.y, q_dot.x, q_dot.y); // (0.3, −0.2, 0.5, −0.4)
+    // |r| = |e ∘ s| for s = e_y, x_m, u_m; the DMSAC K_e sees e ∘ e too.
+    let r: [[f64; 4]; 4] = [
+        e.component_mul(&e),
+        e.component_mul(&x_m),
+        e.component_mul(&u_m),
+        e.component_mul(&e),
+    ]
+    .map(|v| v.abs().into());
+    let names = ["DSAC K_e", "DSAC K_x", "DSAC K_u", "DMSAC K_e"];
+    let mut s = dsac.initial_state(&q);
+    let mut sm = dmsac.initial_state(&q);
+    // 60 s: the slowest element (σ = 0.5) is within e^{-30} of its steady state.
+    let mut last = [GainElements::default(); 4];
+    for _ in 0..6000 {
+        (s.x_m, sm.x_m) = (x_m, x_m);
+        let out = dsac.step(&mut s, &q, &q_dot, &u_m);
+        let out_m = dmsac.step(&mut sm, &q, &q_dot, &u_m);
+        assert_eq!(out.e_y, e);
+        last = [out.gains.e, out.gains.x, out.gains.u, out_m.gains];
+        for k in 0..4 {
+            within_own_bounds(names[k], &last[k], rates[k], r[k]);
+        }
+    }
+    for k in 0..4 {
+        let (_, gamma_i, sigma) = rates[k];
+        for i in 0..4 {
+            let bound = gamma_i[i] * r[k][i] / sigma[i];
+            assert!(
+                (last[k].i[i].abs() - bound).abs() <= 1e-9 * bound,
+                "{} k_I,{i} = {} did not reach its bound {bound}",
+                names[k],
+                last[k].i[i]
+            );
+        }
+    }
+}
+
 fn paper_arm() -> TwoLinkArm<f64> {
     TwoLinkArm::new(ArmParams::paper()).unwrap()
 }
@@ -318,5 +429,4 @@ fn every_invalid_parameter_is_named() {
         bad.build(arm32).err(),
         Some(ParamError::NonFinite("gamma_ie"))
     );
-    let _: Option<Dsac<f64, Cartesian>> = None;
 }

@@ -4,8 +4,8 @@
  * baseline the Rust benchmarks compare against (benches/, ids step/dsac_c and sim/paper_dsac_c).
  *
  * Same equations, same order of operations and same precomputed coefficients as the Rust crates
- * sac-plant, sac-refmodel, sac-adapt and sac-scenario (SPEC §1–8), so that both compute the same
- * trajectory (checked in tests/c_baseline.rs). Double precision only; no allocation.
+ * sac-plant, sac-refmodel, sac-adapt and sac-scenario (docs/model.md §1–8), so that both compute
+ * the same trajectory (checked in tests/c_baseline.rs). Double precision only; no allocation.
  */
 #ifndef SAC_BASELINE_H
 #define SAC_BASELINE_H
@@ -61,7 +61,7 @@ void sac_c_dsac_init(sac_c_dsac *c, double l1, double l2, const double ad[4], co
 /* The initial state for an arm at rest at q: x_m at rest at Gamma(q), integral gains zero. */
 void sac_c_dsac_initial_state(const sac_c_dsac *c, sac_c_dsac_state *s, const double q[2]);
 
-/* One DSAC step (SPEC §8's order); writes tau. */
+/* One DSAC step, in the order of docs/model.md §8.2; writes tau. */
 void sac_c_dsac_step(const sac_c_dsac *c, sac_c_dsac_state *s, const double q[2],
                      const double q_dot[2], const double u_m[4], double tau[2]);
 

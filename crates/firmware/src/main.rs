@@ -7,6 +7,8 @@
 //! ```text
 //! insns_per_systick_tick 40.00            SysTick counts instructions (-icount shift=0)
 //! insns_per_step dsac_f32 N               controller step, averaged over the run
+//! insns_budget dsac_f32 600               its budget (the constants below: the only copy)
+//! within_budget dsac_f32 ok               ok | over, the verdict `cargo xtask fw` reads
 //! max_abs_diff_vs_host dsac_f32 0         largest |chip − host| over τ, y_m, q, q̇, every step
 //! state_fingerprint_vs_host dsac_f32 ok   the whole final controller state, bit for bit
 //! insns_per_step rk4_f32 N                the plant's RK4 step (the simulator; no budget)
@@ -53,10 +55,15 @@ static DMSAC_F32_REF: &[u8; REFERENCE_BYTES] =
 static FUZZY_F32_REF: &[u8; REFERENCE_BYTES] =
     include_bytes!(concat!(env!("OUT_DIR"), "/fuzzy_f32.bin"));
 
-/// Instruction budgets per controller step (issue 5), reference model, kinematics and adaptation
-/// included.
+// Instruction budgets per controller step, reference model, kinematics and adaptation included.
+// This is the only place they are written: the firmware checks each measured count against its
+// budget, prints `insns_budget <name> <budget>` and the verdict `within_budget <name> ok|over`,
+// and fails on `over`; `cargo xtask fw` only reads that verdict.
+/// Budget of the DSAC step \[instructions\].
 const DSAC_BUDGET: u32 = 600;
+/// Budget of the DMSAC step \[instructions\].
 const DMSAC_BUDGET: u32 = 450;
+/// Budget of the fuzzy controller's step (table evaluation) \[instructions\].
 const FUZZY_BUDGET: u32 = 450;
 
 /// Under `-icount shift=0` one instruction takes 1 ns of virtual time; SysTick runs on the 25 MHz
@@ -258,7 +265,21 @@ fn check_controller<C: Controller<f32>>(
             "{name}: final state fingerprint {fingerprint:#018x}, host {state_fingerprint:#018x}"
         ));
     }
-    if insns > u64::from(budget) {
+    check_budget(name, insns, budget, verdict);
+}
+
+/// Prints `name`'s budget and the verdict `cargo xtask fw` reads, and fails when `insns` is over
+/// it. Not inlined, so that this reporting leaves the code around the timed calls as it was.
+#[inline(never)]
+fn check_budget(name: &str, insns: u64, budget: u32, verdict: &mut Verdict) {
+    let within = insns <= u64::from(budget);
+    hprintln!("insns_budget {} {}", name, budget);
+    hprintln!(
+        "within_budget {} {}",
+        name,
+        if within { "ok" } else { "over" }
+    );
+    if !within {
         verdict.fail(format_args!(
             "{name}: {insns} instructions per step, over the budget of {budget}"
         ));

@@ -9,9 +9,10 @@ use core::fmt::{self, Debug, Write};
 
 use sac_adapt::{Controller, Dmsac, DmsacParams, Dsac, DsacParams, Fuzzy, FuzzyParams, ParamError};
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm, Unreachable};
+use sac_scalar::{FNV1A64_OFFSET_BASIS, fnv1a64_update};
 use sac_scenario::{ClosedLoop, Sample, SquarePath};
 
-/// Controller and plant sample time T \[s\] (SPEC §8).
+/// Controller and plant sample time T \[s\] (docs/model.md §8).
 pub const DT: f32 = 1e-3;
 /// Closed-loop steps per controller: 10 s of simulated time.
 pub const STEPS: u32 = 10_000;
@@ -67,7 +68,7 @@ impl fmt::Display for SetupError {
     }
 }
 
-/// Builds the paper scenario (SPEC §6–8) in `f32`.
+/// Builds the paper scenario (docs/model.md §6–8) in `f32`.
 pub fn setup() -> Result<Setup, SetupError> {
     let arm = TwoLinkArm::new(ArmParams::<f32>::paper())?;
     Ok(Setup {
@@ -113,27 +114,26 @@ pub fn run<'a, C: Controller<f32>>(
     Ok(sim.state)
 }
 
-/// 64-bit FNV-1a over text: the fingerprint of a controller's final state (every field, through
-/// its `Debug` form, which prints each `f32` in the shortest form that reads back to its bits).
+/// [`sac_scalar::fnv1a64`] over formatted text, fed piece by piece as `write!` produces it (no
+/// buffer): the fingerprint of a controller's final state (every field, through its `Debug` form,
+/// which prints each `f32` in the shortest form that reads back to its bits).
 #[derive(Clone, Copy, Debug)]
 pub struct Fnv1a(pub u64);
 
 impl Default for Fnv1a {
     fn default() -> Self {
-        Self(0xcbf2_9ce4_8422_2325)
+        Self(FNV1A64_OFFSET_BASIS)
     }
 }
 
 impl Write for Fnv1a {
     fn write_str(&mut self, s: &str) -> fmt::Result {
-        for b in s.bytes() {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
+        self.0 = fnv1a64_update(self.0, s.as_bytes());
         Ok(())
     }
 }
 
-/// The fingerprint of `state` (see [`Fnv1a`]).
+/// The fingerprint of `state`: `sac_scalar::fnv1a64` of its `Debug` text (see [`Fnv1a`]).
 pub fn fingerprint<S: Debug>(state: &S) -> u64 {
     let mut h = Fnv1a::default();
     // Writing into `Fnv1a` never fails.

@@ -21,14 +21,34 @@ fn odd_arm() -> TwoLinkArm<f64> {
     .unwrap()
 }
 
+/// The kinetic energy of the arm from first principles: link i's centre of mass, at lc_i along
+/// it, moves with velocity v_ci, and the link spins at the absolute angle rate ω_i about it.
+fn link_kinetic_energy(p: &ArmParams<f64>, q: [f64; 2], q_dot: [f64; 2]) -> f64 {
+    let ([m1, m2], [l1, _], [lc1, lc2]) = (p.mass, p.length, p.com);
+    let [i1, i2] = p.inertia_or_rod();
+    let (a1, a12) = (q[0], q[0] + q[1]);
+    let (w1, w12) = (q_dot[0], q_dot[0] + q_dot[1]);
+    // d/dt (r [cos a, sin a]) = r ȧ [−sin a, cos a].
+    let v_c1 = Vector2::new(-a1.sin(), a1.cos()) * (lc1 * w1);
+    let v_c2 = Vector2::new(-a1.sin(), a1.cos()) * (l1 * w1)
+        + Vector2::new(-a12.sin(), a12.cos()) * (lc2 * w12);
+    0.5 * (m1 * v_c1.norm_squared() + i1 * w1 * w1 + m2 * v_c2.norm_squared() + i2 * w12 * w12)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
+    /// ½ q̇ᵀ M(q) q̇ is the kinetic energy of the two links, summed from each link's centre-of-mass
+    /// velocity and its spin (docs/model.md §1), and M(q) is positive definite.
     #[test]
-    fn mass_matrix_is_symmetric_positive_definite(q1 in -10.0..10.0f64, q2 in -10.0..10.0f64) {
+    fn mass_matrix_is_the_links_kinetic_energy_and_positive_definite(
+        q1 in -10.0..10.0f64, q2 in -10.0..10.0f64, v1 in -5.0..5.0f64, v2 in -5.0..5.0f64,
+    ) {
         for arm in [paper_arm(), odd_arm()] {
             let m = arm.mass_matrix(&Vector2::new(q1, q2));
-            prop_assert_eq!(m.m12, m.m21);
+            let energy = link_kinetic_energy(arm.params(), [q1, q2], [v1, v2]);
+            let form = 0.5 * Vector2::new(v1, v2).dot(&(m * Vector2::new(v1, v2)));
+            prop_assert!((form - energy).abs() <= 1e-12 * (1.0 + energy), "{form} vs {energy}");
             // Sylvester's criterion, with margin: the determinant is bounded away from zero.
             prop_assert!(m.m11 > 0.0);
             prop_assert!(m.determinant() > 1e-3 * m.m11 * m.m22);

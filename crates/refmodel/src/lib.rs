@@ -1,4 +1,4 @@
-//! The reference model of simple adaptive control (SPEC §3, eqs. 11–16).
+//! The reference model of simple adaptive control (docs/model.md §3, eqs. 11–16).
 //!
 //! ```text
 //! ẋ_m = A_m x_m + B_m u_m,   y_m = x_m = [x_rm; ẋ_rm] ∈ R⁴,   u_m = [x_rd; ẋ_rd] ∈ R⁴
@@ -11,10 +11,11 @@
 //! a sample, the model's state at the next sample is exactly `x[n+1] = A_d x[n] + B_d u[n]` with
 //! `A_d = e^{A T}` and `B_d = ∫₀ᵀ e^{A s} ds B`. We take both from one matrix exponential of the
 //! augmented 4×4 matrix `[[A, B], [0, 0]] T` per axis (scaling and squaring with a Taylor series,
-//! in `f64`; nalgebra's `exp` needs `std`), rounded once to the working type. Why not RK4: a step of RK4 on a linear system is also a fixed
-//! 2×2 + 2×2 linear map, so it costs the same per step, but it is only an approximation of the map
-//! ZOH gives exactly (they agree to ~1e-10 at T = 1 ms, SPEC §8, and drift apart at larger T).
-//! The two axes share the same 2×2 blocks, so a step is 16 multiplications and 12 additions.
+//! in `f64`; nalgebra's `exp` needs `std`), rounded once to the working type. Why not RK4: a step
+//! of RK4 on a linear system is also a fixed 2×2 + 2×2 linear map, so it costs the same per step,
+//! but it is only an approximation of the map ZOH gives exactly (they agree to ~1e-10 at T = 1 ms,
+//! docs/model.md §8.1, and drift apart at larger T). The two axes share the same 2×2 blocks, so a
+//! step is 16 multiplications and 12 additions.
 //!
 //! ```
 //! use nalgebra::Vector4;

@@ -9,6 +9,8 @@
 //!   only `+ − ×` and integer conversions — the same code gives the same bits on the host and on the
 //!   chip. For `f64` it is `libm::sincos`.
 //! * [`ParamError`] names the field that failed validation; the `check_*` helpers build it.
+//! * [`fnv1a64`] (and [`fnv1a64_update`] for data that arrives in pieces) is the one 64-bit
+//!   FNV-1a hash of the workspace: fingerprints of scenario files and of controller states.
 //!
 //! ```
 //! use sac_scalar::Real;
@@ -126,6 +128,47 @@ pub fn sincos_f32(x: f32) -> (f32, f32) {
     (sin_x, cos_ax)
 }
 
+/// The FNV-1a 64 offset basis: the hash of no bytes.
+pub const FNV1A64_OFFSET_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// The FNV-1a 64 prime, 2⁴⁰ + 2⁸ + 0xb3.
+pub const FNV1A64_PRIME: u64 = 0x0000_0100_0000_01b3;
+
+/// The 64-bit FNV-1a hash of `bytes` (Fowler–Noll–Vo, variant 1a: for each byte, XOR it into the
+/// hash, then multiply by [`FNV1A64_PRIME`] modulo 2⁶⁴, starting from [`FNV1A64_OFFSET_BASIS`]).
+///
+/// A fingerprint, not a cryptographic hash: cheap, `no_std`, no allocation, the same value on
+/// every target. The sac crates use it to fingerprint a scenario file's text and a controller's
+/// final state. To hash data that arrives in pieces, chain [`fnv1a64_update`].
+///
+/// ```
+/// use sac_scalar::fnv1a64;
+/// // Published FNV-1a 64 test vectors.
+/// assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
+/// assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+/// assert_eq!(fnv1a64(b"foobar"), 0x8594_4171_f739_67e8);
+/// ```
+#[inline]
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    fnv1a64_update(FNV1A64_OFFSET_BASIS, bytes)
+}
+
+/// Continues an FNV-1a 64 hash `hash` with `bytes`: hashing in pieces gives the hash of the
+/// whole, `fnv1a64_update(fnv1a64(a), b) == fnv1a64(a ++ b)`.
+///
+/// ```
+/// use sac_scalar::{FNV1A64_OFFSET_BASIS, fnv1a64, fnv1a64_update};
+/// let pieces = [b"foo".as_slice(), b"", b"bar"];
+/// let h = pieces.iter().fold(FNV1A64_OFFSET_BASIS, |h, p| fnv1a64_update(h, p));
+/// assert_eq!(h, fnv1a64(b"foobar"));
+/// ```
+#[inline]
+pub fn fnv1a64_update(hash: u64, bytes: &[u8]) -> u64 {
+    bytes
+        .iter()
+        .fold(hash, |h, &b| (h ^ u64::from(b)).wrapping_mul(FNV1A64_PRIME))
+}
+
 /// A parameter that failed validation, naming the field.
 ///
 /// Builders in the sac crates return it (wrapped in their own error where they have more cases).
@@ -210,7 +253,8 @@ mod tests {
     use super::*;
 
     /// Dense grid over the arm's angle range and well beyond it: |sin − sin_f64| and
-    /// |cos − cos_f64| both ≤ 2e-7 (the issue's bound), measured against f64 of the same f32 input.
+    /// |cos − cos_f64| both ≤ 2e-7 (the accuracy the crate docs promise), measured against f64 of
+    /// the same f32 input.
     #[test]
     fn sincos_f32_is_accurate_to_2e_7_on_a_dense_grid() {
         let n = 2_000_000;

@@ -1,4 +1,5 @@
-//! The single-input Mamdani fuzzy logic system of SPEC §6 case 2 and §8, evaluated exactly.
+//! The single-input Mamdani fuzzy logic system of docs/model.md §6 case 2 and §8.5, evaluated
+//! exactly.
 
 use sac_scalar::Real;
 
@@ -34,9 +35,9 @@ pub(crate) fn is_nan<T: Real>(x: T) -> bool {
 }
 
 /// A normalized single-input Mamdani fuzzy logic system with Gaussian membership functions,
-/// `I` on the input and `O` on the output (SPEC §6 case 2, §8). The paper's is [`PaperFls`]
-/// (9 in, 5 out); build it with [`MamdaniFls::paper`] or, for any odd `I = 2 O − 1`,
-/// [`MamdaniFls::uniform`].
+/// `I` on the input and `O` on the output (docs/model.md §6 case 2, §8.5). The paper's is
+/// [`PaperFls`] (9 in, 5 out); build it with [`MamdaniFls::paper`] or, for any odd
+/// `I = 2 O − 1`, [`MamdaniFls::uniform`].
 ///
 /// With x ∈ [−1, 1] (the input is clipped to it) and y ∈ [0, 1]:
 ///
@@ -94,12 +95,13 @@ pub struct MamdaniFls<T: Real, const I: usize, const O: usize> {
     gauss_legendre: [(T, T); 4],
 }
 
-/// The paper's fuzzy system (SPEC §8): 9 input MFs, 5 output MFs.
+/// The paper's fuzzy system (docs/model.md §8.5): 9 input MFs, 5 output MFs.
 pub type PaperFls<T> = MamdaniFls<T, 9, 5>;
 
 impl<T: Real> MamdaniFls<T, 9, 5> {
-    /// The paper's system exactly as SPEC §8 fixes it: input centres −1 + j/4 (j = 0..8), output
-    /// centres 0, 0.25, 0.5, 0.75, 1, every σ = 0.25 / (2 √(2 ln 2)), rules j → |j − 4|.
+    /// The paper's system exactly as docs/model.md §8.5 fixes it: input centres −1 + j/4
+    /// (j = 0..8), output centres 0, 0.25, 0.5, 0.75, 1, every σ = 0.25 / (2 √(2 ln 2)),
+    /// rules j → |j − 4|.
     pub fn paper() -> Self {
         Self::uniform()
     }

@@ -1,4 +1,5 @@
-//! The decentralized fuzzy-logic direct adaptive controller (SPEC §6 case 2, eq. 30; ref. \[11\]).
+//! The decentralized fuzzy-logic direct adaptive controller (docs/model.md §6 case 2, eq. 30; the
+//! paper's ref. \[11\]).
 //!
 //! * [`MamdaniFls`]: one normalized single-input Mamdani system, evaluated exactly;
 //! * [`FuzzyTable`]: its table form for the firmware;
@@ -18,14 +19,20 @@ use sac_scalar::{ParamError, Real, check_each, check_positive};
 use crate::guard::Limits;
 use crate::tracking::{StepOutput, Tracker};
 
-/// How the controller evaluates its fuzzy systems.
+/// How the controller evaluates its fuzzy systems. With the `serde` feature: `"exact"` /
+/// `"table"`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Evaluation {
     /// [`MamdaniFls::exact`]: the centroid by piecewise quadrature (≈ 500 `exp` per system and
     /// step; for verification and tuning on the host).
     Exact,
-    /// [`FuzzyTable::eval`]: the interpolated table (the firmware's choice; within 2.6e-4 of
-    /// exact).
+    /// [`FuzzyTable::eval`]: the interpolated table (the firmware's choice; within 2.53e-4 of
+    /// exact, measured).
     #[default]
     Table,
 }
@@ -40,8 +47,8 @@ pub struct FuzzyParams<T> {
     pub omega_n: T,
     /// Reference model damping ratio ζ.
     pub zeta: T,
-    /// The half widths of the input universes (m, m, m/s, m/s), finite and > 0: the input
-    /// scaling gains are g_i = 1 / `input_range[i]` (SPEC §8), so that the outer input MFs peak
+    /// The half widths of the input universes (m, m, m/s, m/s), finite and > 0: the input scaling
+    /// gains are g_i = 1 / `input_range[i]` (docs/model.md §8.5), so that the outer input MFs peak
     /// at e_i = ±`input_range[i]`.
     pub input_range: [T; 4],
     /// The output scaling gains h_i (eq. 30), finite and > 0 \[N/m, N/m, N·s/m, N·s/m\].
@@ -53,8 +60,8 @@ pub struct FuzzyParams<T> {
 }
 
 impl<T: Real> FuzzyParams<T> {
-    /// The paper's case 2 (SPEC §6, §8): universes ±2 m, ±2 m, ±10 m/s, ±10 m/s; ωn = 10 rad/s,
-    /// ζ = 0.9; T = 1 ms; table evaluation.
+    /// The paper's case 2 (docs/model.md §6, §8.5): universes ±2 m, ±2 m, ±10 m/s, ±10 m/s;
+    /// ωn = 10 rad/s, ζ = 0.9; T = 1 ms; table evaluation.
     ///
     /// The paper does not give h_i; h = [12800, 12800, 380, 380] were tuned on the paper
     /// scenario (`SquarePath::paper()`, T = 1 ms, 60 s, positive elbow, `ArmParams::paper()`)
@@ -63,9 +70,9 @@ impl<T: Real> FuzzyParams<T> {
     /// (h_p, h_v); the sweep traces that curve (for each h_p on a √2 grid, bisection on h_v until
     /// the mean overshoot of the three corners is 0.100 m) and takes its point of lowest RMS
     /// position error, rounded: the strongest fuzzy controller consistent with the paper.
-    /// Result (SPEC §8's definition): overshoots 0.100, 0.100, 0.100 m at corners 1–3, RMS error
-    /// 0.012 m against the desired path — between DSAC (0.066 m, 0.0067 m) and DMSAC (0.29 m,
-    /// 0.078 m), the paper's ranking.
+    /// Result (overshoot as docs/model.md §8.4 defines it): overshoots 0.100, 0.100, 0.100 m at
+    /// corners 1–3, RMS error 0.012 m against the desired path — between DSAC (0.066 m,
+    /// 0.0067 m) and DMSAC (0.29 m, 0.078 m), the paper's ranking.
     pub fn paper() -> Self {
         let d = |a: f64, b: f64| [T::of(a), T::of(a), T::of(b), T::of(b)];
         Self {
@@ -207,16 +214,16 @@ impl<T: Real, K: Kinematics<T>> Fuzzy<T, K> {
         }
     }
 
-    /// The initial state of SPEC §8 for an arm at rest at `q`: the reference model at rest at
-    /// Γ(q).
+    /// The initial state of docs/model.md §8.3 for an arm at rest at `q`: the reference model at
+    /// rest at Γ(q).
     pub fn initial_state(&self, q: &Vector2<T>) -> FuzzyState<T> {
         let p = self.tracker.kinematics.position(q);
         FuzzyState::at_rest(p.x, p.y)
     }
 
-    /// One control step at t = nT, in SPEC §8's order: output y and error e_y = y_m\[n\] − y;
-    /// φ_i = FLS(g_i e_i); τ\[n\] = Jᵀ(q) W (h ∘ φ ∘ e_y) (eq. 30); then the reference model
-    /// advances to x_m\[n+1\] with `u_m` held. No allocation, no panic.
+    /// One control step at t = nT, in the order of docs/model.md §8.2: output y and error
+    /// e_y = y_m\[n\] − y; φ_i = FLS(g_i e_i); τ\[n\] = Jᵀ(q) W (h ∘ φ ∘ e_y) (eq. 30); then the
+    /// reference model advances to x_m\[n+1\] with `u_m` held. No allocation, no panic.
     #[inline]
     pub fn step(
         &self,

@@ -5,7 +5,7 @@ use sac_scalar::Real;
 use super::mamdani::{MamdaniFls, clip_unit};
 
 /// The number of table intervals the fuzzy controller uses: 64 segments on |x| ∈ [0, 1]
-/// (512 bytes in `f32`), worst-case error 3.2e-4 against [`MamdaniFls::exact`] (see
+/// (512 bytes in `f32`), measured worst-case error 2.53e-4 against [`MamdaniFls::exact`] (see
 /// [`FuzzyTable`]).
 pub const TABLE_INTERVALS: usize = 64;
 
@@ -21,9 +21,10 @@ pub const TABLE_INTERVALS: usize = 64;
 /// controller's N = [`TABLE_INTERVALS`] = 64).
 ///
 /// **Error.** Linear interpolation errs by ≤ h²/8 · max|φ''| with h = 1/N. Measured against the
-/// exact system on 200 001 points of [−1, 1] (test `table_error_bound` in
-/// `crates/adapt/tests/fuzzy.rs`): worst case 3.2e-4 for N = 64 in `f64` and in `f32` (against
-/// the `f64` exact curve); N = 32 gives 1.3e-3, N = 128 gives 8e-5.
+/// `f64` exact system on 200 001 evenly spaced points of [−1.25, 1.25] (test `table_error_bound`
+/// in `crates/adapt/tests/fuzzy.rs`, which prints the figures with `-- --nocapture`): worst case
+/// 2.53e-4 for N = 64, in `f64` (2.534e-4) and in `f32` (2.533e-4); N = 32 gives 9.6e-4,
+/// N = 128 gives 6.4e-5.
 ///
 /// **Determinism.** The evaluation is the same sequence of IEEE operations on every target, so a
 /// given table gives bit-identical results on the host and on a Cortex-M4F (no `exp`, no libm).
@@ -57,8 +58,9 @@ impl<T: Real, const N: usize> FuzzyTable<T, N> {
         &self.segments
     }
 
-    /// φ(x) from the table: |x| clipped to 1 (NaN gives NaN), then linear interpolation. About a
-    /// dozen instructions in `f32`; no allocation, no panic.
+    /// φ(x) from the table: |x| clipped to 1 (NaN gives NaN), then linear interpolation. About 20
+    /// instructions in `f32` on a Cortex-M4F (19 per lookup in the firmware's fuzzy step, which
+    /// interleaves its four); no allocation, no panic.
     #[inline]
     pub fn eval(&self, x: T) -> T {
         let a = clip_unit(x.abs());
