@@ -1,5 +1,5 @@
 //! Tunes the fuzzy controller's output scaling gains h_i (eq. 30), which the paper does not
-//! give, to its reported corner overshoot of 0.100 m (SPEC §7–8).
+//! give, to its reported corner overshoot of 0.100 m (docs/model.md §7–8).
 //!
 //! ```sh
 //! cargo run --release --example fuzzy_sweep            # target 0.100 m
@@ -19,17 +19,16 @@
 //! the comparison with DSAC does not handicap it. It prints the curve, the choice (table and
 //! exact evaluation) and DSAC and DMSAC for the paper's ranking.
 //!
-//! Overshoot at corner k = 1..3 (SPEC §8): the max over side k's time of (p(t) − c_k) · d_in,
-//! clipped at 0, with d_in the unit direction of the side coming into c_k. RMS error: of
-//! |p(t) − x_d(t)| over all samples, x_d(t) the desired path point. A run that diverges gets an
-//! infinite RMS.
+//! Every run goes through the harness's own closed loop and metrics (`sac_sim::run::simulate`):
+//! overshoot at corners 1..3 and RMS error as docs/model.md §8 defines them. A run that diverges
+//! gets an infinite RMS.
 
 use std::error::Error;
 
-use nalgebra::Vector2;
-use sac_adapt::{Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams, Kinematics};
-use sac_plant::{ArmParams, Elbow, TwoLinkArm};
-use sac_scenario::{ClosedLoop, SquarePath};
+use sac_adapt::{Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams};
+use sac_plant::{ArmParams, TwoLinkArm};
+use sac_sim::run::{ControllerName, GainSize, RunOptions, simulate};
+use sac_sim::scenario::{LoadedScenario, Prepared};
 
 /// What a run of the paper scenario gives.
 struct Metrics {
@@ -54,53 +53,43 @@ impl Metrics {
 }
 
 /// Runs `controller` on the paper scenario and measures it.
-fn run<C: Controller<f64>>(
-    controller: &C,
-    arm: &TwoLinkArm<f64>,
-) -> Result<Metrics, Box<dyn Error>> {
-    let path = SquarePath::paper();
-    let mut sim = ClosedLoop::start(controller, arm, &path, 1e-3, Elbow::Positive)?;
-    let mut overshoot = [0.0_f64; 3];
-    let mut sum_sq = 0.0;
-    let steps = 60_001;
-    for _ in 0..steps {
-        let s = sim.step();
-        let p = arm.position(&s.arm.q);
-        sum_sq += (p - Vector2::new(s.u_m.x, s.u_m.y)).norm_squared();
-        // Side k (k = 1..3) runs over [15 k, 15 (k + 1)) s and follows corner k.
-        let k = (s.t / path.side_time()).floor() as usize;
-        if let Some(o) = k.checked_sub(1).and_then(|i| overshoot.get_mut(i)) {
-            let d_in = path.side_velocity(k - 1).normalize();
-            *o = o.max((p - path.corner(k)).dot(&d_in));
-        }
-    }
-    let rms = (sum_sq / f64::from(steps)).sqrt();
+fn run<C>(controller: &C, paper: &Prepared) -> Result<Metrics, Box<dyn Error>>
+where
+    C: Controller<f64>,
+    C::Gains: GainSize,
+{
+    let options = RunOptions {
+        faults: None,
+        figure_rows: 0,
+    };
+    let r = simulate(controller, paper, ControllerName::Fuzzy, options, None)?;
+    let rms = r.metrics.rms_error_m;
     Ok(Metrics {
-        overshoot,
-        rms: if rms.is_finite() { rms } else { f64::INFINITY },
+        overshoot: r.metrics.overshoot_m,
+        rms: if rms.is_finite() && !r.diverged() {
+            rms
+        } else {
+            f64::INFINITY
+        },
     })
 }
 
 /// The fuzzy controller with h = [h_p, h_p, h_v, h_v] on the paper scenario.
-fn fuzzy(
-    h: [f64; 2],
-    evaluation: Evaluation,
-    arm: &TwoLinkArm<f64>,
-) -> Result<Metrics, Box<dyn Error>> {
+fn fuzzy(h: [f64; 2], evaluation: Evaluation, paper: &Prepared) -> Result<Metrics, Box<dyn Error>> {
     let params = FuzzyParams {
         output_scale: [h[0], h[0], h[1], h[1]],
         evaluation,
         ..FuzzyParams::paper()
     };
-    run(&params.build(*arm)?, arm)
+    run(&params.build(paper.arm)?, paper)
 }
 
 /// The h_v ∈ [lo, hi] at which the mean overshoot equals `target` for this h_p (it falls as h_v
 /// grows), by bisection in log scale; `None` if [lo, hi] does not bracket it.
-fn solve_h_v(h_p: f64, target: f64, arm: &TwoLinkArm<f64>) -> Result<Option<f64>, Box<dyn Error>> {
+fn solve_h_v(h_p: f64, target: f64, paper: &Prepared) -> Result<Option<f64>, Box<dyn Error>> {
     let (mut lo, mut hi) = (4.0_f64, 4000.0_f64);
     let above = |h_v: f64| -> Result<bool, Box<dyn Error>> {
-        let m = fuzzy([h_p, h_v], Evaluation::Table, arm)?;
+        let m = fuzzy([h_p, h_v], Evaluation::Table, paper)?;
         Ok(m.rms.is_finite() && m.mean_overshoot() > target)
     };
     if !above(lo)? || above(hi)? {
@@ -123,15 +112,16 @@ fn main() -> Result<(), Box<dyn Error>> {
         None => 0.1,
     };
     let arm = TwoLinkArm::new(ArmParams::paper())?;
+    let prepared = LoadedScenario::paper().prepare()?;
     println!("the curve mean overshoot = {target} m:");
     let mut best: Option<([f64; 2], f64)> = None;
     for i in 0..=20 {
         let h_p = 50.0 * 2.0_f64.powf(f64::from(i) / 2.0);
-        let Some(h_v) = solve_h_v(h_p, target, &arm)? else {
+        let Some(h_v) = solve_h_v(h_p, target, &prepared)? else {
             println!("  h_p {h_p:8.1}: no h_v in [4, 4000] reaches it");
             continue;
         };
-        let m = fuzzy([h_p, h_v], Evaluation::Table, &arm)?;
+        let m = fuzzy([h_p, h_v], Evaluation::Table, &prepared)?;
         m.print(&format!("  h_p {h_p:8.1}  h_v {h_v:7.1}"));
         if best.is_none_or(|(_, rms)| m.rms < rms) {
             best = Some(([h_p, h_v], m.rms));
@@ -144,11 +134,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         "\nlowest RMS on the curve: h = [{0:.0}, {0:.0}, {1:.1}, {1:.1}]",
         h[0], h[1]
     );
-    fuzzy(h, Evaluation::Table, &arm)?.print("fuzzy, table");
-    fuzzy(h, Evaluation::Exact, &arm)?.print("fuzzy, exact");
+    fuzzy(h, Evaluation::Table, &prepared)?.print("fuzzy, table");
+    fuzzy(h, Evaluation::Exact, &prepared)?.print("fuzzy, exact");
     let paper = FuzzyParams::<f64>::paper();
-    run(&paper.build(arm)?, &arm)?.print(&format!("fuzzy, paper() {:?}", paper.output_scale));
-    run(&DsacParams::paper().build(arm)?, &arm)?.print("DSAC, paper()");
-    run(&DmsacParams::paper().build(arm)?, &arm)?.print("DMSAC, paper()");
+    run(&paper.build(arm)?, &prepared)?.print(&format!("fuzzy, paper() {:?}", paper.output_scale));
+    run(&DsacParams::paper().build(arm)?, &prepared)?.print("DSAC, paper()");
+    run(&DmsacParams::paper().build(arm)?, &prepared)?.print("DMSAC, paper()");
     Ok(())
 }

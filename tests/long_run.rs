@@ -41,13 +41,15 @@ where
     let (mut rms, mut gain) = (vec![0.0; LAPS], vec![0.0_f64; LAPS]);
     for lap in 0..LAPS {
         let mut sq = 0.0;
+        let mut elements = vec![0.0_f64; C::Gains::ELEMENTS];
         for _ in 0..per_lap {
             let s = sim.step();
             let e = (p.arm.position(&s.arm.q) - s.u_m.fixed_rows::<2>(0)).norm();
             assert!(e.is_finite(), "lap {lap}: non-finite state");
             sq += e * e;
-            gain[lap] = gain[lap].max(s.out.gains.max_abs());
+            s.out.gains.raise_max(&mut elements);
         }
+        gain[lap] = elements.iter().copied().fold(0.0, f64::max);
         rms[lap] = (sq / f64::from(per_lap)).sqrt();
     }
     (rms, gain)

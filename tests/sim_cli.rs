@@ -1,4 +1,5 @@
-//! Bad scenarios fail with a message naming the problem, exit code 2 and no output directory.
+//! Bad scenarios fail with a message naming the problem, exit code 2 and no output directory;
+//! campaigns, shards and merges give the same results however they are split.
 #![allow(clippy::unwrap_used, clippy::panic)] // test helpers fail loudly on known-good fixtures
 
 use std::path::PathBuf;
@@ -57,7 +58,7 @@ fn a_bad_value_names_the_key_and_line() {
     let toml = variant("mass = [1.5075, 1.5075]", "mass = [-1.0, 1.5075]");
     let m = rejected("value", &toml);
     assert!(
-        m.contains("[plant] mass") && m.contains("greater than zero"),
+        m.contains("[plant] mass") && m.contains("(0, 1e6] kg") && m.contains("element 1 is -1"),
         "{m}"
     );
     assert!(
@@ -79,9 +80,11 @@ fn an_unknown_key_names_the_key_and_line() {
 
 #[test]
 fn a_wrong_type_names_the_key() {
-    let m = rejected("type", &variant("zeta = 0.9", "zeta = \"high\""));
+    let toml = variant("zeta = 0.9", "zeta = \"high\"");
+    let m = rejected("type", &toml);
     assert!(
-        m.contains("[reference_model] zeta") && m.contains("line 18"),
+        m.contains("[reference_model] zeta")
+            && m.contains(&format!("line {}", line_of(&toml, "zeta = \"high\""))),
         "{m}"
     );
 }
@@ -105,7 +108,8 @@ fn a_non_positive_or_non_finite_dt_is_reported() {
     for bad in ["dt = 0.0", "dt = -0.001", "dt = nan", "dt = inf"] {
         let toml = variant("dt = 0.001", bad);
         let m = rejected("dt", &toml);
-        assert!(m.contains("[sim] dt") && m.contains("line 6"), "{bad}: {m}");
+        let line = format!("line {}", line_of(&toml, bad));
+        assert!(m.contains("[sim] dt") && m.contains(&line), "{bad}: {m}");
     }
 }
 
@@ -532,7 +536,7 @@ fn a_two_shard_merge_equals_the_unsharded_campaign_byte_for_byte() {
     assert_eq!(with(&["--shard", "0/2", "--out", &s0]), 0);
     assert!(
         std::path::Path::new(&s0)
-            .join("shard-0-of-2.json")
+            .join("shard-0-of-2.jsonl")
             .is_file()
     );
     assert!(!std::path::Path::new(&s0).join("campaign.json").exists());

@@ -2,13 +2,19 @@
 //! gains stay within what σ-modification allows, and runs are byte-for-byte reproducible.
 #![allow(clippy::unwrap_used, clippy::indexing_slicing)] // test helpers on known-good fixtures
 
-use sac_sim::output::write_csv;
-use sac_sim::run::{CSV_HEADER, ControllerName, Row, Run, run_all};
+use sac_sim::log::{CSV_HEADER, Row};
+use sac_sim::output::CsvLog;
+use sac_sim::run::{ControllerName, Run, RunOptions, run_all, simulate_named};
 use sac_sim::scenario::{LoadedScenario, Prepared};
 
 fn paper_runs() -> (Prepared, Vec<Run>) {
     let prepared = LoadedScenario::paper().prepare().unwrap();
-    let runs = run_all(&prepared, &[ControllerName::Dsac, ControllerName::Dmsac]);
+    let runs = run_all(&prepared, &[ControllerName::Dsac, ControllerName::Dmsac]).unwrap();
+    // Every step is kept for the figures of a run this short: the bound below sees them all.
+    assert!(
+        runs.iter()
+            .all(|r| r.rows.len() == 60_001 && r.figure_stride == 1)
+    );
     (prepared, runs)
 }
 
@@ -48,8 +54,37 @@ fn max_regressor(rows: &[Row], i: usize, signal: fn(&Row) -> [f64; 4]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// σ-modification bounds each gain element: |k_P| ≤ γ_P max|r| and, the Tustin element being a
-/// stable filter of DC gain γ_I/σ, |k_I| ≤ γ_I max|r| / σ. Every logged gain must respect it.
+/// σ-modification bounds each gain element: |k_P,i| ≤ γ_P,i max|r_i| and, the Tustin element
+/// being a stable filter of DC gain γ_I,i/σ_i, |k_I,i| ≤ γ_I,i max|r_i| / σ_i, where r_i is the
+/// element's regressor e_i × signal_i (docs/model.md §5). Each element's largest value over the
+/// run must respect its own bound.
+/// One adaptive gain: its γ_P, γ_I, σ and the signal its regressor multiplies the error with.
+type GainGroup = ([f64; 4], [f64; 4], [f64; 4], fn(&Row) -> [f64; 4]);
+
+fn check_bounds(run: &Run, groups: &[GainGroup]) {
+    assert_eq!(run.max_abs_gains.len(), 8 * groups.len());
+    for (g, (gp, gi, sigma, signal)) in groups.iter().enumerate() {
+        for i in 0..4 {
+            let r = max_regressor(&run.rows, i, *signal);
+            let (kp, ki) = (
+                run.max_abs_gains[8 * g + i],
+                run.max_abs_gains[8 * g + 4 + i],
+            );
+            let (bp, bi) = (gp[i] * r, gi[i] * r / sigma[i]);
+            assert!(
+                kp.is_finite() && kp <= bp * (1.0 + 1e-12),
+                "{} group {g} channel {i}: |k_P| {kp} > {bp}",
+                run.controller
+            );
+            assert!(
+                ki.is_finite() && ki <= bi * (1.0 + 1e-12),
+                "{} group {g} channel {i}: |k_I| {ki} > {bi}",
+                run.controller
+            );
+        }
+    }
+}
+
 #[test]
 fn every_gain_stays_within_its_sigma_modification_bound() {
     let (p, runs) = paper_runs();
@@ -65,37 +100,19 @@ fn every_gain_stays_within_its_sigma_modification_bound() {
     };
     let x_m: fn(&Row) -> [f64; 4] = |r| [r.xm, r.ym, r.xm_dot, r.ym_dot];
     let u_m: fn(&Row) -> [f64; 4] = |r| [r.xd, r.yd, r.xd_dot, r.yd_dot];
-    let groups = [
-        (d.gamma_pe, d.gamma_ie, d.sigma_e, e),
-        (d.gamma_px, d.gamma_ix, d.sigma_x, x_m),
-        (d.gamma_pu, d.gamma_iu, d.sigma_u, u_m),
-    ];
-    let mut bound = 0.0_f64;
-    for (gp, gi, sigma, signal) in groups {
-        for i in 0..4 {
-            let r = max_regressor(&runs[0].rows, i, signal);
-            bound = bound.max(gp[i] * r).max(gi[i] * r / sigma[i]);
-        }
-    }
-    let g = runs[0].max_abs_gain;
-    assert!(
-        g.is_finite() && g > 0.0 && g <= bound,
-        "DSAC max |gain| {g} vs bound {bound}"
+    check_bounds(
+        &runs[0],
+        &[
+            (d.gamma_pe, d.gamma_ie, d.sigma_e, e),
+            (d.gamma_px, d.gamma_ix, d.sigma_x, x_m),
+            (d.gamma_pu, d.gamma_iu, d.sigma_u, u_m),
+        ],
     );
     let m = p.dmsac.unwrap();
     let m = m.params();
-    let mut bound = 0.0_f64;
-    for i in 0..4 {
-        let r = max_regressor(&runs[1].rows, i, e);
-        bound = bound
-            .max(m.gamma_pe[i] * r)
-            .max(m.gamma_ie[i] * r / m.sigma_e[i]);
-    }
-    let g = runs[1].max_abs_gain;
-    assert!(
-        g.is_finite() && g > 0.0 && g <= bound,
-        "DMSAC max |gain| {g} vs bound {bound}"
-    );
+    check_bounds(&runs[1], &[(m.gamma_pe, m.gamma_ie, m.sigma_e, e)]);
+    // The bound is not vacuous: the gains move well away from zero.
+    assert!(runs.iter().all(|r| r.max_abs_gain() > 1.0));
 }
 
 /// The paper's ranking: DSAC best, fuzzy second, DMSAC third — by RMS error and at every corner;
@@ -110,7 +127,8 @@ fn the_paper_ranking_holds_with_the_fuzzy_controller() {
             ControllerName::Fuzzy,
             ControllerName::Dmsac,
         ],
-    );
+    )
+    .unwrap();
     let [dsac, fuzzy, dmsac] = [&runs[0].metrics, &runs[1].metrics, &runs[2].metrics];
     assert!(dsac.rms_error_m < fuzzy.rms_error_m && fuzzy.rms_error_m < dmsac.rms_error_m);
     for k in 0..3 {
@@ -125,22 +143,33 @@ fn the_paper_ranking_holds_with_the_fuzzy_controller() {
             fuzzy.overshoot_m[k]
         );
     }
-    assert!(runs[1].max_abs_gain.is_finite());
+    assert!(runs[1].max_abs_gain().is_finite());
 }
 
 #[test]
 fn the_same_scenario_gives_byte_identical_csv() {
     let dir = std::env::temp_dir().join(format!("sac-sim-determinism-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let (_, first) = paper_runs();
-    let (_, second) = paper_runs();
-    for (a, b) in first.iter().zip(&second) {
-        let (pa, pb) = (dir.join("a.csv"), dir.join("b.csv"));
-        write_csv(&pa, a).unwrap();
-        write_csv(&pb, b).unwrap();
-        let (ta, tb) = (std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap());
-        assert!(ta == tb, "{} CSV differs between runs", a.controller);
-        let text = String::from_utf8(ta).unwrap();
+    let p = LoadedScenario::paper().prepare().unwrap();
+    let options = RunOptions {
+        faults: None,
+        figure_rows: 0,
+    };
+    for name in [ControllerName::Dsac, ControllerName::Dmsac] {
+        let texts: Vec<Vec<u8>> = ["a.csv", "b.csv"]
+            .iter()
+            .map(|f| {
+                let path = dir.join(f);
+                let mut log = CsvLog::create(&path).unwrap();
+                simulate_named(&p, name, options, Some(&mut log))
+                    .unwrap()
+                    .unwrap();
+                log.finish().unwrap();
+                std::fs::read(&path).unwrap()
+            })
+            .collect();
+        assert!(texts[0] == texts[1], "{name} CSV differs between runs");
+        let text = String::from_utf8(texts[0].clone()).unwrap();
         let mut lines = text.lines();
         assert_eq!(lines.next(), Some(CSV_HEADER));
         assert_eq!(lines.count(), 60_001);

@@ -1,4 +1,5 @@
-//! The plant of the paper: a two-link planar arm moving in the horizontal plane (SPEC §1–2).
+//! The plant of the paper: a two-link planar arm moving in the horizontal plane (docs/model.md
+//! §1–2).
 //!
 //! ```text
 //! M(q) q̈ + C(q, q̇) q̇ = τ                                   (eq. 1; gravity neglected)
@@ -63,6 +64,7 @@ pub trait Kinematics<T: Real> {
 
 /// Physical parameters of the two-link arm (SI units). Index 0 is link 1 (shoulder), 1 is link 2.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ArmParams<T> {
     /// Link masses m_i \[kg\], > 0.
     pub mass: [T; 2],
@@ -71,7 +73,7 @@ pub struct ArmParams<T> {
     /// Distance from joint i to link i's centre of mass, lc_i \[m\], in [0, l_i].
     pub com: [T; 2],
     /// Link inertias about their centres of mass Iz_i \[kg m²\], ≥ 0. `None` means uniform rods:
-    /// m_i l_i² / 12 (SPEC §1).
+    /// m_i l_i² / 12 (eq. 7, docs/model.md §1).
     pub inertia: Option<[T; 2]>,
 }
 
@@ -114,8 +116,14 @@ impl<T: Real> ArmParams<T> {
     }
 }
 
-/// Which way the elbow bends: the sign of q2.
+/// Which way the elbow bends: the sign of q2. With the `serde` feature it reads and writes as
+/// `"positive"` / `"negative"`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Elbow {
     /// q2 ≥ 0.
     Positive,
@@ -165,11 +173,11 @@ impl fmt::Display for Unreachable {
 
 impl core::error::Error for Unreachable {}
 
-/// The two-link planar arm of SPEC §1, with validated parameters.
+/// The two-link planar arm of docs/model.md §1, with validated parameters.
 ///
 /// The mass matrix is written with three constants computed once:
 /// `M11 = a + 2b cos q2`, `M12 = d + b cos q2`, `M22 = d`, with
-/// `a = m1 lc1² + m2 (l1² + lc2²) + Iz1 + Iz2`, `b = m2 l1 lc2`, `d = m2 lc2² + Iz2` (eqs. 2–6).
+/// `a = m1 lc1² + m2 (l1² + lc2²) + Iz1 + Iz2`, `b = m2 l1 lc2`, `d = m2 lc2² + Iz2` (eqs. 2–5, 7).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TwoLinkArm<T: Real> {
     params: ArmParams<T>,
@@ -180,18 +188,28 @@ pub struct TwoLinkArm<T: Real> {
 
 impl<T: Real> TwoLinkArm<T> {
     /// Validates the parameters (every field named on error) and precomputes the constants.
+    ///
+    /// M(q) must be positive definite at every q: with M22 = d and
+    /// det M = d (a − d) − b² cos² q2, that is d > 0 and d (a − d) > b². It fails only when
+    /// inertias and centre-of-mass distances are zero together (a massless link's worth of
+    /// inertia), and names `inertia`.
     pub fn new(params: ArmParams<T>) -> Result<Self, ParamError> {
         params.validate()?;
         let [m1, m2] = params.mass;
         let [l1, _] = params.length;
         let [lc1, lc2] = params.com;
         let [i1, i2] = params.inertia_or_rod();
-        Ok(Self {
+        let arm = Self {
             params,
             a: m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2) + i1 + i2,
             b: m2 * l1 * lc2,
             d: m2 * lc2 * lc2 + i2,
-        })
+        };
+        // Written so that NaN (an overflowed product) fails too.
+        if !(arm.d > T::zero() && arm.d * (arm.a - arm.d) > arm.b * arm.b) {
+            return Err(ParamError::OutOfRange("inertia"));
+        }
+        Ok(arm)
     }
 
     /// The parameters the arm was built with.
@@ -199,7 +217,7 @@ impl<T: Real> TwoLinkArm<T> {
         &self.params
     }
 
-    /// The mass matrix M(q) (eqs. 2–4); it depends on q2 only.
+    /// The mass matrix M(q) (eqs. 2–5); it depends on q2 only.
     pub fn mass_matrix(&self, q: &Vector2<T>) -> Matrix2<T> {
         let (_, c2) = q.y.sincos();
         self.mass_matrix_cos(c2)
@@ -211,7 +229,7 @@ impl<T: Real> TwoLinkArm<T> {
         Matrix2::new(self.a + two * self.b * c2, m12, m12, self.d)
     }
 
-    /// The Coriolis and centrifugal matrix C(q, q̇) (eq. 5), the factorisation for which
+    /// The Coriolis and centrifugal matrix C(q, q̇) (eq. 6), the factorisation for which
     /// Ṁ − 2C is skew-symmetric.
     pub fn coriolis(&self, q: &Vector2<T>, q_dot: &Vector2<T>) -> Matrix2<T> {
         let (s2, _) = q.y.sincos();

@@ -1,10 +1,11 @@
-//! The paper's benchmark scenario (SPEC §7–8), `#![no_std]`, so that the desktop harness, the
-//! benchmarks and the firmware all run the very same closed loop:
+//! The paper's benchmark scenario (docs/model.md §7–8), `#![no_std]`, so that the desktop harness,
+//! the benchmarks and the firmware all run the very same closed loop:
 //!
 //! * [`SquarePath`]: the desired end-effector path u_m(t) = [x_d; ẋ_d], a square tracked at constant
 //!   speed, lap after lap;
-//! * [`ClosedLoop`]: controller and plant stepped together in SPEC §8's order — read q, q̇, u_m(t);
-//!   controller step; τ held over \[t, t + T\] while the plant takes one RK4 step.
+//! * [`ClosedLoop`]: controller and plant stepped together in the order of docs/model.md §8.2 —
+//!   read q, q̇, u_m(t); controller step; τ held over \[t, t + T\] while the plant takes one RK4
+//!   step.
 //!
 //! ```
 //! use sac_adapt::DsacParams;
@@ -29,8 +30,13 @@ use sac_adapt::{Controller, StepOutput};
 use sac_plant::{ArmState, Elbow, TwoLinkArm, Unreachable};
 use sac_scalar::{ParamError, Real, check_finite, check_positive};
 
-/// The way round the square.
+/// The way round the square. With the `serde` feature: `"ccw"` / `"cw"`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Direction {
     /// Counter-clockwise (the paper's).
     Ccw,
@@ -38,8 +44,14 @@ pub enum Direction {
     Cw,
 }
 
-/// A corner of the square.
+/// A corner of the square. With the `serde` feature: `"lower-right"`, `"upper-right"`,
+/// `"upper-left"`, `"lower-left"`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Corner {
     /// (+x, −y): the paper's start.
     LowerRight,
@@ -70,8 +82,9 @@ impl Corner {
     }
 }
 
-/// A square path tracked at constant speed (SPEC §7): `laps` laps of `period` seconds each, then
-/// at rest on the start corner. At a corner time the velocity is the new side's (SPEC §8).
+/// A square path tracked at constant speed (docs/model.md §7): `laps` laps of `period` seconds
+/// each, then at rest on the start corner. At a corner time the velocity is the new side's
+/// (docs/model.md §8.3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SquarePath<T: Real> {
     /// The four corners in the order they are visited, the start first.
@@ -204,6 +217,90 @@ impl<T: Real> SquarePath<T> {
     }
 }
 
+/// Why a path leaves an arm's workspace, the annulus |l1 − l2| ≤ |p| ≤ l1 + l2 around the
+/// shoulder (see [`SquarePath::check_reach`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OutOfReach {
+    /// A corner, the square's farthest points from the shoulder, lies beyond the outer radius.
+    Corner {
+        /// The corner \[m\].
+        corner: [f64; 2],
+        /// Its distance from the shoulder \[m\].
+        distance: f64,
+        /// The arm's reach l1 + l2 \[m\].
+        max_reach: f64,
+    },
+    /// A side passes inside the inner radius.
+    Inside {
+        /// The side's nearest distance to the shoulder \[m\].
+        distance: f64,
+        /// The inner radius |l1 − l2| \[m\].
+        min_reach: f64,
+    },
+}
+
+impl core::fmt::Display for OutOfReach {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match *self {
+            Self::Corner {
+                corner: [x, y],
+                distance,
+                max_reach,
+            } => write!(
+                f,
+                "corner ({x:.3}, {y:.3}) m is {distance:.3} m from the shoulder, beyond the arm's reach of {max_reach:.3} m"
+            ),
+            Self::Inside {
+                distance,
+                min_reach,
+            } => write!(
+                f,
+                "the path passes {distance:.3} m from the shoulder, inside the arm's inner reach of {min_reach:.3} m"
+            ),
+        }
+    }
+}
+
+impl SquarePath<f64> {
+    /// Checks that every point of the square lies in the workspace of a two-link arm with link
+    /// lengths `length`: the corners are its farthest points from the shoulder, and each side's
+    /// nearest point must lie outside the inner radius |l1 − l2|. Non-finite geometry fails.
+    pub fn check_reach(&self, length: [f64; 2]) -> Result<(), OutOfReach> {
+        let [l1, l2] = length;
+        let (min_reach, max_reach) = ((l1 - l2).abs(), l1 + l2);
+        for k in 0..4 {
+            let c = self.corner(k);
+            let distance = c.norm();
+            if !(distance <= max_reach) {
+                return Err(OutOfReach::Corner {
+                    corner: [c.x, c.y],
+                    distance,
+                    max_reach,
+                });
+            }
+            let distance = distance_to_segment(&c, &self.corner(k + 1));
+            if !(distance >= min_reach) {
+                return Err(OutOfReach::Inside {
+                    distance,
+                    min_reach,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Distance from the origin to the segment a–b.
+fn distance_to_segment(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
+    let ab = b - a;
+    let t = if ab.norm_squared() > 0.0 {
+        (-a.dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * t).norm()
+}
+
 /// What one closed-loop step saw and did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample<T: Real, G> {
@@ -235,8 +332,8 @@ pub struct ClosedLoop<'a, T: Real, C: Controller<T>> {
 }
 
 impl<'a, T: Real, C: Controller<T>> ClosedLoop<'a, T, C> {
-    /// The initial condition of SPEC §8: the arm at rest on the path's start corner with the
-    /// given elbow, the controller's reference model at rest there, integral gains zero.
+    /// The initial condition of docs/model.md §8.3: the arm at rest on the path's start corner with
+    /// the given elbow, the controller's reference model at rest there, integral gains zero.
     pub fn start(
         controller: &'a C,
         plant: &'a TwoLinkArm<T>,
@@ -393,6 +490,31 @@ mod tests {
     }
 
     #[test]
+    fn reach_is_checked_at_the_corners_and_along_the_sides() {
+        let paper = SquarePath::<f64>::paper();
+        // The corners are 6.3√2 = 8.91 m out; the arm reaches 9 m.
+        assert_eq!(paper.check_reach([4.5, 4.5]), Ok(()));
+        match paper.check_reach([4.4, 4.4]) {
+            Err(OutOfReach::Corner { distance, .. }) => {
+                assert!((distance - 6.3 * 2.0_f64.sqrt()).abs() < 1e-12)
+            }
+            other => panic!("{other:?}"),
+        }
+        // Sides pass 6.3 m from the shoulder at their midpoints: an inner radius of 7 m is hit
+        // there, not at a corner.
+        match paper.check_reach([8.0, 1.0]) {
+            Err(OutOfReach::Inside {
+                distance,
+                min_reach,
+            }) => {
+                assert!((distance - 6.3).abs() < 1e-12 && min_reach == 7.0)
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(paper.check_reach([f64::NAN, 4.5]).is_err());
+    }
+
+    #[test]
     fn invalid_paths_are_named() {
         let bad = |c, s, t| SquarePath::<f64>::new(c, s, t, Direction::Ccw, Corner::LowerRight, 1);
         assert_eq!(
@@ -409,48 +531,76 @@ mod tests {
         );
     }
 
+    /// A step follows docs/model.md §8.2, checked against the loop written out by hand: u_m(nT)
+    /// from the path, the controller's step on the arm's state, then one RK4 step of the plant
+    /// with that τ held. Then each hook, against the plant and controller stepped by hand.
     #[test]
-    fn step_with_identity_hooks_is_step_and_the_hooks_reach_controller_and_plant() {
+    fn a_step_is_the_controller_then_rk4_with_tau_held_and_the_hooks_act_where_they_say() {
+        const DT: f64 = 1e-3;
         let arm = TwoLinkArm::new(sac_plant::ArmParams::<f64>::paper()).unwrap();
         let dsac = sac_adapt::DsacParams::paper().build(arm).unwrap();
         let path = SquarePath::paper();
-        let mut a = ClosedLoop::start(&dsac, &arm, &path, 1e-3, Elbow::Positive).unwrap();
-        let mut b = a.clone();
-        for _ in 0..500 {
-            assert_eq!(a.step(), b.step_with(|s| *s, |t| *t));
+        let mut a = ClosedLoop::start(&dsac, &arm, &path, DT, Elbow::Positive).unwrap();
+        let mut state = dsac.initial_state(&a.arm.q);
+        let mut x = a.arm;
+        for n in 0..500u32 {
+            let t = f64::from(n) * DT;
+            let u_m = path.sample(t);
+            let out = dsac.step(&mut state, &x.q, &x.q_dot, &u_m);
+            let s = a.step();
+            assert_eq!((s.n, s.t, s.arm, s.u_m), (n, t, x, u_m), "step {n}");
+            assert_eq!(s.out, out, "step {n}");
+            x = arm.rk4_step(&x, &out.tau, DT);
+            assert_eq!(a.arm, x, "step {n}");
+            assert_eq!(a.state, state, "step {n}");
         }
-        assert_eq!(a.arm, b.arm);
+        let t = f64::from(a.n()) * DT;
+        // The controller's step at the next sample, as `step` will compute it.
+        let commanded = |q: Vector2<f64>| {
+            let mut st = a.state;
+            dsac.step(&mut st, &q, &a.arm.q_dot, &path.sample(t))
+        };
+        let driven = arm.rk4_step(&a.arm, &commanded(a.arm.q).tau, DT);
+        // A disturbance added to τ: the plant moves under τ + d, the sample reports τ.
+        let d = Vector2::new(25.0, -10.0);
+        let mut b = a.clone();
+        let s = b.step_with(|s| *s, |tau| tau + d);
+        assert_eq!(s.out, commanded(a.arm.q));
+        assert_eq!(b.arm, arm.rk4_step(&a.arm, &(s.out.tau + d), DT));
+        assert_ne!(b.arm, driven);
         // A dead actuator: the plant coasts under zero torque; the controller still commands one.
         let mut c = a.clone();
         let s = c.step_with(|s| *s, |_| Vector2::zeros());
         assert!(s.out.tau.norm() > 0.0);
-        assert_eq!(c.arm, arm.rk4_step(&a.arm, &Vector2::zeros(), 1e-3));
-        let mut driven = a.clone();
-        driven.step();
-        assert_ne!(c.arm, driven.arm);
-        // A sensor offset changes what the controller sees, not the true state in the sample.
-        let mut d = a.clone();
-        let s = d.step_with(
+        assert_eq!(c.arm, arm.rk4_step(&a.arm, &Vector2::zeros(), DT));
+        assert_ne!(c.arm, driven);
+        // A sensor offset changes what the controller sees, not the true state: the sample holds
+        // the true state, and the plant steps from it under the torque computed on the offset one.
+        let offset = Vector2::new(0.01, 0.0);
+        let mut e = a.clone();
+        let s = e.step_with(
             |s| ArmState {
-                q: s.q + Vector2::new(0.01, 0.0),
+                q: s.q + offset,
                 q_dot: s.q_dot,
             },
             |t| *t,
         );
-        let reference = a.clone().step();
-        assert_eq!(s.arm, reference.arm);
-        assert_ne!(s.out.tau, reference.out.tau);
-        // A heavier plant moves less under the same torque.
+        assert_eq!(s.arm, a.arm);
+        assert_eq!(s.out, commanded(a.arm.q + offset));
+        assert_ne!(s.out.tau, commanded(a.arm.q).tau);
+        assert_eq!(e.arm, arm.rk4_step(&a.arm, &s.out.tau, DT));
+        // A heavier plant: the same command, integrated with the heavier arm's dynamics.
         let heavy = TwoLinkArm::new(sac_plant::ArmParams {
             mass: [3.0, 3.0],
             ..sac_plant::ArmParams::paper()
         })
         .unwrap();
-        let (mut e, mut f) = (a.clone(), a.clone());
+        let mut f = a.clone();
         f.set_plant(&heavy);
         assert_eq!(f.plant(), &heavy);
-        let (se, sf) = (e.step(), f.step());
-        assert_eq!(se.out, sf.out);
-        assert!((f.arm.q_dot - a.arm.q_dot).norm() < (e.arm.q_dot - a.arm.q_dot).norm());
+        let s = f.step();
+        assert_eq!(s.out, commanded(a.arm.q));
+        assert_eq!(f.arm, heavy.rk4_step(&a.arm, &s.out.tau, DT));
+        assert!((f.arm.q_dot - a.arm.q_dot).norm() < (driven.q_dot - a.arm.q_dot).norm());
     }
 }

@@ -6,22 +6,29 @@
 //!   a Monte Carlo campaign ([`crate::campaign`]);
 //! * `sac-sim campaign-merge DIR... [--out DIR]`: combines shard outputs into `campaign.json`.
 //!
-//! Every failure is one paragraph on stderr and exit code 2, with nothing written.
+//! Exit codes: 0 success; 2 an error — one paragraph on stderr naming the problem, and nothing
+//! written or changed; [`EXIT_DIVERGED`] (3) a run that diverged — every output is written and
+//! says where it stopped. Output directories follow the rules of [`crate::output::dir`]: a new or
+//! empty directory, or one this tool wrote before; nothing else is ever replaced.
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::campaign::{
-    CampaignOptions, CampaignSpec, Shard, ShardFile, draw_plan, merge, meta, run_campaign,
-    shard_file_name, table as campaign_table, write_campaign, write_shard,
-};
-use crate::output::{write_csv, write_dir_atomically, write_fuzzy_curves, write_metrics};
+use crate::campaign::shard::{ShardSet, ShardWriter, shard_file_name};
+use crate::campaign::summary::table as campaign_table;
+use crate::campaign::{CampaignOptions, CampaignSpec, Shard, draw_plan, meta, run_campaign};
+use crate::limits::FIGURE_ROWS;
+use crate::output::dir::{OutputDir, default_root};
+use crate::output::{CampaignFiles, CsvLog, write_fuzzy_curves, write_metrics};
 use crate::plot::{write_figures, write_membership_figure};
 use crate::report::{report, table};
-use crate::run::{ControllerName, run_all, run_all_with};
+use crate::run::{ControllerName, Run, RunOptions, configured, simulate_named};
 use crate::scenario::{LoadedScenario, Prepared};
+
+/// The exit code of a command whose run diverged (its outputs are written).
+pub const EXIT_DIVERGED: i32 = 3;
 
 /// Simulate the controllers of a scenario file; write CSV logs, metrics, figures and a report.
 #[derive(Debug, Parser)]
@@ -43,8 +50,9 @@ struct RunArgs {
     /// section in the scenario.
     #[arg(long = "controller", value_name = "NAME")]
     controllers: Vec<String>,
-    /// Output directory. Default: target/sim/<scenario file stem>/ (with --replay-seed:
-    /// target/sim/<stem>-seed-<SEED>/).
+    /// Output directory: new, empty, or written by sac-sim before. Default:
+    /// target/sim/<scenario file stem>/ of the workspace around the current directory (with
+    /// --replay-seed: target/sim/<stem>-seed-<SEED>/).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Replay one run of a campaign: the scenario's [campaign] draw with this run seed (the
@@ -76,7 +84,7 @@ struct CampaignArgs {
     /// Worker threads. Default: the number of cores.
     #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..=1024))]
     jobs: Option<u64>,
-    /// Run only the indices i with i mod N = K (0 ≤ K < N) and write shard-K-of-N.json.
+    /// Run only the indices i with i mod N = K (0 ≤ K < N) and write shard-K-of-N.jsonl.
     #[arg(long, value_name = "K/N", value_parser = Shard::parse)]
     shard: Option<Shard>,
     /// Run only this controller; repeat for several. Default: every controller section.
@@ -90,7 +98,7 @@ struct CampaignArgs {
 
 #[derive(Debug, Args)]
 struct MergeArgs {
-    /// Directories holding shard-K-of-N.json files (all shards of one campaign).
+    /// Directories holding shard-K-of-N.jsonl files (all shards of one campaign).
     #[arg(value_name = "DIR", required = true)]
     dirs: Vec<PathBuf>,
     /// Output directory. Default: target/sim/<stem>-campaign/.
@@ -98,24 +106,9 @@ struct MergeArgs {
     out: Option<PathBuf>,
 }
 
-/// Where results go by default: `<target dir>/sim/<stem>`.
-pub fn default_out_dir(stem: &str) -> PathBuf {
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            // crates/sim → the workspace root.
-            let manifest = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-            manifest
-                .ancestors()
-                .nth(2)
-                .unwrap_or(manifest)
-                .join("target")
-        });
-    target.join("sim").join(stem)
-}
-
 /// Runs the command line `args` (the first is the program name); returns the exit code:
-/// 0 success, 2 for any error (printed to stderr as one paragraph naming the problem).
+/// 0 success, 2 for any error (printed to stderr as one paragraph naming the problem),
+/// [`EXIT_DIVERGED`] when a run diverged.
 pub fn main_with<I, T>(args: I) -> i32
 where
     I: IntoIterator<Item = T>,
@@ -142,7 +135,7 @@ where
         Some(Command::CampaignMerge(a)) => campaign_merge(a),
     };
     match result {
-        Ok(()) => 0,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
             2
@@ -156,14 +149,7 @@ fn select(
     prepared: &Prepared,
     requested: &[String],
 ) -> Result<Vec<ControllerName>, String> {
-    let configured: Vec<ControllerName> = ControllerName::ALL
-        .into_iter()
-        .filter(|c| match c {
-            ControllerName::Dsac => prepared.dsac.is_some(),
-            ControllerName::Dmsac => prepared.dmsac.is_some(),
-            ControllerName::Fuzzy => prepared.fuzzy.is_some(),
-        })
-        .collect();
+    let configured = configured(prepared, &ControllerName::ALL);
     let names = if requested.is_empty() {
         configured.clone()
     } else {
@@ -179,7 +165,7 @@ fn select(
             if !configured.contains(&c) {
                 return Err(format!(
                     "--controller {n}: scenario {} has no [{n}] section",
-                    scenario.file
+                    scenario.file()
                 ));
             }
             if !names.contains(&c) {
@@ -191,7 +177,7 @@ fn select(
     if names.is_empty() {
         return Err(format!(
             "scenario {} has no controller section ([dsac], [dmsac] or [fuzzy])",
-            scenario.file
+            scenario.file()
         ));
     }
     Ok(names)
@@ -217,46 +203,69 @@ fn campaign_spec<'a>(
     prepared.campaign.as_ref().ok_or_else(|| {
         format!(
             "scenario {}: {what} needs a [campaign] section (the distributions to draw runs from; see crates/sim/scenarios/faults.toml)",
-            scenario.file
+            scenario.file()
         )
     })
 }
 
-fn run(args: RunArgs) -> Result<(), String> {
+/// The files a command reads, which its output must not contain.
+fn inputs(path: Option<&Path>) -> Vec<&Path> {
+    path.into_iter().collect()
+}
+
+fn run(args: RunArgs) -> Result<i32, String> {
     let (scenario, prepared) = load(args.scenario.as_deref())?;
     let names = select(&scenario, &prepared, &args.controllers)?;
-    let (runs, stem) = match args.replay_seed {
-        None => (run_all(&prepared, &names), scenario.stem.clone()),
+    scenario
+        .check_output_size(&prepared, names.len())
+        .map_err(|e| e.to_string())?;
+    let (plan, stem) = match args.replay_seed {
+        None => (prepared.faults.clone(), scenario.stem.clone()),
         Some(seed) => {
             let spec = campaign_spec(&scenario, &prepared, "--replay-seed")?;
-            let plan = draw_plan(&prepared, spec, seed)?;
             (
-                run_all_with(&prepared, &names, Some(&plan), true),
+                Some(draw_plan(&prepared, spec, seed)?),
                 format!("{}-seed-{seed}", scenario.stem),
             )
         }
     };
-    let faulted = prepared.faults.is_some() || args.replay_seed.is_some();
-    let out = args.out.clone().unwrap_or_else(|| default_out_dir(&stem));
-    write_dir_atomically(&out, |dir| {
-        let io = |e: std::io::Error| format!("cannot write into {}: {e}", out.display());
-        for r in &runs {
-            write_csv(&dir.join(format!("{}.csv", r.controller.as_str())), r)
-                .map_err(|e| e.to_string())?;
-        }
-        write_metrics(&dir.join("metrics.json"), &runs, faulted).map_err(io)?;
-        write_figures(dir, &runs, &prepared.path)?;
-        if let Some(fuzzy) = prepared
-            .fuzzy
-            .as_ref()
-            .filter(|_| names.contains(&ControllerName::Fuzzy))
-        {
-            write_fuzzy_curves(&dir.join("fuzzy-curves.csv"), fuzzy).map_err(io)?;
-            write_membership_figure(dir, fuzzy)?;
-        }
-        std::fs::write(dir.join("report.md"), report(&scenario, &runs)).map_err(io)?;
-        Ok(())
-    })?;
+    let faulted = plan.is_some();
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_root().join(&stem));
+    let out = OutputDir::claim(&out, &inputs(args.scenario.as_deref()))?;
+    let staging = out.stage()?;
+    let dir = staging.path();
+    let io = |e: std::io::Error| format!("cannot write into {}: {e}", out.path().display());
+    let options = RunOptions {
+        faults: plan.as_ref(),
+        figure_rows: FIGURE_ROWS,
+    };
+    let mut runs: Vec<Run> = Vec::new();
+    for &name in &names {
+        let mut log = CsvLog::create(&dir.join(format!("{}.csv", name.as_str())))?;
+        let run = simulate_named(&prepared, name, options, Some(&mut log))
+            .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))??;
+        log.finish()?;
+        runs.push(run);
+    }
+    write_metrics(&dir.join("metrics.json"), &runs, faulted).map_err(io)?;
+    write_figures(dir, &runs, &prepared.path)?;
+    if let Some(fuzzy) = prepared
+        .fuzzy
+        .as_ref()
+        .filter(|_| names.contains(&ControllerName::Fuzzy))
+    {
+        write_fuzzy_curves(&dir.join("fuzzy-curves.csv"), fuzzy).map_err(io)?;
+        write_membership_figure(dir, fuzzy)?;
+    }
+    std::fs::write(
+        dir.join("report.md"),
+        report(&scenario, &runs, prepared.steps),
+    )
+    .map_err(io)?;
+    staging.commit()?;
     println!("{}", table(&runs, scenario.is_paper()));
     if faulted {
         for r in &runs {
@@ -268,11 +277,23 @@ fn run(args: RunArgs) -> Result<(), String> {
             );
         }
     }
-    println!("wrote {}", out.display());
-    Ok(())
+    println!("wrote {}", out.path().display());
+    let diverged: Vec<&Run> = runs.iter().filter(|r| r.diverged()).collect();
+    for r in &diverged {
+        eprintln!(
+            "warning: {} diverged at t = {} s and stopped; its outputs cover the steps before",
+            r.controller.label(),
+            r.metrics.diverged_at_s.unwrap_or_default()
+        );
+    }
+    Ok(if diverged.is_empty() {
+        0
+    } else {
+        EXIT_DIVERGED
+    })
 }
 
-fn campaign(args: CampaignArgs) -> Result<(), String> {
+fn campaign(args: CampaignArgs) -> Result<i32, String> {
     let (scenario, prepared) = load(Some(&args.scenario))?;
     let names = select(&scenario, &prepared, &args.controllers)?;
     let spec = campaign_spec(&scenario, &prepared, "a campaign")?;
@@ -291,7 +312,7 @@ fn campaign(args: CampaignArgs) -> Result<(), String> {
     let meta = meta(&scenario, spec, &names, &options);
     let sharded = args.shard.is_some();
     let out = args.out.clone().unwrap_or_else(|| {
-        default_out_dir(&if sharded {
+        default_root().join(if sharded {
             format!(
                 "{}-campaign-shard-{}-of-{}",
                 scenario.stem, shard.index, shard.count
@@ -300,61 +321,101 @@ fn campaign(args: CampaignArgs) -> Result<(), String> {
             format!("{}-campaign", scenario.stem)
         })
     });
-    // Fail on an unwritable output before hours of simulation, not after.
-    check_writable(&out)?;
+    // Refuse an output that must not be replaced before hours of simulation, not after.
+    let out = OutputDir::claim(&out, &[args.scenario.as_path()])?;
+    let staging = out.stage()?;
     let started = std::time::Instant::now();
-    let records = run_campaign(&prepared, spec, &names, &options)?;
-    let elapsed = started.elapsed().as_secs_f64();
     if sharded {
-        write_shard(
-            &out,
-            &ShardFile {
-                meta,
-                shard,
-                records,
-            },
+        let path = staging.path().join(shard_file_name(shard));
+        let file = std::fs::File::create(&path)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let mut writer = ShardWriter::new(
+            std::io::BufWriter::with_capacity(1 << 16, file),
+            &meta,
+            shard,
         )?;
+        run_campaign(&prepared, spec, &names, &options, &mut |r| writer.push(r))?;
+        writer.finish()?;
+        staging.commit()?;
         println!(
-            "shard {}/{}: {} runs in {elapsed:.1} s on {jobs} threads",
+            "shard {}/{}: {} runs in {:.1} s on {jobs} threads",
             shard.index,
             shard.count,
-            shard.indices(args.runs).count()
+            shard.indices(args.runs).count(),
+            started.elapsed().as_secs_f64()
         );
-        println!("wrote {}", out.join(shard_file_name(shard)).display());
+        println!(
+            "wrote {}",
+            out.path().join(shard_file_name(shard)).display()
+        );
     } else {
-        let summary = write_campaign(&out, &meta, &records)?;
+        let mut files = CampaignFiles::create(staging.path(), &meta)?;
+        run_campaign(&prepared, spec, &names, &options, &mut |r| files.push(r))?;
+        let summary = files.finish(staging.path())?;
+        staging.commit()?;
         println!("{}", campaign_table(&summary));
-        println!("{} runs in {elapsed:.1} s on {jobs} threads", args.runs);
-        println!("wrote {}", out.display());
+        println!(
+            "{} runs in {:.1} s on {jobs} threads",
+            args.runs,
+            started.elapsed().as_secs_f64()
+        );
+        println!("wrote {}", out.path().display());
     }
-    Ok(())
+    Ok(0)
 }
 
-/// An error now if `out`'s parent cannot hold a new directory (a probe directory beside it is
-/// created and removed).
-fn check_writable(out: &Path) -> Result<(), String> {
-    let name = out
-        .file_name()
-        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    let probe = out.with_file_name(format!(".{name}.probe"));
-    let result = write_dir_atomically(&probe, |_| Ok(()));
-    let _ = std::fs::remove_dir_all(&probe);
-    result.map_err(|e| format!("--out {}: {e}", out.display()))
+/// `name` as one plain path component: not empty, no separator, not `.` or `..`, no leading
+/// dot, no control character.
+fn plain_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 200
+        && !name.starts_with('.')
+        && !name
+            .chars()
+            .any(|c| c == '/' || c == '\\' || c.is_control())
 }
 
-fn campaign_merge(args: MergeArgs) -> Result<(), String> {
-    let (meta, records) = merge(&args.dirs)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| default_out_dir(&format!("{}-campaign", meta.scenario)));
-    let summary = write_campaign(&out, &meta, &records)?;
+fn campaign_merge(args: MergeArgs) -> Result<i32, String> {
+    let set = ShardSet::open(&args.dirs)?;
+    let meta = set.meta().clone();
+    let out = match args.out.clone() {
+        Some(out) => out,
+        None if plain_name(&meta.scenario) => {
+            default_root().join(format!("{}-campaign", meta.scenario))
+        }
+        None => {
+            return Err(format!(
+                "the shards name their scenario {:?}, which is not a plain file name; give --out DIR",
+                meta.scenario
+            ));
+        }
+    };
+    let inputs: Vec<&Path> = args.dirs.iter().map(PathBuf::as_path).collect();
+    let out = OutputDir::claim(&out, &inputs)?;
+    let staging = out.stage()?;
+    let mut files = CampaignFiles::create(staging.path(), &meta)?;
+    set.records(&mut |r| files.push(r))?;
+    let summary = files.finish(staging.path())?;
+    staging.commit()?;
     println!("{}", campaign_table(&summary));
     println!(
         "merged {} runs from {} directories",
-        records.len(),
+        meta.runs,
         args.dirs.len()
     );
-    println!("wrote {}", out.display());
-    Ok(())
+    println!("wrote {}", out.path().display());
+    Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plain_names_have_no_separators_or_dots() {
+        assert!(plain_name("faults") && plain_name("my scenario-2"));
+        for bad in ["", "..", ".", "../x", "a/b", "a\\b", ".hidden", "a\nb"] {
+            assert!(!plain_name(bad), "{bad:?}");
+        }
+    }
 }

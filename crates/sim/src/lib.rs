@@ -1,25 +1,39 @@
-//! The desktop harness of the sac controllers: scenario files ([`scenario`]), closed-loop runs
-//! ([`run`]), figures of merit ([`metrics`]), CSV / JSON outputs written atomically ([`output`]),
-//! figures ([`plot`]), the report ([`report`]), fault injection ([`faults`]), Monte Carlo
-//! campaigns ([`campaign`]) and the command line ([`cli`]).
+//! The desktop harness of the sac controllers.
+//!
+//! Its modules import downwards only:
+//!
+//! * [`limits`], [`source`] — every bound the harness enforces; scenario text, its errors and
+//!   their lines;
+//! * [`plan`] — the conditions of a run: injected faults, campaign draws;
+//! * [`scenario`] — the file schema, each section validated beside its type, into [`scenario::Prepared`];
+//! * [`log`], [`metrics`], [`inject`] — the rows of a run, its figures of merit, fault injection;
+//! * [`run`] — closed-loop runs, streamed;
+//! * [`campaign`] — Monte Carlo campaigns, their shards and summaries;
+//! * [`plot`], [`report`], [`output`] — figures, the report, files and safe output directories;
+//! * [`cli`] — the command line.
 //!
 //! ```
 //! use sac_sim::run::{ControllerName, run_all};
 //! use sac_sim::scenario::LoadedScenario;
 //!
 //! let prepared = LoadedScenario::paper().prepare().unwrap();
-//! let runs = run_all(&prepared, &[ControllerName::Dsac]);
-//! assert_eq!(runs[0].rows.len(), 60_001);
+//! let runs = run_all(&prepared, &[ControllerName::Dsac]).unwrap();
+//! assert_eq!(runs[0].metrics.steps, 60_001);
+//! assert_eq!(runs[0].metrics.diverged_at_s, None);
 //! assert!(runs[0].metrics.rms_error_m < 0.05);
 //! ```
 #![deny(missing_docs)]
 
 pub mod campaign;
 pub mod cli;
-pub mod faults;
+pub mod inject;
+pub mod limits;
+pub mod log;
 pub mod metrics;
 pub mod output;
+pub mod plan;
 pub mod plot;
 pub mod report;
 pub mod run;
 pub mod scenario;
+pub mod source;

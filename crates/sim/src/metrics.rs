@@ -1,16 +1,20 @@
-//! Figures of merit of a run (the definitions of SPEC §8 and issue 3).
+//! Figures of merit of a run (the definitions of docs/model.md §7–8).
+//!
+//! No metric skips a non-finite value: a NaN makes its maximum and its RMS NaN. A run stops at
+//! its first diverged step ([`crate::limits::DIVERGED_Q_RAD`]), so its metrics cover the steps
+//! before it, and [`Metrics::diverged_at_s`] says so.
 
 use nalgebra::Vector2;
 use sac_scenario::SquarePath;
 use serde::Serialize;
 
-use crate::run::Row;
+use crate::log::Row;
 
 /// What `metrics.json` holds per controller.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Metrics {
     /// Overshoot at the first three corners \[m\]: max over the following side's time of
-    /// (p(t) − c_k) · d_in, clipped at 0 (SPEC §8); d_in the incoming side's direction.
+    /// (p(t) − c_k) · d_in, clipped at 0 (docs/model.md §8.4); d_in the incoming side's direction.
     pub overshoot_m: [f64; 3],
     /// RMS over all steps of |p − p_d|, end-effector against the desired point \[m\].
     pub rms_error_m: f64,
@@ -20,8 +24,20 @@ pub struct Metrics {
     pub rms_model_error_m: f64,
     /// Largest |τ_i| per joint \[N·m\].
     pub peak_torque_nm: [f64; 2],
-    /// Rows in the CSV.
+    /// Steps the metrics cover (every step of the run, or those before it diverged).
     pub steps: usize,
+    /// The time of the step at which the run diverged and stopped \[s\]; `None` (`null`) when it
+    /// ran to the end.
+    pub diverged_at_s: Option<f64>,
+}
+
+/// `max(a, b)` that keeps a NaN of either (`f64::max` drops it).
+fn max_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
 }
 
 /// Computes the metrics of `rows` on `path`.
@@ -30,7 +46,7 @@ pub fn metrics(rows: &[Row], path: &SquarePath<f64>) -> Metrics {
     for r in rows {
         acc.push(r);
     }
-    acc.finish()
+    acc.finish(None)
 }
 
 /// The metrics computed row by row, for runs too long to keep their rows (campaigns, long runs):
@@ -65,25 +81,25 @@ impl<'a> MetricsAccumulator<'a> {
         let p = Vector2::new(r.x, r.y);
         let e = (p - Vector2::new(r.xd, r.yd)).norm();
         self.sq += e * e;
-        self.max_error = self.max_error.max(e);
+        self.max_error = max_nan(self.max_error, e);
         self.sq_model += (p - Vector2::new(r.xm, r.ym)).norm_squared();
         self.peak = [
-            self.peak[0].max(r.tau1.abs()),
-            self.peak[1].max(r.tau2.abs()),
+            max_nan(self.peak[0], r.tau1.abs()),
+            max_nan(self.peak[1], r.tau2.abs()),
         ];
         let side = self.path.side_time();
         for (k, o) in (1..=3).zip(self.overshoot.iter_mut()) {
             let start = side * f64::from(k);
             if r.t >= start && r.t < start + side {
                 let d_in = self.path.side_velocity(k as usize - 1).normalize();
-                *o = o.max((p - self.path.corner(k as usize)).dot(&d_in));
+                *o = max_nan(*o, (p - self.path.corner(k as usize)).dot(&d_in));
             }
         }
         self.steps += 1;
     }
 
-    /// The metrics of every row pushed.
-    pub fn finish(&self) -> Metrics {
+    /// The metrics of every row pushed, for a run that diverged at `diverged_at_s` (or not).
+    pub fn finish(&self, diverged_at_s: Option<f64>) -> Metrics {
         let n = self.steps.max(1) as f64;
         Metrics {
             overshoot_m: self.overshoot,
@@ -92,6 +108,7 @@ impl<'a> MetricsAccumulator<'a> {
             rms_model_error_m: (self.sq_model / n).sqrt(),
             peak_torque_nm: self.peak,
             steps: self.steps,
+            diverged_at_s,
         }
     }
 }
@@ -154,5 +171,19 @@ mod tests {
         assert_eq!(m.rms_model_error_m, 0.0);
         assert_eq!(m.peak_torque_nm, [46.0, 23.0]);
         assert_eq!(m.steps, 4);
+        assert_eq!(m.diverged_at_s, None);
+    }
+
+    /// A NaN row is never skipped: the largest error, the RMS and the peak torque become NaN.
+    #[test]
+    fn a_nan_row_poisons_the_maxima_instead_of_vanishing() {
+        let path = SquarePath::paper();
+        let mut bad = row(1.0, f64::NAN, 0.0, 6.3, -6.3);
+        bad.tau1 = f64::NAN;
+        let m = metrics(&[row(0.0, 6.3, -6.3, 6.3, -6.2), bad], &path);
+        assert!(m.max_error_m.is_nan() && m.rms_error_m.is_nan(), "{m:?}");
+        assert!(m.peak_torque_nm[0].is_nan());
+        assert_eq!(max_nan(1.0, 2.0), 2.0);
+        assert!(max_nan(f64::NAN, 2.0).is_nan() && max_nan(2.0, f64::NAN).is_nan());
     }
 }

@@ -9,7 +9,11 @@ use plotters::prelude::*;
 use sac_adapt::{Fuzzy, Kinematics};
 use sac_scenario::SquarePath;
 
-use crate::run::{ControllerName, Row, Run};
+use crate::campaign::CampaignMeta;
+use crate::campaign::summary::SortedMetric;
+use crate::limits::CAMPAIGN_FIGURE_POINTS;
+use crate::log::Row;
+use crate::run::{ControllerName, Run};
 
 /// DejaVu Sans (free licence, `assets/DejaVuSans-LICENSE.txt`), registered as "sans-serif".
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -64,6 +68,20 @@ struct Chart<'a> {
     legend: SeriesLabelPosition,
 }
 
+/// A tick label as plotters prints it, but never `-0.0` (a tick at a tiny negative rounding of 0).
+fn tick(v: &f64) -> String {
+    let text = plotters::data::float::FloatPrettyPrinter {
+        allow_scientific: false,
+        min_decimal: 1,
+        max_decimal: 5,
+    }
+    .print(*v);
+    match text.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => text,
+    }
+}
+
 fn padded(lo: f64, hi: f64) -> (f64, f64) {
     let span = (hi - lo).abs().max(1e-6);
     (lo - 0.05 * span, hi + 0.05 * span)
@@ -95,6 +113,8 @@ where
         .configure_mesh()
         .x_desc(c.x_desc)
         .y_desc(c.y_desc)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
         .label_style((FAMILY, 17))
         .axis_desc_style((FAMILY, 20))
         .light_line_style(RGBColor(235, 235, 235))
@@ -447,6 +467,9 @@ pub fn write_membership_figure<K: Kinematics<f64>>(
     Ok(())
 }
 
+/// One campaign curve: the controller, sampled (value, rank) points, and the number of runs.
+type CdfCurve = (ControllerName, Vec<(f64, usize)>, usize);
+
 /// A campaign's sorted-CDF panel: for each controller, the fraction of runs whose metric is at
 /// most x, against x on a logarithmic axis. Runs whose metric is not finite never count, so a
 /// curve that stops below 1 shows the unbounded runs.
@@ -454,7 +477,7 @@ fn cdf_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     x_desc: &str,
-    curves: &[(ControllerName, Vec<f64>, usize)],
+    curves: &[CdfCurve],
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -463,7 +486,7 @@ where
     const FLOOR: f64 = 1e-4;
     let (lo, hi) = curves
         .iter()
-        .flat_map(|(_, v, _)| v.iter().copied())
+        .flat_map(|(_, v, _)| v.iter().map(|p| p.0))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
             (l.min(v.max(FLOOR)), h.max(v.max(FLOOR)))
         });
@@ -502,10 +525,12 @@ where
     for (name, values, total) in curves {
         let n = (*total).max(1) as f64;
         let mut points = Vec::with_capacity(2 * values.len());
-        for (k, v) in values.iter().enumerate() {
+        let mut below = 0;
+        for &(v, rank) in values {
             let x = v.max(FLOOR);
-            points.push((x, k as f64 / n));
-            points.push((x, (k + 1) as f64 / n));
+            points.push((x, below as f64 / n));
+            points.push((x, rank as f64 / n));
+            below = rank;
         }
         let color = color(*name);
         chart
@@ -528,45 +553,40 @@ where
 }
 
 /// `campaign-errors`: the distributions of RMS error and of the largest corner overshoot over a
-/// campaign's runs, one sorted-CDF curve per controller.
+/// campaign's runs, one sorted-CDF curve per controller, each sampled at no more than
+/// [`CAMPAIGN_FIGURE_POINTS`] ranks (so the figure's size does not grow with the runs).
 fn campaign_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    meta: &crate::campaign::CampaignMeta,
-    records: &[crate::campaign::RunRecord],
+    meta: &CampaignMeta,
+    curves: &[Vec<SortedMetric>; 2],
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
     let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
-    type Pick = fn(&crate::campaign::ControllerResult) -> Option<f64>;
-    let panels: [(&DrawingArea<DB, Shift>, &str, &str, Pick); 2] = [
+    let panels = [
         (
             &left,
             "RMS position error over each run",
             "RMS |p − p_d| [m]",
-            |c| c.rms_error_m,
+            &curves[0],
         ),
         (
             &right,
             "largest corner overshoot of each run",
             "max overshoot [m]",
-            |c| c.max_overshoot_m,
+            &curves[1],
         ),
     ];
-    for (area, title, x_desc, pick) in panels {
-        let curves: Vec<(ControllerName, Vec<f64>, usize)> = meta
-            .controllers
+    for (area, title, x_desc, metric) in panels {
+        let curves: Vec<CdfCurve> = metric
             .iter()
-            .enumerate()
-            .filter_map(|(k, name)| {
-                let c = ControllerName::parse(name)?;
-                let mut v: Vec<f64> = records
-                    .iter()
-                    .filter_map(|r| r.results.get(k).and_then(pick))
-                    .collect();
-                v.sort_by(f64::total_cmp);
-                Some((c, v, records.len()))
+            .filter_map(|m| {
+                let c = ControllerName::parse(&m.controller)?;
+                let n = m.values.len();
+                let finite: Vec<f64> = m.values.iter().copied().filter(|v| v.is_finite()).collect();
+                Some((c, sample_ranks(&finite, CAMPAIGN_FIGURE_POINTS), n))
             })
             .collect();
         let title = format!("{title} ({} runs, seed {})", meta.runs, meta.seed);
@@ -575,18 +595,57 @@ where
     Ok(())
 }
 
+/// Up to `points` values of `sorted` at evenly spaced ranks, the last always included, each with
+/// its rank (1-based: how many values are at or below it).
+fn sample_ranks(sorted: &[f64], points: usize) -> Vec<(f64, usize)> {
+    let n = sorted.len();
+    let k = n.div_ceil(points.max(1)).max(1);
+    let mut out: Vec<(f64, usize)> = (k..=n)
+        .step_by(k)
+        .filter_map(|r| sorted.get(r - 1).map(|&v| (v, r)))
+        .collect();
+    if !n.is_multiple_of(k) {
+        out.extend(sorted.last().map(|&v| (v, n)));
+    }
+    out
+}
+
 /// Writes `campaign-errors.png` and `.svg` into `dir`.
 pub fn write_campaign_figure(
     dir: &Path,
-    meta: &crate::campaign::CampaignMeta,
-    records: &[crate::campaign::RunRecord],
+    meta: &CampaignMeta,
+    curves: &[Vec<SortedMetric>; 2],
 ) -> DrawResult {
     register_font();
     render!(
         dir,
         "campaign-errors",
         (1600, 700),
-        campaign_figure(meta, records)
+        campaign_figure(meta, curves)
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_never_print_negative_zero() {
+        assert_eq!(tick(&-0.0), "0.0");
+        assert_eq!(tick(&-1e-12), "0.0");
+        assert_eq!(tick(&-0.5), "-0.5");
+        assert_eq!(tick(&2.0), "2.0");
+    }
+
+    #[test]
+    fn campaign_curves_keep_their_true_ranks() {
+        let v: Vec<f64> = (1..=10_000).map(f64::from).collect();
+        let s = sample_ranks(&v, 2_000);
+        assert!(s.len() <= 2_001, "{}", s.len());
+        assert!(s.iter().all(|&(v, r)| v == r as f64), "rank = value here");
+        assert_eq!(s.last(), Some(&(10_000.0, 10_000)));
+        assert_eq!(sample_ranks(&[3.0, 4.0], 2_000), [(3.0, 1), (4.0, 2)]);
+        assert!(sample_ranks(&[], 10).is_empty());
+    }
 }

@@ -30,8 +30,11 @@ pub fn table(runs: &[Run], is_paper: bool) -> String {
         let m = &r.metrics;
         let _ = writeln!(
             s,
-            "| {} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.4} | {:.4} | {:.1} / {:.1} |",
+            "| {}{} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.4} | {:.4} | {:.1} / {:.1} |",
             r.controller.label(),
+            r.metrics
+                .diverged_at_s
+                .map_or(String::new(), |t| format!(" (diverged at {t} s)")),
             m.overshoot_m[0],
             m.overshoot_m[1],
             m.overshoot_m[2],
@@ -43,14 +46,23 @@ pub fn table(runs: &[Run], is_paper: bool) -> String {
             m.peak_torque_nm[1],
         );
     }
+    for r in runs {
+        if let Some(t) = r.metrics.diverged_at_s {
+            let _ = writeln!(
+                s,
+                "\n**{} diverged at t = {t} s** and stopped there: its metrics cover the {} steps before (0 to {t} s), not the whole run.",
+                r.controller.label(),
+                r.metrics.steps
+            );
+        }
+    }
     s
 }
 
 /// `report.md`: the table, the figures, the scenario that produced them.
-pub fn report(scenario: &LoadedScenario, runs: &[Run]) -> String {
+pub fn report(scenario: &LoadedScenario, runs: &[Run], steps: u32) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "# Simulation report: `{}`\n", scenario.file);
-    let steps = runs.first().map_or(0, |r| r.metrics.steps);
+    let _ = writeln!(s, "# Simulation report: `{}`\n", scenario.file());
     let _ = writeln!(
         s,
         "{} step(s) per run at dt = {} s. Overshoot: the largest distance the end-effector goes past a \
@@ -69,7 +81,7 @@ pub fn report(scenario: &LoadedScenario, runs: &[Run]) -> String {
     let _ = writeln!(
         s,
         "## Scenario\n\n```toml\n{}\n```",
-        scenario.source.trim_end()
+        scenario.source.text.trim_end()
     );
     s
 }

@@ -1,14 +1,23 @@
 //! Closed-loop runs of the controllers a scenario names, logged step by step.
+//!
+//! A run streams its rows: the CSV log ([`RowSink`]) gets every `every`-th step as it is
+//! computed, the metrics see every step, and only a bounded number of rows
+//! ([`crate::limits::FIGURE_ROWS`]) stays in memory for the figures — so a run's memory does not
+//! grow with its length. A run stops at its first *diverged* step (a joint angle, joint velocity
+//! or commanded torque that is not finite or beyond [`crate::limits::DIVERGED_Q_RAD`] and its
+//! siblings) and says so in its metrics.
 
 use std::fmt;
 
 use sac_adapt::{Controller, DsacGains, FuzzyGains, GainElements};
 use sac_plant::Kinematics;
-use sac_scenario::ClosedLoop;
-use serde::Serialize;
+use sac_scenario::{ClosedLoop, Sample};
 
-use crate::faults::{Actuator, FaultPlan, Sensor};
+use crate::inject::{Actuator, Sensor};
+use crate::limits::{DIVERGED_Q_DOT_RAD_S, DIVERGED_Q_RAD, DIVERGED_TORQUE_NM};
+use crate::log::Row;
 use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::plan::FaultPlan;
 use crate::scenario::Prepared;
 
 /// The controllers the harness runs, by the names scenario sections and `--controller` use.
@@ -53,7 +62,7 @@ impl ControllerName {
         Self::ALL.into_iter().find(|c| c.as_str() == name)
     }
 
-    /// The corner overshoots the paper reports for this controller \[m\] (SPEC §7).
+    /// The corner overshoots the paper reports for this controller \[m\] (docs/model.md §7).
     pub fn paper_overshoot(self) -> [f64; 3] {
         match self {
             // "with no overshoots"
@@ -71,113 +80,145 @@ impl fmt::Display for ControllerName {
     }
 }
 
-/// One CSV row: one controller step, SI units. Field order and names are the CSV header.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-#[allow(missing_docs)]
-pub struct Row {
-    pub t: f64,
-    pub q1: f64,
-    pub q2: f64,
-    pub q1_dot: f64,
-    pub q2_dot: f64,
-    pub x: f64,
-    pub y: f64,
-    pub x_dot: f64,
-    pub y_dot: f64,
-    pub xm: f64,
-    pub ym: f64,
-    pub xm_dot: f64,
-    pub ym_dot: f64,
-    pub xd: f64,
-    pub yd: f64,
-    pub xd_dot: f64,
-    pub yd_dot: f64,
-    pub tau1: f64,
-    pub tau2: f64,
-}
-
-/// The CSV header, exactly as the rows serialise.
-pub const CSV_HEADER: &str =
-    "t,q1,q2,q1_dot,q2_dot,x,y,x_dot,y_dot,xm,ym,xm_dot,ym_dot,xd,yd,xd_dot,yd_dot,tau1,tau2";
-
 /// A finished run.
 #[derive(Clone, Debug)]
 pub struct Run {
     /// Which controller.
     pub controller: ControllerName,
-    /// Every step.
+    /// The rows kept for figures: the steps n with n mod `figure_stride` = 0.
     pub rows: Vec<Row>,
-    /// The largest |gain element| (P or I part) seen over the run.
-    pub max_abs_gain: f64,
-    /// The figures of merit.
+    /// The step between two kept rows (1: every step).
+    pub figure_stride: u32,
+    /// The largest |gain element| seen over the run, per element (the order of [`GainSize`]).
+    pub max_abs_gains: Vec<f64>,
+    /// The figures of merit (over the steps before divergence, if it diverged).
     pub metrics: Metrics,
     /// Steps at which the controller reported a fault (and ignored its input).
     pub fault_steps: u64,
     /// Steps at which a torque limit clipped the controller's output.
     pub saturated_steps: u64,
-    /// `true` when every logged joint state and torque stayed finite.
-    pub finite: bool,
 }
 
-/// The size of a controller's gains, to check they stay bounded.
+impl Run {
+    /// The largest |gain element| of any gain (NaN if one was NaN).
+    pub fn max_abs_gain(&self) -> f64 {
+        self.max_abs_gains.iter().fold(0.0, |m, &g| {
+            if g.is_nan() || m.is_nan() {
+                f64::NAN
+            } else {
+                m.max(g)
+            }
+        })
+    }
+
+    /// `true` when the run diverged (and stopped).
+    pub fn diverged(&self) -> bool {
+        self.metrics.diverged_at_s.is_some()
+    }
+}
+
+/// The elements of a controller's gains, to follow each one over a run.
 pub trait GainSize {
-    /// The largest absolute gain element.
-    fn max_abs(&self) -> f64;
+    /// How many elements.
+    const ELEMENTS: usize;
+    /// Raises `max[i]` to |element i| where it is larger, keeping NaN (`max` has
+    /// [`ELEMENTS`](Self::ELEMENTS) entries).
+    fn raise_max(&self, max: &mut [f64]);
+}
+
+fn raise(max: &mut [f64], values: impl Iterator<Item = f64>) {
+    for (m, v) in max.iter_mut().zip(values) {
+        let v = v.abs();
+        if v.is_nan() || !(v <= *m) {
+            *m = v;
+        }
+    }
 }
 
 impl GainSize for GainElements<f64> {
-    fn max_abs(&self) -> f64 {
-        self.p.amax().max(self.i.amax())
+    /// P part of the 4 channels, then I part.
+    const ELEMENTS: usize = 8;
+    fn raise_max(&self, max: &mut [f64]) {
+        raise(max, self.p.iter().chain(self.i.iter()).copied());
     }
 }
 
 impl GainSize for FuzzyGains<f64> {
-    fn max_abs(&self) -> f64 {
-        self.gain.amax()
+    /// h_i φ_i of the 4 channels.
+    const ELEMENTS: usize = 4;
+    fn raise_max(&self, max: &mut [f64]) {
+        raise(max, self.gain.iter().copied());
     }
 }
 
 impl GainSize for DsacGains<f64> {
-    fn max_abs(&self) -> f64 {
-        self.e.max_abs().max(self.x.max_abs()).max(self.u.max_abs())
+    /// K_e (P, I), then K_x (P, I), then K_u (P, I): 24 elements.
+    const ELEMENTS: usize = 24;
+    fn raise_max(&self, max: &mut [f64]) {
+        let (e, rest) = max.split_at_mut(8.min(max.len()));
+        let (x, u) = rest.split_at_mut(8.min(rest.len()));
+        self.e.raise_max(e);
+        self.x.raise_max(x);
+        self.u.raise_max(u);
     }
 }
 
-/// Runs one controller over the prepared scenario, with the scenario's `[faults]` if it has any.
-pub fn simulate<C>(controller: &C, p: &Prepared, name: ControllerName) -> Run
-where
-    C: Controller<f64>,
-    C::Gains: GainSize,
-{
-    simulate_with(controller, p, name, p.faults.as_ref(), true)
+/// Where a run's CSV rows go as they are computed.
+pub trait RowSink {
+    /// Takes one row.
+    fn push(&mut self, row: &Row) -> Result<(), String>;
 }
 
-/// Runs one controller over the prepared scenario with the faults `faults` (`None`: the plain
-/// closed loop of [`ClosedLoop::step`]); `keep_rows = false` computes the metrics on the fly and
-/// returns no rows (for campaigns and long runs).
-pub fn simulate_with<C>(
+/// How to run.
+#[derive(Clone, Copy, Debug)]
+pub struct RunOptions<'a> {
+    /// The faults to inject (`None`: the plain closed loop of [`ClosedLoop::step`]).
+    pub faults: Option<&'a FaultPlan>,
+    /// The most rows to keep in memory for figures (0: none).
+    pub figure_rows: usize,
+}
+
+/// Why a step counts as diverged: a value not finite or beyond the divergence bounds.
+fn diverged<G>(s: &Sample<f64, G>) -> bool {
+    let within = |v: &f64, bound: f64| v.abs() <= bound;
+    !(s.arm.q.iter().all(|v| within(v, DIVERGED_Q_RAD))
+        && s.arm.q_dot.iter().all(|v| within(v, DIVERGED_Q_DOT_RAD_S))
+        && s.out.tau.iter().all(|v| within(v, DIVERGED_TORQUE_NM)))
+}
+
+/// Runs one controller over the prepared scenario: `log` (if any) receives the steps n with
+/// n mod `p.every` = 0. The run stops at its first diverged step. An error is the log's, or a
+/// start the simulated arm cannot reach.
+pub fn simulate<C>(
     controller: &C,
     p: &Prepared,
     name: ControllerName,
-    faults: Option<&FaultPlan>,
-    keep_rows: bool,
-) -> Run
+    options: RunOptions,
+    mut log: Option<&mut dyn RowSink>,
+) -> Result<Run, String>
 where
     C: Controller<f64>,
     C::Gains: GainSize,
 {
+    let faults = options.faults;
     let plant = faults.map_or(&p.arm, |f| &f.plant);
-    // The path's start is checked reachable (by the simulated plant too) when the scenario is
-    // prepared; campaign draws do not change link lengths.
-    let mut sim = match ClosedLoop::start(controller, plant, &p.path, p.dt, p.elbow) {
-        Ok(s) => s,
-        Err(e) => unreachable!("start corner checked reachable: {e}"),
-    };
+    let mut sim = ClosedLoop::start(controller, plant, &p.path, p.dt, p.elbow).map_err(|e| {
+        format!("{name}: the path's start is out of the simulated arm's reach: {e}")
+    })?;
     let mut hooks = faults.map(|f| (f, Sensor::new(f), Actuator::new(f)));
-    let mut rows = Vec::with_capacity(if keep_rows { p.steps as usize } else { 0 });
+    let figure_stride = if options.figure_rows == 0 {
+        u32::MAX
+    } else {
+        u32::try_from((p.steps as usize).div_ceil(options.figure_rows))
+            .unwrap_or(u32::MAX)
+            .max(1)
+    };
+    let mut rows = Vec::with_capacity(options.figure_rows.min(p.steps as usize));
     let mut acc = MetricsAccumulator::new(&p.path);
-    let mut max_abs_gain = 0.0_f64;
-    let (mut fault_steps, mut saturated_steps, mut finite) = (0_u64, 0_u64, true);
+    let mut max_abs_gains = vec![0.0_f64; C::Gains::ELEMENTS];
+    let (mut fault_steps, mut saturated_steps) = (0_u64, 0_u64);
+    let mut diverged_at = None;
+    let every = p.every.max(1);
     for _ in 0..p.steps {
         let s = match &mut hooks {
             None => sim.step(),
@@ -187,20 +228,18 @@ where
                 sim.step_with(|a| sensor.measure(t, a), |tau| actuator.apply(t, tau))
             }
         };
+        let t = f64::from(s.n) * p.dt;
+        if diverged(&s) {
+            diverged_at = Some(t);
+            break;
+        }
         // The true end-effector, by the simulated arm's own kinematics.
         let y = sim.plant().output(&s.arm.q, &s.arm.q_dot);
-        max_abs_gain = max_abs_gain.max(s.out.gains.max_abs());
+        s.out.gains.raise_max(&mut max_abs_gains);
         fault_steps += u64::from(s.out.fault.is_some());
         saturated_steps += u64::from(s.out.saturated);
-        finite &= s
-            .arm
-            .q
-            .iter()
-            .chain(s.arm.q_dot.iter())
-            .chain(s.out.tau.iter())
-            .all(|v| v.is_finite());
         let row = Row {
-            t: f64::from(s.n) * p.dt,
+            t,
             q1: s.arm.q.x,
             q2: s.arm.q.y,
             q1_dot: s.arm.q_dot.x,
@@ -221,48 +260,60 @@ where
             tau2: s.out.tau.y,
         };
         acc.push(&row);
-        if keep_rows {
+        if let Some(log) = log.as_deref_mut().filter(|_| s.n % every == 0) {
+            log.push(&row)?;
+        }
+        if s.n % figure_stride == 0 && rows.len() < options.figure_rows {
             rows.push(row);
         }
     }
-    Run {
+    Ok(Run {
         controller: name,
         rows,
-        max_abs_gain,
-        metrics: acc.finish(),
+        figure_stride,
+        max_abs_gains,
+        metrics: acc.finish(diverged_at),
         fault_steps,
         saturated_steps,
-        finite,
+    })
+}
+
+/// The controllers `names` that the scenario configures, in the order given.
+pub fn configured(p: &Prepared, names: &[ControllerName]) -> Vec<ControllerName> {
+    names
+        .iter()
+        .copied()
+        .filter(|c| match c {
+            ControllerName::Dsac => p.dsac.is_some(),
+            ControllerName::Dmsac => p.dmsac.is_some(),
+            ControllerName::Fuzzy => p.fuzzy.is_some(),
+        })
+        .collect()
+}
+
+/// Runs controller `name` if the scenario configures it (`None` otherwise).
+pub fn simulate_named(
+    p: &Prepared,
+    name: ControllerName,
+    options: RunOptions,
+    log: Option<&mut dyn RowSink>,
+) -> Option<Result<Run, String>> {
+    match name {
+        ControllerName::Dsac => p.dsac.as_ref().map(|c| simulate(c, p, name, options, log)),
+        ControllerName::Dmsac => p.dmsac.as_ref().map(|c| simulate(c, p, name, options, log)),
+        ControllerName::Fuzzy => p.fuzzy.as_ref().map(|c| simulate(c, p, name, options, log)),
     }
 }
 
-/// Runs the named controllers the scenario configures, in the order given.
-pub fn run_all(p: &Prepared, names: &[ControllerName]) -> Vec<Run> {
-    run_all_with(p, names, p.faults.as_ref(), true)
-}
-
-/// [`run_all`] with the faults `faults` and the choice to keep the rows.
-pub fn run_all_with(
-    p: &Prepared,
-    names: &[ControllerName],
-    faults: Option<&FaultPlan>,
-    keep_rows: bool,
-) -> Vec<Run> {
-    names
-        .iter()
-        .filter_map(|&name| match name {
-            ControllerName::Dsac => p
-                .dsac
-                .as_ref()
-                .map(|c| simulate_with(c, p, name, faults, keep_rows)),
-            ControllerName::Dmsac => p
-                .dmsac
-                .as_ref()
-                .map(|c| simulate_with(c, p, name, faults, keep_rows)),
-            ControllerName::Fuzzy => p
-                .fuzzy
-                .as_ref()
-                .map(|c| simulate_with(c, p, name, faults, keep_rows)),
-        })
+/// Runs the named controllers the scenario configures, in the order given, with its `[faults]`,
+/// keeping up to [`FIGURE_ROWS`](crate::limits::FIGURE_ROWS) rows each and writing no log.
+pub fn run_all(p: &Prepared, names: &[ControllerName]) -> Result<Vec<Run>, String> {
+    let options = RunOptions {
+        faults: p.faults.as_ref(),
+        figure_rows: crate::limits::FIGURE_ROWS,
+    };
+    configured(p, names)
+        .into_iter()
+        .filter_map(|name| simulate_named(p, name, options, None))
         .collect()
 }

@@ -1,0 +1,134 @@
+//! Output files: streamed where they grow with the run, written into a staging directory that
+//! replaces the output only when complete ([`dir`]).
+
+pub mod dir;
+
+use std::fs::{self, File};
+use std::io::{self, BufWriter, Write};
+use std::path::Path;
+
+use sac_adapt::{Fuzzy, Kinematics};
+
+use crate::campaign::summary::{CampaignSummary, RUNS_CSV_HEADER, SummaryBuilder, runs_csv_lines};
+use crate::campaign::{CampaignMeta, RunRecord};
+use crate::log::Row;
+use crate::run::{RowSink, Run};
+
+/// A controller's CSV log, streamed to disk row by row (header
+/// [`CSV_HEADER`](crate::log::CSV_HEADER)).
+#[derive(Debug)]
+pub struct CsvLog {
+    w: csv::Writer<BufWriter<File>>,
+    path: String,
+}
+
+impl CsvLog {
+    /// Creates the file.
+    pub fn create(path: &Path) -> Result<Self, String> {
+        let file =
+            File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Ok(Self {
+            w: csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file)),
+            path: path.display().to_string(),
+        })
+    }
+
+    /// Flushes everything to disk.
+    pub fn finish(mut self) -> Result<(), String> {
+        self.w
+            .flush()
+            .map_err(|e| format!("cannot write {}: {e}", self.path))
+    }
+}
+
+impl RowSink for CsvLog {
+    fn push(&mut self, row: &Row) -> Result<(), String> {
+        self.w
+            .serialize(row)
+            .map_err(|e| format!("cannot write {}: {e}", self.path))
+    }
+}
+
+/// `metrics.json`: `{ "<controller>": { …Metrics } }`; with `faulted`, each controller's object
+/// also has `fault_steps` (the steps at which the controller reported a fault).
+pub fn write_metrics(path: &Path, runs: &[Run], faulted: bool) -> io::Result<()> {
+    let map: serde_json::Map<String, serde_json::Value> = runs
+        .iter()
+        .map(|r| {
+            let mut v = serde_json::to_value(r.metrics)?;
+            if let (true, Some(o)) = (faulted, v.as_object_mut()) {
+                o.insert("fault_steps".into(), r.fault_steps.into());
+            }
+            Ok::<_, serde_json::Error>((r.controller.as_str().to_string(), v))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut text = serde_json::to_string_pretty(&map)?;
+    text.push('\n');
+    fs::write(path, text)
+}
+
+/// Points of `fuzzy-curves.csv`: the normalized input from −1.25 to 1.25.
+pub const FUZZY_CURVE_POINTS: usize = 1001;
+
+/// `fuzzy-curves.csv` (`input,exact,table`): the normalized fuzzy system's output against its
+/// normalized input, exact and from the table, at [`FUZZY_CURVE_POINTS`] evenly spaced inputs.
+pub fn write_fuzzy_curves<K: Kinematics<f64>>(
+    path: &Path,
+    fuzzy: &Fuzzy<f64, K>,
+) -> io::Result<()> {
+    let mut w = csv::Writer::from_path(path)?;
+    w.write_record(["input", "exact", "table"])?;
+    for i in 0..FUZZY_CURVE_POINTS {
+        let x = -1.25 + 2.5 * i as f64 / (FUZZY_CURVE_POINTS - 1) as f64;
+        let (exact, table) = (fuzzy.fls().exact(x), fuzzy.table().eval(x));
+        w.write_record([x.to_string(), exact.to_string(), table.to_string()])?;
+    }
+    w.flush()
+}
+
+/// The files of a whole campaign, fed record by record in index order: `runs.csv` streamed,
+/// then `campaign.json` and the figure `campaign-errors.png/.svg` at the end.
+#[derive(Debug)]
+pub struct CampaignFiles {
+    meta: CampaignMeta,
+    runs_csv: BufWriter<File>,
+    summary: SummaryBuilder,
+}
+
+impl CampaignFiles {
+    /// Starts `runs.csv` in `dir`.
+    pub fn create(dir: &Path, meta: &CampaignMeta) -> Result<Self, String> {
+        let path = dir.join("runs.csv");
+        let io = |e: io::Error| format!("cannot write {}: {e}", path.display());
+        let mut runs_csv = BufWriter::with_capacity(1 << 16, File::create(&path).map_err(io)?);
+        writeln!(runs_csv, "{RUNS_CSV_HEADER}").map_err(io)?;
+        Ok(Self {
+            meta: meta.clone(),
+            runs_csv,
+            summary: SummaryBuilder::new(meta),
+        })
+    }
+
+    /// Adds one run.
+    pub fn push(&mut self, record: &RunRecord) -> Result<(), String> {
+        self.summary.push(record);
+        self.runs_csv
+            .write_all(runs_csv_lines(&self.meta, record).as_bytes())
+            .map_err(|e| format!("cannot write runs.csv: {e}"))
+    }
+
+    /// Finishes `runs.csv` and writes `campaign.json` and the figure into `dir`.
+    pub fn finish(mut self, dir: &Path) -> Result<CampaignSummary, String> {
+        self.runs_csv
+            .flush()
+            .map_err(|e| format!("cannot write runs.csv: {e}"))?;
+        let meta = self.meta.clone();
+        let (summary, curves) = self.summary.finish();
+        let mut text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+        text.push('\n');
+        fs::write(dir.join("campaign.json"), text)
+            .map_err(|e| format!("cannot write campaign.json: {e}"))?;
+        crate::plot::write_campaign_figure(dir, &meta, &curves)?;
+        Ok(summary)
+    }
+}

@@ -1,0 +1,451 @@
+//! Scenario files: the TOML schema, parsing with errors that name the key and the line, and
+//! validation into the objects a run needs ([`Prepared`]).
+//!
+//! Each section lives in its own module with its validation beside it: [`sim`] (`[sim]`,
+//! `[output]`), [`plant`], [`trajectory`], [`controllers`] (`[reference_model]`, `[dsac]`,
+//! `[dmsac]`, `[fuzzy]`), [`faults`] and [`campaign`]. Every key is required unless marked
+//! optional; arrays have exactly the length shown; unknown keys are errors.
+//!
+//! Values must be finite and within the bounds of [`crate::limits`] — far beyond any real arm, so
+//! that only typos and unit errors are refused, before anything runs:
+//!
+//! | key | allowed |
+//! |---|---|
+//! | `[sim] dt` | 1e-7 … 1 s, and ω_n · dt ≤ 100 |
+//! | `[sim] duration` | > 0 … 1e7 s, at most 1e8 steps of dt |
+//! | `[output] every` (optional, default 1) | 1 … steps: the CSV logs keep every k-th step; the logs of a run may take at most 2 GiB |
+//! | `[plant] mass`, `[faults] payload_mass` | (0, 1e6] kg (payload from 0) |
+//! | `[plant] length`, `[trajectory] side` | (0, 1e3] m |
+//! | `[plant] com` | [0, length] |
+//! | `[plant] inertia` (optional) | [0, 1e9] kg m², M(q) positive definite |
+//! | `[trajectory] center` | each within ±1e3 m |
+//! | `[trajectory] period` | 1e-3 … 1e7 s |
+//! | `[reference_model] omega_n` | (0, 1e4] rad/s |
+//! | `[reference_model] zeta` | 1e-6 … 1e3 |
+//! | every γ, `[fuzzy] output_scale` | [0, 1e12] |
+//! | every σ | [0, 1e6] |
+//! | `[fuzzy] input_range` | (0, 1e6] |
+//! | `[faults] noise_std` | [0, 1e3] |
+//! | `[faults]` times (dropouts, bursts, payload) | [0, 1e9] s |
+//! | `[faults] disturbance_*` | ±1e9 N·m; frequency [0, 1e6] Hz |
+//! | `[faults] torque_limit` | (0, 1e9] N·m |
+//! | `[faults] gain_limit` | (0, 1e15] |
+//! | `[campaign]` ranges | `[low, high]`, low ≤ high, factors ≤ 1e6, every drawn arm valid |
+
+pub mod campaign;
+pub mod controllers;
+pub mod faults;
+pub mod plant;
+pub mod sim;
+pub mod trajectory;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use sac_adapt::{Dmsac, Dsac, Fuzzy};
+use sac_plant::{Elbow, ParamError, TwoLinkArm};
+use sac_scenario::SquarePath;
+use serde::Deserialize;
+
+use crate::limits::{CSV_BYTES_PER_ROW, MAX_CSV_BYTES};
+use crate::plan::FaultPlan;
+use crate::plan::draw::CampaignSpec;
+pub use crate::source::{ScenarioError, Source};
+
+use self::campaign::CampaignSection;
+use self::controllers::{
+    DmsacSection, DsacSection, FuzzySection, ReferenceModelSection, TrackingContext,
+};
+use self::faults::FaultsSection;
+use self::plant::PlantSection;
+use self::sim::{OutputSection, SimSection};
+use self::trajectory::TrajectorySection;
+
+/// The paper's scenario, as shipped in `crates/sim/scenarios/paper.toml`.
+pub const PAPER_TOML: &str = include_str!("../../scenarios/paper.toml");
+
+/// The faults-and-uncertainty scenario, as shipped in `crates/sim/scenarios/faults.toml`.
+pub const FAULTS_TOML: &str = include_str!("../../scenarios/faults.toml");
+
+/// A scenario file's contents. Every section and key is required unless documented optional.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// `[sim]`
+    pub sim: SimSection,
+    /// `[output]`: optional; how much of each run the logs keep.
+    pub output: Option<OutputSection>,
+    /// `[plant]`
+    pub plant: PlantSection,
+    /// `[reference_model]`
+    pub reference_model: ReferenceModelSection,
+    /// `[trajectory]`
+    pub trajectory: TrajectorySection,
+    /// `[dsac]`: present means "run DSAC".
+    pub dsac: Option<DsacSection>,
+    /// `[dmsac]`: present means "run DMSAC".
+    pub dmsac: Option<DmsacSection>,
+    /// `[fuzzy]`: present means "run the fuzzy controller".
+    pub fuzzy: Option<FuzzySection>,
+    /// `[faults]`: optional fault injection (see `scenarios/faults.toml`).
+    pub faults: Option<FaultsSection>,
+    /// `[campaign]`: optional Monte Carlo distributions for `sac-sim campaign`.
+    pub campaign: Option<CampaignSection>,
+}
+
+/// A parsed scenario with its source text (kept for error locations and the report).
+#[derive(Clone, Debug)]
+pub struct LoadedScenario {
+    /// The parsed contents.
+    pub scenario: Scenario,
+    /// The file's name and text.
+    pub source: Source,
+    /// The stem of the file name (`paper` for the built-in scenario).
+    pub stem: String,
+}
+
+/// Everything a run needs, validated: the plant, the path, the controllers.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The simulated arm (the controllers use the same kinematics).
+    pub arm: TwoLinkArm<f64>,
+    /// The elbow sign.
+    pub elbow: Elbow,
+    /// The desired path.
+    pub path: SquarePath<f64>,
+    /// Sample time \[s\].
+    pub dt: f64,
+    /// Steps in a run: round(duration / dt) + 1.
+    pub steps: u32,
+    /// The CSV logs keep the steps n with n mod `every` = 0.
+    pub every: u32,
+    /// DSAC, if the scenario has `[dsac]`.
+    pub dsac: Option<Dsac<f64, TwoLinkArm<f64>>>,
+    /// DMSAC, if the scenario has `[dmsac]`.
+    pub dmsac: Option<Dmsac<f64, TwoLinkArm<f64>>>,
+    /// The fuzzy controller, if the scenario has `[fuzzy]`.
+    pub fuzzy: Option<Fuzzy<f64, TwoLinkArm<f64>>>,
+    /// The faults to inject, if the scenario has `[faults]`.
+    pub faults: Option<FaultPlan>,
+    /// The campaign's distributions, if the scenario has `[campaign]`.
+    pub campaign: Option<CampaignSpec>,
+}
+
+impl Prepared {
+    /// Rows each CSV log will hold.
+    pub fn logged_rows(&self) -> u64 {
+        u64::from(self.steps).div_ceil(u64::from(self.every.max(1)))
+    }
+}
+
+impl LoadedScenario {
+    /// The built-in paper scenario.
+    pub fn paper() -> Self {
+        match Self::parse("paper.toml", "paper", PAPER_TOML) {
+            Ok(s) => s,
+            // The shipped file is tested to parse; a broken build shows it at once.
+            Err(e) => unreachable!("the built-in paper.toml is valid: {e}"),
+        }
+    }
+
+    /// Reads and parses a scenario file (a regular file of at most 1 MiB, see [`Source::read`]).
+    pub fn read(path: &Path) -> Result<Self, ScenarioError> {
+        let source = Source::read(path)?;
+        let stem = path
+            .file_stem()
+            .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
+        Self::from_source(source, &stem)
+    }
+
+    /// Parses TOML text; unknown keys, missing keys, wrong types and arrays of the wrong length
+    /// are errors with the line.
+    pub fn parse(file: &str, stem: &str, text: &str) -> Result<Self, ScenarioError> {
+        Self::from_source(
+            Source {
+                file: file.into(),
+                text: text.into(),
+            },
+            stem,
+        )
+    }
+
+    fn from_source(source: Source, stem: &str) -> Result<Self, ScenarioError> {
+        let scenario: Scenario =
+            toml::from_str(&source.text).map_err(|e| source.parse_error(&e))?;
+        Ok(Self {
+            scenario,
+            source,
+            stem: stem.into(),
+        })
+    }
+
+    /// The file's name in messages.
+    pub fn file(&self) -> &str {
+        &self.source.file
+    }
+
+    /// `true` when the physics, path and timing are the paper's (controllers may be a subset),
+    /// so the paper's reported numbers apply.
+    pub fn is_paper(&self) -> bool {
+        let paper = Self::paper().scenario;
+        let s = &self.scenario;
+        s.sim == paper.sim
+            && s.output.is_none_or(|o| o.every.is_none_or(|k| k == 1))
+            && s.plant == paper.plant
+            && s.reference_model == paper.reference_model
+            && s.trajectory == paper.trajectory
+            && s.dsac.is_none_or(|d| Some(d) == paper.dsac)
+            && s.dmsac.is_none_or(|d| Some(d) == paper.dmsac)
+            && s.fuzzy.is_none_or(|d| Some(d) == paper.fuzzy)
+            && s.faults.is_none()
+    }
+
+    /// Validates every value and builds the plant, the path and the controllers.
+    pub fn prepare(&self) -> Result<Prepared, ScenarioError> {
+        let src = &self.source;
+        let s = &self.scenario;
+        let timing = s.sim.validate(src, s.output.as_ref())?;
+        let (arm, elbow) = s.plant.validate(src)?;
+        let path = s.trajectory.validate(src, &arm)?;
+        let faults = s
+            .faults
+            .as_ref()
+            .map(|f| f.validate(src, &arm, &path, timing.steps))
+            .transpose()?;
+        let campaign = s
+            .campaign
+            .as_ref()
+            .map(|c| c.validate(src, faults.as_ref().unwrap_or(&FaultPlan::none(arm))))
+            .transpose()?;
+        let context = TrackingContext::new(
+            src,
+            timing.dt,
+            &s.reference_model,
+            s.faults.as_ref(),
+            faults.as_ref(),
+        )?;
+        Ok(Prepared {
+            arm,
+            elbow,
+            path,
+            dt: timing.dt,
+            steps: timing.steps,
+            every: timing.every,
+            dsac: s
+                .dsac
+                .as_ref()
+                .map(|d| d.build(&context, arm))
+                .transpose()?,
+            dmsac: s
+                .dmsac
+                .as_ref()
+                .map(|d| d.build(&context, arm))
+                .transpose()?,
+            fuzzy: s
+                .fuzzy
+                .as_ref()
+                .map(|d| d.build(&context, arm))
+                .transpose()?,
+            faults,
+            campaign,
+        })
+    }
+
+    /// Refuses a run of `controllers` controllers whose CSV logs would exceed
+    /// [`MAX_CSV_BYTES`], with the estimate and the `[output] every` that would fit.
+    pub fn check_output_size(
+        &self,
+        prepared: &Prepared,
+        controllers: usize,
+    ) -> Result<(), ScenarioError> {
+        let bytes = prepared
+            .logged_rows()
+            .saturating_mul(controllers as u64)
+            .saturating_mul(CSV_BYTES_PER_ROW);
+        if bytes <= MAX_CSV_BYTES {
+            return Ok(());
+        }
+        let per_run = u64::from(prepared.steps)
+            .saturating_mul(controllers as u64)
+            .saturating_mul(CSV_BYTES_PER_ROW);
+        let every = per_run.div_ceil(MAX_CSV_BYTES).max(2);
+        let mut message = format!(
+            "the CSV logs of {controllers} controller(s) would take about {:.1} GB ({} rows each at ~{CSV_BYTES_PER_ROW} bytes), more than the limit of {:.1} GB",
+            bytes as f64 / 1e9,
+            prepared.logged_rows(),
+            MAX_CSV_BYTES as f64 / 1e9
+        );
+        let _ = write!(
+            message,
+            "; keep every k-th step with `[output] every = {every}` (or more), or shorten the run"
+        );
+        let key = if self.scenario.output.and_then(|o| o.every).is_some() {
+            ("output", "every")
+        } else {
+            ("sim", "duration")
+        };
+        Err(self.source.error(key.0, key.1, message))
+    }
+}
+
+/// A bound on a scenario value: `lo` to `hi` (each end open or closed) in `unit`.
+#[derive(Clone, Copy, Debug)]
+pub struct Bounds {
+    lo: f64,
+    lo_open: bool,
+    hi: f64,
+    unit: &'static str,
+}
+
+impl Bounds {
+    /// (0, hi].
+    pub const fn positive(hi: f64, unit: &'static str) -> Self {
+        Self {
+            lo: 0.0,
+            lo_open: true,
+            hi,
+            unit,
+        }
+    }
+
+    /// [0, hi].
+    pub const fn non_negative(hi: f64, unit: &'static str) -> Self {
+        Self::closed(0.0, hi, unit)
+    }
+
+    /// [lo, hi].
+    pub const fn closed(lo: f64, hi: f64, unit: &'static str) -> Self {
+        Self {
+            lo,
+            lo_open: false,
+            hi,
+            unit,
+        }
+    }
+
+    /// `true` when `x` is finite and inside (NaN is not).
+    pub fn contains(&self, x: f64) -> bool {
+        let above = if self.lo_open {
+            x > self.lo
+        } else {
+            x >= self.lo
+        };
+        x.is_finite() && above && x <= self.hi
+    }
+
+    fn describe(&self) -> String {
+        let open = if self.lo_open { "(" } else { "[" };
+        let unit = if self.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", self.unit)
+        };
+        format!("{open}{}, {}]{unit}", number(self.lo), number(self.hi))
+    }
+
+    /// Checks every value of `key` in `[section]`; the error gives the bounds and the first value
+    /// outside them.
+    pub fn check(
+        &self,
+        src: &Source,
+        section: &str,
+        key: &str,
+        values: &[f64],
+    ) -> Result<(), ScenarioError> {
+        match values.iter().enumerate().find(|(_, v)| !self.contains(**v)) {
+            None => Ok(()),
+            Some((i, &v)) => {
+                let which = if values.len() > 1 {
+                    format!("element {} is {}", i + 1, number_or_raw(v))
+                } else {
+                    format!("got {}", number_or_raw(v))
+                };
+                Err(src.error(
+                    section,
+                    key,
+                    format!("must be finite and in {} ({which})", self.describe()),
+                ))
+            }
+        }
+    }
+}
+
+/// A bound as people write it: `0`, `1000`, `1e6`, `1e-7`.
+fn number(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.abs() >= 1e4 || v.abs() < 1e-2 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// A value as the user wrote it (`nan`, `inf`, `1e308`).
+fn number_or_raw(v: f64) -> String {
+    if v.is_finite() {
+        number(v)
+    } else {
+        format!("{v}")
+    }
+}
+
+/// The error of a builder `ParamError` in `section`.
+pub fn param_error(src: &Source, section: &str, e: ParamError) -> ScenarioError {
+    src.error(section, e.field(), e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sac_adapt::{DmsacParams, DsacParams, FuzzyParams};
+
+    #[test]
+    fn the_shipped_paper_scenario_parses_and_is_the_paper() {
+        let s = LoadedScenario::paper();
+        assert!(s.is_paper());
+        let p = s.prepare().unwrap();
+        assert_eq!(p.steps, 60_001);
+        assert_eq!(p.every, 1);
+        assert_eq!(p.dsac.unwrap().params(), &DsacParams::paper());
+        assert_eq!(p.dmsac.unwrap().params(), &DmsacParams::paper());
+        assert_eq!(p.fuzzy.unwrap().params(), &FuzzyParams::paper());
+    }
+
+    #[test]
+    fn the_shipped_faults_scenario_sets_every_fault() {
+        let s = LoadedScenario::parse("faults.toml", "faults", FAULTS_TOML).unwrap();
+        assert!(!s.is_paper());
+        let p = s.prepare().unwrap();
+        let f = p.faults.unwrap();
+        assert_eq!(f.seed, 7);
+        assert!(f.noise_std.iter().all(|&v| v > 0.0));
+        assert_eq!((f.dropouts.len(), f.nan_bursts.len()), (1, 1));
+        assert_eq!(
+            (f.payload_mass, f.payload_time, f.delay_steps),
+            (1.0, 30.0, 1)
+        );
+        assert_eq!(f.plant.params().mass, [1.6, 1.4]);
+        assert_eq!(
+            p.arm.params().mass,
+            [1.5075, 1.5075],
+            "the controllers keep [plant]"
+        );
+        assert_eq!(f.torque_limit, Some([1000.0, 200.0]));
+        assert_eq!(p.dsac.unwrap().params().limits.torque, [1000.0, 200.0]);
+        assert_eq!(p.fuzzy.unwrap().params().limits.torque, [1000.0, 200.0]);
+        let c = p.campaign.unwrap();
+        assert_eq!(c.mass_scale, Some([0.7, 1.3]));
+        assert_eq!(c.payload_mass, Some([0.0, 2.0]));
+        assert_eq!(c.bound_m, 1.0);
+    }
+
+    #[test]
+    fn bounds_describe_themselves_and_reject_nan() {
+        let b = Bounds::positive(1e6, "kg");
+        assert_eq!(b.describe(), "(0, 1e6] kg");
+        assert!(b.contains(1e6) && !b.contains(0.0) && !b.contains(f64::NAN));
+        assert!(!b.contains(1e308));
+        assert_eq!(Bounds::closed(1e-7, 1.0, "s").describe(), "[1e-7, 1] s");
+    }
+}

@@ -1,0 +1,72 @@
+//! `[sim]` (timing) and `[output]` (how much the logs keep).
+
+use serde::Deserialize;
+
+use super::{Bounds, ScenarioError, Source};
+use crate::limits::{DT, MAX_DURATION_S, MAX_STEPS};
+
+/// `[sim]`
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SimSection {
+    /// Controller sample time and plant RK4 step \[s\].
+    pub dt: f64,
+    /// Simulated time \[s\].
+    pub duration: f64,
+}
+
+/// `[output]`: optional.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSection {
+    /// Optional: the CSV logs keep the steps n with n mod `every` = 0 (default 1, every step).
+    /// Metrics and figures still see every step.
+    pub every: Option<u32>,
+}
+
+/// The validated timing of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// Sample time \[s\].
+    pub dt: f64,
+    /// round(duration / dt) + 1.
+    pub steps: u32,
+    /// The CSV decimation.
+    pub every: u32,
+}
+
+impl SimSection {
+    /// `dt` and `duration` within their bounds, the run at most 1e8 steps, `every` in 1…steps.
+    pub fn validate(
+        &self,
+        src: &Source,
+        output: Option<&OutputSection>,
+    ) -> Result<Timing, ScenarioError> {
+        Bounds::closed(DT.0, DT.1, "s").check(src, "sim", "dt", &[self.dt])?;
+        Bounds::positive(MAX_DURATION_S, "s").check(src, "sim", "duration", &[self.duration])?;
+        let steps = (self.duration / self.dt).round() + 1.0;
+        if steps > MAX_STEPS {
+            return Err(src.error(
+                "sim",
+                "duration",
+                format!(
+                    "duration / dt = {steps:.3e} steps is more than the harness's limit of {MAX_STEPS:e}"
+                ),
+            ));
+        }
+        let steps = steps as u32;
+        let every = output.and_then(|o| o.every).unwrap_or(1);
+        if every == 0 || every > steps {
+            return Err(src.error(
+                "output",
+                "every",
+                format!("must be a whole number from 1 to the run's {steps} steps (got {every})"),
+            ));
+        }
+        Ok(Timing {
+            dt: self.dt,
+            steps,
+            every,
+        })
+    }
+}
