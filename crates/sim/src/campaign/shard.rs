@@ -9,7 +9,7 @@
 //! 3. a trailer `{"end": {"records": n, "digest": "…"}}`: the number of records and the FNV-1a 64
 //!    of every byte before the trailer.
 //!
-//! [`merge`] reads a complete set of shards of one campaign *together*, record by record in index
+//! [`ShardSet`] reads a complete set of shards of one campaign *together*, record by record in index
 //! order (run i comes from shard i mod N), and checks as it goes: the header's digest against its
 //! meta, every shard against the first, each record's index and seed (recomputed from the
 //! campaign seed), its results matched to the campaign's controllers by name, its values
