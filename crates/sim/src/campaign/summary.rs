@@ -10,12 +10,8 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use super::{CampaignMeta, RunRecord};
+use super::{CampaignMeta, RunRecord, finite};
 use crate::run::ControllerName;
-
-fn finite(v: f64) -> Option<f64> {
-    v.is_finite().then_some(v)
-}
 
 /// Nearest-rank percentiles, the maximum, and how many were not finite.
 #[derive(Clone, Debug, PartialEq, Serialize)]

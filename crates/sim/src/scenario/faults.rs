@@ -9,7 +9,7 @@ use super::{Bounds, ScenarioError, Source};
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_FREQUENCY_HZ, MAX_GAIN_LIMIT, MAX_MASS_KG, MAX_NOISE_STD, MAX_TORQUE_NM,
 };
-use crate::plan::{FaultPlan, with_payload};
+use crate::plan::FaultPlan;
 use crate::source::Fixed;
 
 /// `[faults]`: every key optional; absent means "no such fault". Documented key by key in
@@ -170,13 +170,6 @@ impl FaultsSection {
         })?;
         // The payload keeps every parameter in range (its centre of mass stays on the link); a
         // failure here can only be the payload's own.
-        TwoLinkArm::new(with_payload(&simulated, payload_mass)).map_err(|e| {
-            src.error(
-                sec,
-                "payload_mass",
-                format!("the loaded arm is invalid: {e}"),
-            )
-        })?;
         plan.with_plant(simulated, payload_mass, payload_time)
             .map_err(|e| {
                 src.error(
