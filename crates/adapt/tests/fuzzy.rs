@@ -324,7 +324,7 @@ fn the_step_is_eq_30_and_each_channel_sees_only_its_own_error() {
         };
         let q = Vector2::new(-0.9, 1.1);
         let q_dot = Vector2::new(0.3, -0.2);
-        let y = arm.output(&q, &q_dot);
+        let y = Vector4::from_column_slice(arm.output(&q, &q_dot).as_slice());
         let base = Vector4::new(0.05, -0.3, 0.7, -2.5);
         let u_m = Vector4::new(6.3, -6.3, 0.0, 0.84);
         let step = |e: Vector4<f64>| {

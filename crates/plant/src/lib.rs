@@ -10,15 +10,15 @@
 //!   [`C(q, q̇)`](TwoLinkArm::coriolis), the closed-form [forward dynamics](TwoLinkArm::acceleration),
 //!   [inverse kinematics](TwoLinkArm::inverse_kinematics) and one classic
 //!   [RK4 step](TwoLinkArm::rk4_step) with the torque held over the step.
-//! * [`Kinematics`] is the trait the controllers use: Γ(q) and J(q). Any arm with two joints and a
-//!   planar end-effector can implement it and drive the controllers of `sac-adapt`.
+//! * It implements [`Kinematics`] (from `sac-kinematics`, re-exported here), the trait the
+//!   controllers use: Γ(q) and J(q).
 //!
 //! `#![no_std]`, no allocation, no panics. All trigonometry in the step functions goes through
 //! [`Real::sincos`], so `f32` results are bit-identical on the host and on a Cortex-M4F.
 //!
 //! ```
-//! use nalgebra::{Vector2, Vector4};
-//! use sac_plant::{ArmParams, ArmState, Elbow, Kinematics, TwoLinkArm};
+//! use nalgebra::Vector2;
+//! use sac_plant::{ArmParams, ArmState, Channels, Elbow, Kinematics, TwoLinkArm};
 //!
 //! let arm = TwoLinkArm::new(ArmParams::<f64>::paper()).unwrap();
 //! let q = arm.inverse_kinematics(&Vector2::new(6.3, -6.3), Elbow::Positive).unwrap();
@@ -27,40 +27,17 @@
 //! // Push the shoulder for 1 ms from rest.
 //! let s = arm.rk4_step(&ArmState::at_rest(q), &Vector2::new(1.0, 0.0), 1e-3);
 //! assert!(s.q_dot.x > 0.0);
-//! let y: Vector4<f64> = arm.output(&s.q, &s.q_dot);
-//! assert!(y.z.abs() + y.w.abs() > 0.0); // the tip moves
+//! let y: Channels<f64> = arm.output(&s.q, &s.q_dot); // [x, y, ẋ, ẏ]
+//! assert!(y.column(1).norm() > 0.0); // the tip moves
 //! ```
 #![no_std]
 #![deny(missing_docs)]
 
 use core::fmt;
-use nalgebra::{Matrix2, Vector2, Vector4};
+use nalgebra::{Matrix2, Vector2};
+pub use sac_kinematics::{Channels, Kinematics};
 pub use sac_scalar::{ParamError, Real};
 use sac_scalar::{check_each, check_non_negative, check_positive};
-
-/// Forward kinematics of a two-joint arm with a planar end-effector: what the controllers need.
-pub trait Kinematics<T: Real> {
-    /// The end-effector position Γ(q) and the Jacobian J(q) = ∂Γ/∂q together (eqs. 9–10), so that
-    /// an implementation can share its trigonometry.
-    fn position_jacobian(&self, q: &Vector2<T>) -> (Vector2<T>, Matrix2<T>);
-
-    /// The end-effector position Γ(q) (eq. 9).
-    fn position(&self, q: &Vector2<T>) -> Vector2<T> {
-        self.position_jacobian(q).0
-    }
-
-    /// The Jacobian J(q) (eq. 10).
-    fn jacobian(&self, q: &Vector2<T>) -> Matrix2<T> {
-        self.position_jacobian(q).1
-    }
-
-    /// The plant output y = [Γ(q); J(q) q̇] (eq. 8): position then velocity of the end-effector.
-    fn output(&self, q: &Vector2<T>, q_dot: &Vector2<T>) -> Vector4<T> {
-        let (p, j) = self.position_jacobian(q);
-        let v = j * q_dot;
-        Vector4::new(p.x, p.y, v.x, v.y)
-    }
-}
 
 /// Physical parameters of the two-link arm (SI units). Index 0 is link 1 (shoulder), 1 is link 2.
 #[derive(Clone, Copy, Debug, PartialEq)]
