@@ -13,17 +13,24 @@ mod common;
 
 use common::{Input, RING, arm_f32, arm_f64, record};
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{Vector2, Vector4};
-use sac_adapt::{Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams};
+use nalgebra::Vector2;
+use sac_adapt::{Channels, Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams};
 use sac_c_baseline::CDsac;
 use sac_plant::ArmState;
 use std::hint::black_box;
+
+/// The four channels `[x, y, ẋ, ẏ]` of a task signal, as the C baseline takes them.
+fn flat(m: &Channels<f64>) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    out.copy_from_slice(m.as_slice());
+    out
+}
 
 /// The ring in f32 (each value rounded once).
 struct Input32 {
     q: Vector2<f32>,
     q_dot: Vector2<f32>,
-    u_m: Vector4<f32>,
+    u_m: Channels<f32>,
 }
 
 fn to_f32(ring: &[Input]) -> Vec<Input32> {
@@ -41,7 +48,7 @@ fn bench_controller<T, C>(
     c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     id: &str,
     ctrl: &C,
-    ring: &[(Vector2<T>, Vector2<T>, Vector4<T>)],
+    ring: &[(Vector2<T>, Vector2<T>, Channels<T>)],
 ) where
     T: sac_adapt::Real,
     C: Controller<T>,
@@ -128,7 +135,7 @@ fn step(c: &mut Criterion) {
         let cdsac = CDsac::from_rust(&dsac);
         let c_ring: Vec<([f64; 2], [f64; 2], [f64; 4])> = dsac_ring
             .iter()
-            .map(|i| (i.q.into(), i.q_dot.into(), i.u_m.into()))
+            .map(|i| (i.q.into(), i.q_dot.into(), flat(&i.u_m)))
             .collect();
         let mut state = cdsac.initial_state(&c_ring[0].0);
         let mut i = 0usize;

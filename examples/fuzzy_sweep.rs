@@ -77,7 +77,7 @@ where
 /// The fuzzy controller with h = [h_p, h_p, h_v, h_v] on the paper scenario.
 fn fuzzy(h: [f64; 2], evaluation: Evaluation, paper: &Prepared) -> Result<Metrics, Box<dyn Error>> {
     let params = FuzzyParams {
-        output_scale: [h[0], h[0], h[1], h[1]],
+        output_scale: [[h[0]; 2], [h[1]; 2]],
         evaluation,
         ..FuzzyParams::paper()
     };

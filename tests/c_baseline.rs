@@ -11,7 +11,7 @@
 #![allow(clippy::unwrap_used)] // test helpers unwrap known-good fixtures
 
 use nalgebra::Vector2;
-use sac_adapt::{Dsac, DsacParams, DsacState};
+use sac_adapt::{Channels, Dsac, DsacParams, DsacState};
 use sac_c_baseline::{CArm, CClosedLoop, CDsac, CDsacState, CPath};
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
 use sac_scenario::{ClosedLoop, SquarePath};
@@ -68,8 +68,16 @@ impl Worst {
     }
 }
 
+/// The four channels `[x, y, ẋ, ẏ]` of a task signal, in the C code's layout.
+fn flat(m: &Channels<f64>) -> [f64; 4] {
+    let mut out = [0.0; 4];
+    out.copy_from_slice(m.as_slice());
+    out
+}
+
 fn k_of(s: &DsacState<f64>) -> [[f64; 4]; 3] {
-    [s.k_ie.k.into(), s.k_ix.k.into(), s.k_iu.k.into()]
+    let a = &s.adaptation;
+    [flat(&a.k_ie.k), flat(&a.k_ix.k), flat(&a.k_iu.k)]
 }
 
 /// Runs the Rust and the C closed loop side by side for `steps` steps, comparing arm state,
@@ -118,7 +126,7 @@ fn the_whole_paper_trajectory_agrees_to_1e_9() {
 fn a_different_gain_is_detected() {
     let rust = paper_dsac();
     let mut p = DsacParams::paper();
-    p.gamma_ix[0] *= 1.01;
+    p.gamma_ix[0][0] *= 1.01;
     let other = p.build(arm()).unwrap();
     let (worst, _) = trajectory_difference(&rust, &other, 2000).relative();
     assert!(
@@ -130,12 +138,12 @@ fn a_different_gain_is_detected() {
 /// A C controller state equal to the Rust one.
 fn c_state_of(c: &CDsac, r: &DsacState<f64>) -> CDsacState {
     c.state_from(
-        r.x_m.into(),
+        flat(&r.x_m),
         k_of(r),
         [
-            r.k_ie.u_prev.into(),
-            r.k_ix.u_prev.into(),
-            r.k_iu.u_prev.into(),
+            flat(&r.adaptation.k_ie.u_prev),
+            flat(&r.adaptation.k_ix.u_prev),
+            flat(&r.adaptation.k_iu.u_prev),
         ],
     )
 }
@@ -162,7 +170,7 @@ fn each_step_agrees_on_the_rust_loops_inputs() {
         let mut c_state = c_state_of(&c_dsac, &rust.state);
         let s = rust.step();
         let (q, q_dot, u_m): ([f64; 2], [f64; 2], [f64; 4]) =
-            (s.arm.q.into(), s.arm.q_dot.into(), s.u_m.into());
+            (s.arm.q.into(), s.arm.q_dot.into(), flat(&s.u_m));
         sample.add("u_m", &c_path.sample(s.t), &u_m);
         let tau = c_dsac.step(&mut c_state, &q, &q_dot, &u_m);
         step.add("tau", &tau, s.out.tau.as_slice());
@@ -203,7 +211,7 @@ fn the_c_path_and_plant_agree_at_corners_and_ends() {
         1e9,
         f64::NAN,
     ] {
-        let u: [f64; 4] = path.sample(t).into();
+        let u: [f64; 4] = flat(&path.sample(t));
         assert_eq!(c_path.sample(t), u, "t = {t}");
     }
     let c_arm = CArm::from_rust(&plant);

@@ -22,11 +22,10 @@ fn compare<C32: Controller<f32>, C64: Controller<f64>>(c32: &C32, c64: &C64) -> 
             dtau = dtau.max((f64::from(*a) - b).abs());
             peak = peak.max(b.abs());
         }
-        let e32 = o32.out.y_m - o32.out.e_y;
-        let e64 = o64.out.y_m - o64.out.e_y;
-        dpos = dpos
-            .max((f64::from(e32.x) - e64.x).abs())
-            .max((f64::from(e32.y) - e64.y).abs());
+        // The measured position y = y_m − e_y, column 0 of the task channels.
+        let e32 = (o32.out.y_m - o32.out.e_y).column(0).map(f64::from);
+        let e64 = (o64.out.y_m - o64.out.e_y).column(0).into_owned();
+        dpos = dpos.max((e32 - e64).amax());
     }
     (dtau / peak, dpos)
 }

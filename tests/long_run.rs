@@ -44,7 +44,7 @@ where
         let mut elements = vec![0.0_f64; C::Gains::ELEMENTS];
         for _ in 0..per_lap {
             let s = sim.step();
-            let e = (p.arm.position(&s.arm.q) - s.u_m.fixed_rows::<2>(0)).norm();
+            let e = (p.arm.position(&s.arm.q) - s.u_m.column(0)).norm();
             assert!(e.is_finite(), "lap {lap}: non-finite state");
             sq += e * e;
             s.out.gains.raise_max(&mut elements);

@@ -59,7 +59,13 @@ fn max_regressor(rows: &[Row], i: usize, signal: fn(&Row) -> [f64; 4]) -> f64 {
 /// element's regressor e_i × signal_i (docs/model.md §5). Each element's largest value over the
 /// run must respect its own bound.
 /// One adaptive gain: its γ_P, γ_I, σ and the signal its regressor multiplies the error with.
-type GainGroup = ([f64; 4], [f64; 4], [f64; 4], fn(&Row) -> [f64; 4]);
+/// The rates are `[positions, velocities]`: channel i of `[x, y, ẋ, ẏ]` is `[i / 2][i % 2]`.
+type GainGroup = (
+    [[f64; 2]; 2],
+    [[f64; 2]; 2],
+    [[f64; 2]; 2],
+    fn(&Row) -> [f64; 4],
+);
 
 fn check_bounds(run: &Run, groups: &[GainGroup]) {
     assert_eq!(run.max_abs_gains.len(), 8 * groups.len());
@@ -70,7 +76,8 @@ fn check_bounds(run: &Run, groups: &[GainGroup]) {
                 run.max_abs_gains[8 * g + i],
                 run.max_abs_gains[8 * g + 4 + i],
             );
-            let (bp, bi) = (gp[i] * r, gi[i] * r / sigma[i]);
+            let (c, a) = (i / 2, i % 2);
+            let (bp, bi) = (gp[c][a] * r, gi[c][a] * r / sigma[c][a]);
             assert!(
                 kp.is_finite() && kp <= bp * (1.0 + 1e-12),
                 "{} group {g} channel {i}: |k_P| {kp} > {bp}",

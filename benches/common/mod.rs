@@ -1,8 +1,8 @@
 //! What the benches share: the paper's objects and a ring of realistic inputs recorded from a
 //! real closed-loop run.
 
-use nalgebra::{Vector2, Vector4};
-use sac_adapt::Controller;
+use nalgebra::Vector2;
+use sac_adapt::{Channels, Controller};
 use sac_plant::{ArmParams, Elbow, TwoLinkArm};
 use sac_scenario::{ClosedLoop, SquarePath};
 
@@ -21,7 +21,7 @@ pub const DT: f64 = 1e-3;
 pub struct Input {
     pub q: Vector2<f64>,
     pub q_dot: Vector2<f64>,
-    pub u_m: Vector4<f64>,
+    pub u_m: Channels<f64>,
     pub tau: Vector2<f64>,
 }
 

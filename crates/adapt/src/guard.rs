@@ -16,34 +16,34 @@
 //! (conditional integration: leakage still acts), and every gain element is kept within
 //! ±`gain`. All comparisons are written so that NaN can never become a bound.
 
-use nalgebra::{Vector2, Vector4};
+use nalgebra::{SMatrix, SVector};
 use sac_scalar::{ParamError, Real};
 
 use crate::tustin::TustinState;
 
-/// Optional output and gain limits of a controller. [`Limits::none`] (the presets' default)
-/// leaves both unbounded and costs nothing per step.
+/// Optional output and gain limits of a controller of `N` joints. [`Limits::none`] (the presets'
+/// default) leaves both unbounded and costs nothing per step.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Limits<T> {
+pub struct Limits<T, const N: usize = 2> {
     /// The largest |τ_i| per joint \[N·m\]: > 0, `+∞` for none.
-    pub torque: [T; 2],
+    pub torque: [T; N],
     /// The largest |element| of every adaptive gain (P and I parts): > 0, `+∞` for none.
     pub gain: T,
 }
 
-impl<T: Real> Limits<T> {
+impl<T: Real, const N: usize> Limits<T, N> {
     /// No limits.
     pub fn none() -> Self {
         let inf = T::of(f64::INFINITY);
         Self {
-            torque: [inf; 2],
+            torque: [inf; N],
             gain: inf,
         }
     }
 
-    /// Validates (every limit > 0, `+∞` allowed; errors name `torque_limit` or `gain_limit`)
-    /// and prepares the limits for the step.
-    pub(crate) fn activate(&self) -> Result<ActiveLimits<T>, ParamError> {
+    /// Validates (every limit > 0, `+∞` allowed; errors name `tracking.limits.torque` or
+    /// `tracking.limits.gain`) and prepares the limits for the step.
+    pub(crate) fn activate(&self) -> Result<ActiveLimits<T, N>, ParamError> {
         let check = |field: &'static str, v: T| {
             if v.partial_cmp(&v).is_none() {
                 Err(ParamError::NonFinite(field)) // NaN; +∞ means "no limit"
@@ -53,12 +53,16 @@ impl<T: Real> Limits<T> {
                 Err(ParamError::NonPositive(field))
             }
         };
-        check("torque_limit", self.torque[0])?;
-        check("torque_limit", self.torque[1])?;
-        check("gain_limit", self.gain)?;
-        let [t1, t2] = self.torque;
+        for t in self.torque {
+            check("tracking.limits.torque", t)?;
+        }
+        check("tracking.limits.gain", self.gain)?;
         Ok(ActiveLimits {
-            torque: (t1.finite() || t2.finite()).then_some(self.torque),
+            torque: self
+                .torque
+                .iter()
+                .any(|t| t.finite())
+                .then_some(self.torque),
             gain: self.gain.finite().then_some(self.gain),
         })
     }
@@ -67,33 +71,29 @@ impl<T: Real> Limits<T> {
 /// [`Limits`] as a step uses them: `None` where nothing is limited, so that an unlimited
 /// controller pays one branch per check and nothing else.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct ActiveLimits<T> {
-    torque: Option<[T; 2]>,
+pub(crate) struct ActiveLimits<T, const N: usize> {
+    torque: Option<[T; N]>,
     /// The gain bound, if gains are bounded.
     pub(crate) gain: Option<T>,
 }
 
-impl<T: Real> ActiveLimits<T> {
+impl<T: Real, const N: usize> ActiveLimits<T, N> {
     /// τ clipped to ±`torque`, and whether any joint was clipped. NaN passes through unclipped
     /// (callers have rejected non-finite τ before).
     #[inline(always)]
-    pub(crate) fn saturate(&self, tau: &Vector2<T>) -> (Vector2<T>, bool) {
+    pub(crate) fn saturate(&self, tau: &SVector<T, N>) -> (SVector<T, N>, bool) {
         match self.torque {
             None => (*tau, false),
-            Some([l1, l2]) => {
-                let (x, sx) = clip(tau.x, l1);
-                let (y, sy) = clip(tau.y, l2);
-                (Vector2::new(x, y), sx | sy)
+            Some(limit) => {
+                let mut clipped = *tau;
+                let mut saturated = false;
+                for (t, l) in clipped.iter_mut().zip(limit) {
+                    let (c, s) = clip(*t, l);
+                    *t = c;
+                    saturated |= s;
+                }
+                (clipped, saturated)
             }
-        }
-    }
-
-    /// Every element of `v` within the gain bound, if there is one (see [`clip_gains`]).
-    #[inline(always)]
-    pub(crate) fn bound_gains(&self, v: Vector4<T>) -> Vector4<T> {
-        match self.gain {
-            None => v,
-            Some(bound) => clip_gains(v, bound),
         }
     }
 }
@@ -102,12 +102,15 @@ impl<T: Real> ActiveLimits<T> {
 /// must still reach τ, where the step's result check catches it (a clipped infinity would hide an
 /// overflowed regressor in the state).
 #[inline(always)]
-pub(crate) fn clip_gains<T: Real>(v: Vector4<T>, bound: T) -> Vector4<T> {
+pub(crate) fn clip_gains<T: Real, const R: usize, const C: usize>(
+    v: SMatrix<T, R, C>,
+    bound: T,
+) -> SMatrix<T, R, C> {
     let nan = T::zero() / T::zero();
     v.map(|e| if e.finite() { clip(e, bound).0 } else { nan })
 }
 
-impl<T: Real> Default for Limits<T> {
+impl<T: Real, const N: usize> Default for Limits<T, N> {
     fn default() -> Self {
         Self::none()
     }
@@ -136,40 +139,45 @@ pub enum Fault {
 
 /// `true` when every measured and commanded value is finite.
 #[inline(always)]
-pub(crate) fn inputs_finite<T: Real>(q: &Vector2<T>, q_dot: &Vector2<T>, u_m: &Vector4<T>) -> bool {
-    let (a, b, c) = (zeros_or_nan(q), zeros_or_nan(q_dot), zeros_or_nan(u_m));
-    ((a.x + a.y) + (b.x + b.y)) + ((c.x + c.y) + (c.z + c.w)) == T::zero()
+pub(crate) fn inputs_finite<T: Real, const N: usize, const P: usize>(
+    q: &SVector<T, N>,
+    q_dot: &SVector<T, N>,
+    u_m: &SMatrix<T, P, 2>,
+) -> bool {
+    (nan_sum(q) + nan_sum(q_dot)) + nan_sum(u_m) == T::zero()
 }
 
 /// `true` when τ and the next reference state are finite. A non-finite gain or regressor
-/// always reaches τ (0 · NaN and 0 · ∞ are NaN), so these six values vouch for the whole state.
+/// always reaches τ (0 · NaN and 0 · ∞ are NaN), so these values vouch for the whole state.
 #[inline(always)]
-pub(crate) fn results_finite<T: Real>(tau: &Vector2<T>, x_m_next: &Vector4<T>) -> bool {
-    let (a, c) = (zeros_or_nan(tau), zeros_or_nan(x_m_next));
-    (a.x + a.y) + ((c.x + c.y) + (c.z + c.w)) == T::zero()
+pub(crate) fn results_finite<T: Real, const N: usize, const P: usize>(
+    tau: &SVector<T, N>,
+    x_m_next: &SMatrix<T, P, 2>,
+) -> bool {
+    nan_sum(tau) + nan_sum(x_m_next) == T::zero()
 }
 
-/// v − v element by element: 0 for a finite v, NaN for NaN or ±∞. A sum of such terms is NaN
-/// exactly when one of them is (it cannot overflow), so the finiteness checks above need no
-/// branch per value — the same answer as `all(finite)`, about half the instructions on a
-/// Cortex-M4F; the sums are written as trees to keep the dependency chains short on the host.
+/// The sum of v − v over the elements: 0 when every element is finite, NaN when one is NaN or
+/// ±∞ (v − v is 0 or NaN, and a sum of zeros cannot overflow). So the finiteness checks above
+/// need no branch per value — the same answer as `all(finite)`, about half the instructions on a
+/// Cortex-M4F.
 #[inline(always)]
 #[allow(
     clippy::eq_op,
     reason = "v - v is the point: 0 when finite, NaN otherwise"
 )]
-fn zeros_or_nan<T: Real, const N: usize>(v: &nalgebra::SVector<T, N>) -> nalgebra::SVector<T, N> {
-    v - v
+fn nan_sum<T: Real, const R: usize, const C: usize>(v: &SMatrix<T, R, C>) -> T {
+    v.iter().fold(T::zero(), |sum, &a| sum + (a - a))
 }
 
 /// Anti-windup: while the output saturates, an integral element keeps its previous value where
 /// the update would grow it in magnitude. The regressor memory always advances.
 #[inline(always)]
-pub(crate) fn hold_growth<T: Real>(
+pub(crate) fn hold_growth<T: Real, const R: usize, const C: usize>(
     saturated: bool,
-    old: &TustinState<T, 4>,
-    new: TustinState<T, 4>,
-) -> TustinState<T, 4> {
+    old: &TustinState<T, R, C>,
+    new: TustinState<T, R, C>,
+) -> TustinState<T, R, C> {
     if !saturated {
         return new;
     }

@@ -10,15 +10,15 @@ pub mod guard;
 mod tracking;
 mod tustin;
 
-pub use dmsac::{Dmsac, DmsacParams, DmsacState};
-pub use dsac::{Dsac, DsacGains, DsacParams, DsacState};
+pub use dmsac::{Dmsac, DmsacAdaptation, DmsacLaw, DmsacParams, DmsacState};
+pub use dsac::{Dsac, DsacAdaptation, DsacGains, DsacLaw, DsacParams, DsacState};
 pub use fuzzy::{
-    Evaluation, Fuzzy, FuzzyGains, FuzzyParams, FuzzyState, FuzzyTable, MamdaniFls, PaperFls,
-    TABLE_INTERVALS,
+    Evaluation, Fuzzy, FuzzyGains, FuzzyLaw, FuzzyParams, FuzzyState, FuzzyTable, MamdaniFls,
+    PaperFls, TABLE_INTERVALS,
 };
-pub use gain::{AdaptiveGain, GainElements};
+pub use gain::GainElements;
 pub use guard::{Fault, Limits};
-pub use sac_plant::Kinematics;
+pub use sac_kinematics::{Channels, Kinematics, channels};
 pub use sac_scalar::{ParamError, Real};
-pub use tracking::{Controller, StepOutput};
+pub use tracking::{Controller, Law, State, StepOutput, Tracker, TrackingParams};
 pub use tustin::{Tustin, TustinState};

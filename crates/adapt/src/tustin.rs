@@ -1,9 +1,10 @@
 //! The Tustin (bilinear) first-order element that integrates every adaptive integral gain.
 
-use nalgebra::SVector;
-use sac_scalar::{ParamError, Real, check_each, check_non_negative, check_positive};
+use nalgebra::SMatrix;
+use sac_scalar::{ParamError, Real, check_all, check_non_negative, check_positive};
 
-/// Coefficients of `N` independent first-order elements k̇ = γ u − σ k (transfer function
+/// Coefficients of `R × C` independent first-order elements (a vector when `C` = 1, the default;
+/// the controllers use one element per task channel, `R` = P axes by `C` = 2) k̇ = γ u − σ k (transfer function
 /// γ/(s + σ)), discretised with the bilinear transform at sample time T (docs/model.md §5):
 ///
 /// ```text
@@ -25,61 +26,64 @@ use sac_scalar::{ParamError, Real, check_each, check_non_negative, check_positiv
 /// assert!((k.x - 0.3).abs() < 1e-15);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Tustin<T: Real, const N: usize> {
+pub struct Tustin<T: Real, const R: usize, const C: usize = 1> {
     /// (1 − σT/2) / (1 + σT/2)
-    pole: SVector<T, N>,
+    pole: SMatrix<T, R, C>,
     /// γ (T/2) / (1 + σT/2)
-    gain: SVector<T, N>,
+    gain: SMatrix<T, R, C>,
 }
 
 /// The state of a [`Tustin`] bank: the last output k\[n−1\] and the last input u\[n−1\].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TustinState<T: Real, const N: usize> {
+pub struct TustinState<T: Real, const R: usize, const C: usize = 1> {
     /// k\[n−1\]: the integral gains as last computed.
-    pub k: SVector<T, N>,
+    pub k: SMatrix<T, R, C>,
     /// u\[n−1\]: the regressors of the previous step.
-    pub u_prev: SVector<T, N>,
+    pub u_prev: SMatrix<T, R, C>,
 }
 
-impl<T: Real, const N: usize> Default for TustinState<T, N> {
+impl<T: Real, const R: usize, const C: usize> Default for TustinState<T, R, C> {
     /// k\[−1\] = u\[−1\] = 0.
     fn default() -> Self {
         Self {
-            k: SVector::zeros(),
-            u_prev: SVector::zeros(),
+            k: SMatrix::zeros(),
+            u_prev: SMatrix::zeros(),
         }
     }
 }
 
-impl<T: Real, const N: usize> Tustin<T, N> {
+impl<T: Real, const R: usize, const C: usize> Tustin<T, R, C> {
     /// Elements with adaptation rates `gamma` (≥ 0), leakage `sigma` (≥ 0) and sample time `dt`
-    /// (> 0). Errors name `gamma`, `sigma` or `dt`; builders check their own field names first.
-    pub fn new(gamma: [T; N], sigma: [T; N], dt: T) -> Result<Self, ParamError> {
-        check_each("gamma", gamma, check_non_negative)?;
-        check_each("sigma", sigma, check_non_negative)?;
+    /// (> 0); `gamma` and `sigma` are arrays (`[T; R]`, or `[[T; R]; C]` column by column) or
+    /// matrices. Errors name `gamma`, `sigma` or `dt`; builders check their own field names
+    /// first.
+    pub fn new(
+        gamma: impl Into<SMatrix<T, R, C>>,
+        sigma: impl Into<SMatrix<T, R, C>>,
+        dt: T,
+    ) -> Result<Self, ParamError> {
+        let (gamma, sigma) = (gamma.into(), sigma.into());
+        check_all("gamma", &gamma, check_non_negative)?;
+        check_all("sigma", &sigma, check_non_negative)?;
         check_positive("dt", dt)?;
         let half = dt * T::of(0.5);
-        let den = SVector::<T, N>::from(sigma).map(|s| T::one() + s * half);
-        let pole = SVector::<T, N>::from(sigma)
-            .map(|s| T::one() - s * half)
-            .component_div(&den);
-        let gain = SVector::<T, N>::from(gamma)
-            .map(|g| g * half)
-            .component_div(&den);
+        let den = sigma.map(|s| T::one() + s * half);
+        let pole = sigma.map(|s| T::one() - s * half).component_div(&den);
+        let gain = gamma.map(|g| g * half).component_div(&den);
         Ok(Self { pole, gain })
     }
 
     /// The state after one sample with input `u` = u\[n\]; its `k` is k\[n\]. Pure: the caller
     /// decides whether to keep it (the controllers' guards may not).
     #[inline(always)]
-    pub fn next(&self, state: &TustinState<T, N>, u: &SVector<T, N>) -> TustinState<T, N> {
+    pub fn next(&self, state: &TustinState<T, R, C>, u: &SMatrix<T, R, C>) -> TustinState<T, R, C> {
         let k = self.pole.component_mul(&state.k) + self.gain.component_mul(&(u + state.u_prev));
         TustinState { k, u_prev: *u }
     }
 
     /// Advances every element by one sample with input `u` = u\[n\]; returns k\[n\].
     #[inline(always)]
-    pub fn step(&self, state: &mut TustinState<T, N>, u: &SVector<T, N>) -> SVector<T, N> {
+    pub fn step(&self, state: &mut TustinState<T, R, C>, u: &SMatrix<T, R, C>) -> SMatrix<T, R, C> {
         *state = self.next(state, u);
         state.k
     }

@@ -4,10 +4,10 @@
 // this extends that to the helpers).
 #![allow(clippy::indexing_slicing, clippy::unwrap_used)]
 
-use nalgebra::{Vector2, Vector4};
+use nalgebra::Vector2;
 use sac_adapt::{
-    Controller, Evaluation, FuzzyParams, FuzzyTable, Kinematics, PaperFls, ParamError,
-    TABLE_INTERVALS,
+    Channels, Controller, Evaluation, FuzzyParams, FuzzyTable, Kinematics, PaperFls, ParamError,
+    TABLE_INTERVALS, channels,
 };
 use sac_plant::{ArmParams, ArmState, TwoLinkArm};
 
@@ -298,12 +298,12 @@ fn arm() -> TwoLinkArm<f64> {
 #[test]
 fn paper_preset() {
     let p = FuzzyParams::<f64>::paper();
-    assert_eq!(p.input_range, [2.0, 2.0, 10.0, 10.0]);
+    assert_eq!(p.input_range, [[2.0, 2.0], [10.0, 10.0]]);
     assert_eq!(p.evaluation, Evaluation::Table);
-    assert_eq!((p.dt, p.omega_n, p.zeta), (1e-3, 10.0, 0.9));
-    assert!(p.output_scale.iter().all(|h| *h > 0.0));
+    assert_eq!(p.tracking, sac_adapt::TrackingParams::paper());
+    assert!(p.output_scale.iter().flatten().all(|h| *h > 0.0));
     let c = p.build(arm()).unwrap();
-    assert_eq!(*c.input_gains(), Vector4::new(0.5, 0.5, 0.1, 0.1));
+    assert_eq!(*c.law().input_gains(), channels([0.5, 0.5], [0.1, 0.1]));
 }
 
 /// Eq. 30 written out: F = [h₁φ(g₁e₁)e₁ + h₃φ(g₃e₃)e₃; h₂φ(g₂e₂)e₂ + h₄φ(g₄e₄)e₄], τ = Jᵀ F.
@@ -312,22 +312,22 @@ fn the_step_is_eq_30_and_each_channel_sees_only_its_own_error() {
     let arm = arm();
     for evaluation in [Evaluation::Table, Evaluation::Exact] {
         let params = FuzzyParams {
-            output_scale: [300.0, 700.0, 40.0, 90.0],
-            input_range: [2.0, 1.5, 10.0, 8.0],
+            output_scale: [[300.0, 700.0], [40.0, 90.0]],
+            input_range: [[2.0, 1.5], [10.0, 8.0]],
             evaluation,
             ..FuzzyParams::paper()
         };
         let c = params.build(arm).unwrap();
         let phi = |x: f64| match evaluation {
-            Evaluation::Exact => c.fls().exact(x),
-            Evaluation::Table => c.table().eval(x),
+            Evaluation::Exact => c.law().fls().exact(x),
+            Evaluation::Table => c.law().table().eval(x),
         };
         let q = Vector2::new(-0.9, 1.1);
         let q_dot = Vector2::new(0.3, -0.2);
-        let y = Vector4::from_column_slice(arm.output(&q, &q_dot).as_slice());
-        let base = Vector4::new(0.05, -0.3, 0.7, -2.5);
-        let u_m = Vector4::new(6.3, -6.3, 0.0, 0.84);
-        let step = |e: Vector4<f64>| {
+        let y = arm.output(&q, &q_dot);
+        let base = channels([0.05, -0.3], [0.7, -2.5]);
+        let u_m = channels([6.3, -6.3], [0.0, 0.84]);
+        let step = |e: Channels<f64>| {
             let mut s = c.initial_state(&q);
             s.x_m = y + e;
             let out = c.step(&mut s, &q, &q_dot, &u_m);
@@ -337,7 +337,7 @@ fn the_step_is_eq_30_and_each_channel_sees_only_its_own_error() {
         let out = step(base);
         assert!((out.e_y - base).norm() < 1e-12);
         let g = [0.5, 1.0 / 1.5, 0.1, 0.125];
-        let h = params.output_scale;
+        let h = Channels::<f64>::from(params.output_scale);
         let v: Vec<f64> = (0..4)
             .map(|i| h[i] * phi(g[i] * base[i]) * base[i])
             .collect();
@@ -384,10 +384,10 @@ fn exact_and_table_controllers_agree_in_closed_loop() {
         let mut worst = 0.0_f64;
         for n in 0..2000 {
             let t = f64::from(n) * 1e-3;
-            let u_m = Vector4::new(6.3, -6.3 + 0.84 * t, 0.0, 0.84);
+            let u_m = channels([6.3, -6.3 + 0.84 * t], [0.0, 0.84]);
             let out = Controller::step(&c, &mut state, &s.q, &s.q_dot, &u_m);
             s = arm.rk4_step(&s, &out.tau, 1e-3);
-            worst = worst.max((arm.position(&s.q) - Vector2::new(u_m.x, u_m.y)).norm());
+            worst = worst.max((arm.position(&s.q) - u_m.column(0)).norm());
         }
         (arm.position(&s.q), worst)
     };
@@ -416,37 +416,53 @@ fn bad_configuration_is_rejected_naming_the_field() {
     };
     use ParamError::*;
     assert_eq!(
-        with(&|p| p.input_range[2] = f64::NAN),
+        with(&|p| p.input_range[1][0] = f64::NAN),
         Some(NonFinite("input_range"))
     );
     assert_eq!(
-        with(&|p| p.input_range[0] = 0.0),
+        with(&|p| p.input_range[0][0] = 0.0),
         Some(NonPositive("input_range"))
     );
     assert_eq!(
-        with(&|p| p.input_range[3] = -10.0),
+        with(&|p| p.input_range[1][1] = -10.0),
         Some(NonPositive("input_range"))
     );
     assert_eq!(
-        with(&|p| p.output_scale[1] = f64::INFINITY),
+        with(&|p| p.output_scale[0][1] = f64::INFINITY),
         Some(NonFinite("output_scale"))
     );
     assert_eq!(
-        with(&|p| p.output_scale[3] = 0.0),
+        with(&|p| p.output_scale[1][1] = 0.0),
         Some(NonPositive("output_scale"))
     );
     assert_eq!(
-        with(&|p| p.output_scale[0] = -5.0),
+        with(&|p| p.output_scale[0][0] = -5.0),
         Some(NonPositive("output_scale"))
     );
-    assert_eq!(with(&|p| p.dt = 0.0), Some(NonPositive("dt")));
-    assert_eq!(with(&|p| p.dt = f64::NAN), Some(NonFinite("dt")));
-    assert_eq!(with(&|p| p.omega_n = -1.0), Some(NonPositive("omega_n")));
-    assert_eq!(with(&|p| p.zeta = f64::INFINITY), Some(NonFinite("zeta")));
+    assert_eq!(
+        with(&|p| p.tracking.dt = 0.0),
+        Some(NonPositive("tracking.dt"))
+    );
+    assert_eq!(
+        with(&|p| p.tracking.dt = f64::NAN),
+        Some(NonFinite("tracking.dt"))
+    );
+    assert_eq!(
+        with(&|p| p.tracking.omega_n = -1.0),
+        Some(NonPositive("tracking.omega_n"))
+    );
+    assert_eq!(
+        with(&|p| p.tracking.zeta = f64::INFINITY),
+        Some(NonFinite("tracking.zeta"))
+    );
+    assert_eq!(
+        with(&|p| p.tracking.nullspace_damping = -1.0),
+        Some(Negative("tracking.nullspace_damping"))
+    );
     assert_eq!(with(&|_| ()), None);
     // A range so small that g = 1/range overflows f32.
     let mut p = FuzzyParams::<f32>::paper();
-    p.input_range[1] = 1e-40;
+    p.input_range[0][1] = 1e-40;
     let arm32 = TwoLinkArm::new(ArmParams::<f32>::paper()).unwrap();
     assert_eq!(p.build(arm32).err(), Some(OutOfRange("input_range")));
 }

@@ -3,11 +3,11 @@
 //! with anti-windup, gains stay within their bounds, reset and re-seed do what they say.
 #![allow(clippy::unwrap_used)]
 
-use nalgebra::{Vector2, Vector4};
+use nalgebra::Vector2;
 use proptest::prelude::*;
 use sac_adapt::{
     Controller, DmsacParams, DmsacState, DsacParams, DsacState, Evaluation, Fault, FuzzyParams,
-    FuzzyState, Limits, ParamError, TustinState,
+    FuzzyState, Limits, ParamError, TrackingParams, TustinState, channels,
 };
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
 
@@ -22,7 +22,7 @@ trait StateBits {
     }
 }
 
-fn tustin_vals(t: &TustinState<f32, 4>) -> impl Iterator<Item = f32> + '_ {
+fn tustin_vals(t: &TustinState<f32, 2, 2>) -> impl Iterator<Item = f32> + '_ {
     t.k.iter().chain(t.u_prev.iter()).copied()
 }
 
@@ -32,15 +32,20 @@ impl StateBits for DsacState<f32> {
             self.x_m
                 .iter()
                 .copied()
-                .chain(tustin_vals(&self.k_ie))
-                .chain(tustin_vals(&self.k_ix))
-                .chain(tustin_vals(&self.k_iu)),
+                .chain(tustin_vals(&self.adaptation.k_ie))
+                .chain(tustin_vals(&self.adaptation.k_ix))
+                .chain(tustin_vals(&self.adaptation.k_iu)),
         )
     }
 }
 impl StateBits for DmsacState<f32> {
     fn vals(&self) -> Box<dyn Iterator<Item = f32> + '_> {
-        Box::new(self.x_m.iter().copied().chain(tustin_vals(&self.k_ie)))
+        Box::new(
+            self.x_m
+                .iter()
+                .copied()
+                .chain(tustin_vals(&self.adaptation.k_ie)),
+        )
     }
 }
 impl StateBits for FuzzyState<f32> {
@@ -90,7 +95,7 @@ where
         let (q, qd, u) = (
             Vector2::new(v[0], v[1]),
             Vector2::new(v[2], v[3]),
-            Vector4::new(v[4], v[5], v[6], v[7]),
+            channels([v[4], v[5]], [v[6], v[7]]),
         );
         let before = state.bits();
         let out = c.step(&mut state, &q, &qd, &u);
@@ -119,19 +124,19 @@ proptest! {
 
     #[test]
     fn dsac_survives_hostile_inputs(seq in prop::collection::vec(inputs(), 50)) {
-        let c = DsacParams { limits: limits(), ..DsacParams::paper() }.build(arm()).unwrap();
+        let c = DsacParams { tracking: TrackingParams { limits: limits(), ..TrackingParams::paper() }, ..DsacParams::paper() }.build(arm()).unwrap();
         check_sequence(&c, &seq)?;
     }
 
     #[test]
     fn dmsac_survives_hostile_inputs(seq in prop::collection::vec(inputs(), 50)) {
-        let c = DmsacParams { limits: limits(), ..DmsacParams::paper() }.build(arm()).unwrap();
+        let c = DmsacParams { tracking: TrackingParams { limits: limits(), ..TrackingParams::paper() }, ..DmsacParams::paper() }.build(arm()).unwrap();
         check_sequence(&c, &seq)?;
     }
 
     #[test]
     fn fuzzy_survives_hostile_inputs(seq in prop::collection::vec(inputs(), 50)) {
-        let c = FuzzyParams { limits: limits(), ..FuzzyParams::paper() }.build(arm()).unwrap();
+        let c = FuzzyParams { tracking: TrackingParams { limits: limits(), ..TrackingParams::paper() }, ..FuzzyParams::paper() }.build(arm()).unwrap();
         check_sequence(&c, &seq)?;
     }
 }
@@ -147,7 +152,7 @@ fn overflow_is_a_fault_not_a_nan() {
         &mut s,
         &Vector2::new(0.0, 0.0),
         &Vector2::new(3e38, -3e38),
-        &Vector4::new(1e30, 0.0, 0.0, 0.0),
+        &channels([1e30, 0.0], [0.0, 0.0]),
     );
     assert_eq!(out.fault, Some(Fault::NonFiniteResult));
     assert_eq!(out.tau, Vector2::zeros());
@@ -168,7 +173,7 @@ fn closed_loop_with_burst<C: Controller<f32>>(
     let mut taus = Vec::new();
     for n in 0..3000u32 {
         let t = n as f32 * 1e-3;
-        let u = Vector4::new(6.3, -6.3 + 0.84 * t, 0.0, 0.84);
+        let u = channels([6.3, -6.3 + 0.84 * t], [0.0, 0.84]);
         if burst.contains(&n) {
             let out = c.step(&mut s, &Vector2::new(f32::NAN, a.q.y), &a.q_dot, &u);
             assert_eq!(out.fault, Some(Fault::NonFiniteInput));
@@ -196,7 +201,7 @@ fn after_a_nan_burst_the_controller_continues_as_if_it_never_happened() {
     let mut a = ArmState::at_rest(q0);
     for n in 0..2000u32 {
         let t = n as f32 * 1e-3;
-        let u = Vector4::new(6.3, -6.3 + 0.84 * t, 0.0, 0.84);
+        let u = channels([6.3, -6.3 + 0.84 * t], [0.0, 0.84]);
         let in_burst = (1000..1020).contains(&n);
         let q_meas = if in_burst {
             Vector2::new(a.q.x, f32::NAN)
@@ -230,7 +235,10 @@ fn torque_limits_hold_and_integrators_do_not_wind_up() {
         gain: f32::INFINITY,
     };
     let c = DsacParams {
-        limits: lim,
+        tracking: TrackingParams {
+            limits: lim,
+            ..TrackingParams::paper()
+        },
         ..DsacParams::paper()
     }
     .build(arm())
@@ -244,11 +252,9 @@ fn torque_limits_hold_and_integrators_do_not_wind_up() {
     let mut saturated_steps = 0;
     for n in 0..20_000u32 {
         let t = n as f32 * 1e-3;
-        let u = Vector4::new(
-            6.3,
-            -6.3 + 0.84 * t.min(15.0),
-            0.0,
-            if t < 15.0 { 0.84 } else { 0.0 },
+        let u = channels(
+            [6.3, -6.3 + 0.84 * t.min(15.0)],
+            [0.0, if t < 15.0 { 0.84 } else { 0.0 }],
         );
         let before = s;
         let out = c.step(&mut s, &a.q, &a.q_dot, &u);
@@ -256,9 +262,9 @@ fn torque_limits_hold_and_integrators_do_not_wind_up() {
         if out.saturated {
             saturated_steps += 1;
             for (old, new) in [
-                (before.k_ie, s.k_ie),
-                (before.k_ix, s.k_ix),
-                (before.k_iu, s.k_iu),
+                (before.adaptation.k_ie, s.adaptation.k_ie),
+                (before.adaptation.k_ix, s.adaptation.k_ix),
+                (before.adaptation.k_iu, s.adaptation.k_iu),
             ] {
                 for i in 0..4 {
                     assert!(
@@ -284,13 +290,19 @@ fn gain_bounds_hold() {
         gain: 0.5,
     };
     let c = DsacParams {
-        limits: lim,
+        tracking: TrackingParams {
+            limits: lim,
+            ..TrackingParams::paper()
+        },
         ..DsacParams::paper()
     }
     .build(arm())
     .unwrap();
     let f = FuzzyParams {
-        limits: lim,
+        tracking: TrackingParams {
+            limits: lim,
+            ..TrackingParams::paper()
+        },
         evaluation: Evaluation::Table,
         ..FuzzyParams::paper()
     }
@@ -305,13 +317,17 @@ fn gain_bounds_hold() {
     let mut clipped = false;
     for n in 0..5000u32 {
         let t = n as f32 * 1e-3;
-        let u = Vector4::new(6.3, -6.3 + 0.84 * t, 0.0, 0.84);
+        let u = channels([6.3, -6.3 + 0.84 * t], [0.0, 0.84]);
         let out = c.step(&mut s, &a.q, &a.q_dot, &u);
         for g in [out.gains.e, out.gains.x, out.gains.u] {
             assert!(g.p.amax() <= 0.5 && g.i.amax() <= 0.5);
             clipped |= g.p.amax() == 0.5 || g.i.amax() == 0.5;
         }
-        assert!(s.k_ie.k.amax() <= 0.5 && s.k_ix.k.amax() <= 0.5 && s.k_iu.k.amax() <= 0.5);
+        assert!(
+            s.adaptation.k_ie.k.amax() <= 0.5
+                && s.adaptation.k_ix.k.amax() <= 0.5
+                && s.adaptation.k_iu.k.amax() <= 0.5
+        );
         let of = f.step(&mut sf, &a.q, &a.q_dot, &u);
         assert!(of.gains.gain.amax() <= 0.5);
         a = plant.rk4_step(&a, &out.tau, 1e-3);
@@ -326,12 +342,12 @@ fn reset_and_reseed() {
     let q = Vector2::new(-0.79, 0.28);
     let qd = Vector2::new(0.1, -0.2);
     let (mut s, mut sm) = (c.initial_state(&q), m.initial_state(&q));
-    let u = Vector4::new(6.0, -6.0, 0.3, 0.8);
+    let u = channels([6.0, -6.0], [0.3, 0.8]);
     for _ in 0..100 {
         c.step(&mut s, &q, &qd, &u);
         m.step(&mut sm, &q, &qd, &u);
     }
-    assert!(s.k_ie.k.amax() > 0.0 && sm.k_ie.k.amax() > 0.0);
+    assert!(s.adaptation.k_ie.k.amax() > 0.0 && sm.adaptation.k_ie.k.amax() > 0.0);
     let x_m = s.x_m;
     c.reset_adaptation(&mut s);
     m.reset_adaptation(&mut sm);
@@ -339,14 +355,14 @@ fn reset_and_reseed() {
         s,
         DsacState {
             x_m,
-            ..DsacState::at_rest(0.0, 0.0)
+            ..DsacState::at_rest(&Vector2::zeros())
         }
     );
-    assert_eq!(sm.k_ie, TustinState::default());
+    assert_eq!(sm.adaptation.k_ie, TustinState::default());
     // Re-seeded at the measurement, the next step sees zero error: a bumpless start.
     c.reseed(&mut s, &q, &qd);
     let out = c.step(&mut s, &q, &qd, &u);
-    assert_eq!(out.e_y, Vector4::zeros());
+    assert_eq!(out.e_y, sac_adapt::Channels::<f32>::zeros());
     assert_eq!(out.tau, Vector2::zeros());
 }
 
@@ -354,7 +370,10 @@ fn reset_and_reseed() {
 fn invalid_limits_are_named() {
     let bad = |l: Limits<f64>| {
         DsacParams {
-            limits: l,
+            tracking: TrackingParams {
+                limits: l,
+                ..TrackingParams::paper()
+            },
             ..DsacParams::paper()
         }
         .build(TwoLinkArm::new(ArmParams::paper()).unwrap())
@@ -365,21 +384,21 @@ fn invalid_limits_are_named() {
             torque: [0.0, 1.0],
             gain: 1.0
         }),
-        Some(ParamError::NonPositive("torque_limit"))
+        Some(ParamError::NonPositive("tracking.limits.torque"))
     );
     assert_eq!(
         bad(Limits {
             torque: [1.0, f64::NAN],
             gain: 1.0
         }),
-        Some(ParamError::NonFinite("torque_limit"))
+        Some(ParamError::NonFinite("tracking.limits.torque"))
     );
     assert_eq!(
         bad(Limits {
             torque: [1.0, 1.0],
             gain: -2.0
         }),
-        Some(ParamError::NonPositive("gain_limit"))
+        Some(ParamError::NonPositive("tracking.limits.gain"))
     );
     assert_eq!(
         bad(Limits {
@@ -389,15 +408,18 @@ fn invalid_limits_are_named() {
         None
     );
     let f = FuzzyParams {
-        limits: Limits {
-            torque: [1.0, -1.0],
-            gain: 1.0,
+        tracking: TrackingParams {
+            limits: Limits {
+                torque: [1.0, -1.0],
+                gain: 1.0,
+            },
+            ..TrackingParams::paper()
         },
         ..FuzzyParams::paper()
     };
     assert_eq!(
         f.build(TwoLinkArm::new(ArmParams::<f64>::paper()).unwrap())
             .err(),
-        Some(ParamError::NonPositive("torque_limit"))
+        Some(ParamError::NonPositive("tracking.limits.torque"))
     );
 }

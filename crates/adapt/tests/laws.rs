@@ -6,8 +6,11 @@
     clippy::needless_range_loop
 )] // hand-written reference formulas
 
-use nalgebra::{Matrix2, Vector2, Vector4};
-use sac_adapt::{Dmsac, DmsacParams, DsacParams, GainElements, Kinematics, Limits, ParamError};
+use nalgebra::{Matrix2, Vector2};
+use sac_adapt::{
+    Channels, Controller, Dmsac, DmsacParams, DsacParams, GainElements, Kinematics, ParamError,
+    TrackingParams, channels,
+};
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
 use sac_refmodel::ReferenceModel;
 
@@ -24,19 +27,21 @@ impl Kinematics<f64> for Cartesian {
 
 fn test_params() -> DsacParams<f64> {
     DsacParams {
-        dt: 0.01,
-        omega_n: 4.0,
-        zeta: 0.7,
-        gamma_pe: [1.0, 2.0, 3.0, 4.0],
-        gamma_ie: [5.0, 6.0, 7.0, 8.0],
-        sigma_e: [0.1, 0.2, 0.3, 0.4],
-        gamma_px: [0.5, 1.5, 2.5, 3.5],
-        gamma_ix: [4.5, 5.5, 6.5, 7.5],
-        sigma_x: [1.0, 2.0, 3.0, 4.0],
-        gamma_pu: [9.0, 8.0, 7.0, 6.0],
-        gamma_iu: [1.25, 2.25, 3.25, 4.25],
-        sigma_u: [0.0, 0.5, 1.5, 2.5],
-        limits: Limits::none(),
+        tracking: TrackingParams {
+            dt: 0.01,
+            omega_n: 4.0,
+            zeta: 0.7,
+            ..TrackingParams::paper()
+        },
+        gamma_pe: [[1.0, 2.0], [3.0, 4.0]],
+        gamma_ie: [[5.0, 6.0], [7.0, 8.0]],
+        sigma_e: [[0.1, 0.2], [0.3, 0.4]],
+        gamma_px: [[0.5, 1.5], [2.5, 3.5]],
+        gamma_ix: [[4.5, 5.5], [6.5, 7.5]],
+        sigma_x: [[1.0, 2.0], [3.0, 4.0]],
+        gamma_pu: [[9.0, 8.0], [7.0, 6.0]],
+        gamma_iu: [[1.25, 2.25], [3.25, 4.25]],
+        sigma_u: [[0.0, 0.5], [1.5, 2.5]],
     }
 }
 
@@ -50,10 +55,10 @@ struct HandDsac {
 
 impl HandDsac {
     fn step(&mut self, e: [f64; 4], x_m: [f64; 4], u_m: [f64; 4]) -> ([f64; 2], [[f64; 4]; 6]) {
-        let t = self.p.dt;
-        let gp = [self.p.gamma_pe, self.p.gamma_px, self.p.gamma_pu];
-        let gi = [self.p.gamma_ie, self.p.gamma_ix, self.p.gamma_iu];
-        let sg = [self.p.sigma_e, self.p.sigma_x, self.p.sigma_u];
+        let t = self.p.tracking.dt;
+        let gp = [self.p.gamma_pe, self.p.gamma_px, self.p.gamma_pu].map(flat);
+        let gi = [self.p.gamma_ie, self.p.gamma_ix, self.p.gamma_iu].map(flat);
+        let sg = [self.p.sigma_e, self.p.sigma_x, self.p.sigma_u].map(flat);
         let signal = [e, x_m, u_m];
         let mut gains = [[0.0; 4]; 6];
         let mut v = [0.0; 4];
@@ -75,6 +80,11 @@ impl HandDsac {
     }
 }
 
+/// `[positions, velocities]` as the four channels `[x, y, ẋ, ẏ]`.
+fn flat([p, v]: [[f64; 2]; 2]) -> [f64; 4] {
+    [p[0], p[1], v[0], v[1]]
+}
+
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * (1.0 + b.abs())
 }
@@ -83,9 +93,10 @@ fn close(a: f64, b: f64) -> bool {
 fn every_gain_element_follows_its_formula() {
     let params = test_params();
     let dsac = params.build(Cartesian).unwrap();
-    let model = ReferenceModel::new(params.omega_n, params.zeta, params.dt).unwrap();
+    let t = params.tracking;
+    let model = ReferenceModel::new(t.omega_n, t.zeta, t.dt).unwrap();
     let mut state = dsac.initial_state(&Vector2::new(0.5, -0.25));
-    state.x_m = Vector4::new(0.5, -0.25, 0.1, 0.2);
+    state.x_m = channels([0.5, -0.25], [0.1, 0.2]);
     let mut hand = HandDsac {
         p: params,
         k_i: [[0.0; 4]; 3],
@@ -100,12 +111,12 @@ fn every_gain_element_follows_its_formula() {
     for (q, qd, u) in inputs {
         let x_m = state.x_m;
         let e = [x_m[0] - q[0], x_m[1] - q[1], x_m[2] - qd[0], x_m[3] - qd[1]];
-        let (f, g) = hand.step(e, x_m.into(), u);
+        let (f, g) = hand.step(e, flat(x_m.into()), u);
         let out = dsac.step(
             &mut state,
             &Vector2::from(q),
             &Vector2::from(qd),
-            &Vector4::from(u),
+            &Channels::from_column_slice(&u),
         );
         let got = [
             out.gains.e.p,
@@ -131,7 +142,10 @@ fn every_gain_element_follows_its_formula() {
         assert_eq!(out.y_m, x_m);
         assert!(close(out.force.x, f[0]) && close(out.force.y, f[1]));
         assert_eq!(out.tau, out.force); // J = I
-        assert_eq!(state.x_m, model.step(&x_m, &Vector4::from(u)));
+        assert_eq!(
+            state.x_m,
+            model.step(&x_m, &Channels::from_column_slice(&u))
+        );
     }
 }
 
@@ -141,7 +155,10 @@ fn every_gain_element_follows_its_formula() {
 fn zero_error_means_no_adaptation() {
     let dsac = test_params().build(Cartesian).unwrap();
     let dmsac = DmsacParams {
-        dt: 0.01,
+        tracking: TrackingParams {
+            dt: 0.01,
+            ..TrackingParams::paper()
+        },
         ..DmsacParams::paper()
     }
     .build(Cartesian)
@@ -149,26 +166,26 @@ fn zero_error_means_no_adaptation() {
     let mut s = dsac.initial_state(&Vector2::new(0.2, 0.1));
     let mut m = dmsac.initial_state(&Vector2::new(0.2, 0.1));
     for n in 0..500 {
-        let u = Vector4::new((n as f64 * 0.01).sin(), 1.0, 0.3, -0.2);
+        let u = channels([(n as f64 * 0.01).sin(), 1.0], [0.3, -0.2]);
         let (q, qd) = (
-            Vector2::new(s.x_m.x, s.x_m.y),
-            Vector2::new(s.x_m.z, s.x_m.w),
+            Vector2::new(s.x_m[0], s.x_m[1]),
+            Vector2::new(s.x_m[2], s.x_m[3]),
         );
         let out = dsac.step(&mut s, &q, &qd, &u);
-        assert_eq!(out.e_y, Vector4::zeros());
+        assert_eq!(out.e_y, Channels::<f64>::zeros());
         assert_eq!(out.tau, Vector2::zeros());
         for g in [out.gains.e, out.gains.x, out.gains.u] {
-            assert_eq!(g.total(), Vector4::zeros());
+            assert_eq!(g.total(), Channels::<f64>::zeros());
         }
         let (q, qd) = (
-            Vector2::new(m.x_m.x, m.x_m.y),
-            Vector2::new(m.x_m.z, m.x_m.w),
+            Vector2::new(m.x_m[0], m.x_m[1]),
+            Vector2::new(m.x_m[2], m.x_m[3]),
         );
         let out = dmsac.step(&mut m, &q, &qd, &u);
-        assert_eq!(out.gains.total(), Vector4::zeros());
+        assert_eq!(out.gains.total(), Channels::<f64>::zeros());
         assert_eq!(out.tau, Vector2::zeros());
     }
-    assert_ne!(s.x_m.x, 0.2, "the model moved");
+    assert_ne!(s.x_m[0], 0.2, "the model moved");
 }
 
 /// Decentralization: perturbing one channel's measurement changes that channel's gains only.
@@ -182,7 +199,7 @@ fn each_channel_adapts_from_its_own_channel_only() {
             let x = n as f64 * 0.05;
             let q = Vector2::new(0.1 * x.sin(), -0.05 * x.cos());
             let qd = Vector2::new(0.2 * x.cos(), 0.3 * x.sin());
-            let u = Vector4::new(x.sin(), x.cos(), 0.5, -0.5);
+            let u = channels([x.sin(), x.cos()], [0.5, -0.5]);
             let (mut qb, mut qdb) = (q, qd);
             let bump = 0.01 * (1.0 + x.sin());
             match channel {
@@ -216,6 +233,9 @@ fn each_channel_adapts_from_its_own_channel_only() {
     }
 }
 
+/// One gain's rates or leakages, `[positions, velocities]`.
+type Rates = [[f64; 2]; 2];
+
 /// Checks one gain's elements against their own σ-modification bounds (docs/model.md §5): with
 /// R_i the largest |r_i| so far, |k_P,i| ≤ γ_P,i R_i and, the Tustin element being a stable
 /// filter of DC gain γ_I,i/σ_i started at zero, |k_I,i| ≤ γ_I,i R_i / σ_i. Element by element:
@@ -224,10 +244,11 @@ fn each_channel_adapts_from_its_own_channel_only() {
 fn within_own_bounds(
     what: &str,
     g: &GainElements<f64>,
-    (gamma_p, gamma_i, sigma): ([f64; 4], [f64; 4], [f64; 4]),
+    (gamma_p, gamma_i, sigma): (Rates, Rates, Rates),
     r_max: [f64; 4],
 ) {
     let slack = 1.0 + 1e-12;
+    let (gamma_p, gamma_i, sigma) = (flat(gamma_p), flat(gamma_i), flat(sigma));
     for i in 0..4 {
         let (p_bound, i_bound) = (gamma_p[i] * r_max[i], gamma_i[i] * r_max[i] / sigma[i]);
         assert!(
@@ -251,29 +272,28 @@ fn within_own_bounds(
 #[test]
 fn each_gain_element_stays_within_its_own_sigma_modification_bound() {
     let params = DsacParams {
-        dt: 0.01,
-        omega_n: 4.0,
-        zeta: 0.7,
-        gamma_pe: [1.0, 2.0, 3.0, 4.0],
-        gamma_ie: [5.0, 6.0, 7.0, 8.0],
-        sigma_e: [0.5, 2.0, 8.0, 32.0],
-        gamma_px: [0.5, 1.5, 2.5, 3.5],
-        gamma_ix: [4.5, 5.5, 6.5, 7.5],
-        sigma_x: [32.0, 8.0, 2.0, 0.5],
-        gamma_pu: [9.0, 8.0, 7.0, 6.0],
-        gamma_iu: [1.25, 2.25, 3.25, 4.25],
-        sigma_u: [2.0, 0.5, 32.0, 8.0],
-        limits: Limits::none(),
+        tracking: TrackingParams {
+            dt: 0.01,
+            omega_n: 4.0,
+            zeta: 0.7,
+            ..TrackingParams::paper()
+        },
+        gamma_pe: [[1.0, 2.0], [3.0, 4.0]],
+        gamma_ie: [[5.0, 6.0], [7.0, 8.0]],
+        sigma_e: [[0.5, 2.0], [8.0, 32.0]],
+        gamma_px: [[0.5, 1.5], [2.5, 3.5]],
+        gamma_ix: [[4.5, 5.5], [6.5, 7.5]],
+        sigma_x: [[32.0, 8.0], [2.0, 0.5]],
+        gamma_pu: [[9.0, 8.0], [7.0, 6.0]],
+        gamma_iu: [[1.25, 2.25], [3.25, 4.25]],
+        sigma_u: [[2.0, 0.5], [32.0, 8.0]],
     };
     let dsac = params.build(Cartesian).unwrap();
     let dmsac = DmsacParams {
-        dt: params.dt,
-        omega_n: params.omega_n,
-        zeta: params.zeta,
+        tracking: params.tracking,
         gamma_pe: params.gamma_pe,
         gamma_ie: params.gamma_ie,
-        sigma_e: [16.0, 1.0, 0.5, 4.0],
-        limits: Limits::none(),
+        sigma_e: [[16.0, 1.0], [0.5, 4.0]],
     }
     .build(Cartesian)
     .unwrap();
@@ -284,10 +304,10 @@ fn each_gain_element_stays_within_its_own_sigma_modification_bound() {
         (params.gamma_pu, params.gamma_iu, params.sigma_u),
         (m.gamma_pe, m.gamma_ie, m.sigma_e),
     ];
-    let x_m = Vector4::new(1.5, -0.75, 0.2, 0.6);
-    let u_m = Vector4::new(2.0, -1.0, 0.84, -0.3);
+    let x_m = channels([1.5, -0.75], [0.2, 0.6]);
+    let u_m = channels([2.0, -1.0], [0.84, -0.3]);
     let (q, q_dot) = (Vector2::new(1.2, -0.55), Vector2::new(-0.3, 1.0));
-    let e = x_m - Vector4::new(q.x, q.y, q_dot.x, q_dot.y); // (0.3, −0.2, 0.5, −0.4)
+    let e = x_m - channels([q.x, q.y], [q_dot.x, q_dot.y]); // (0.3, −0.2, 0.5, −0.4)
     // |r| = |e ∘ s| for s = e_y, x_m, u_m; the DMSAC K_e sees e ∘ e too.
     let r: [[f64; 4]; 4] = [
         e.component_mul(&e),
@@ -295,7 +315,7 @@ fn each_gain_element_stays_within_its_own_sigma_modification_bound() {
         e.component_mul(&u_m),
         e.component_mul(&e),
     ]
-    .map(|v| v.abs().into());
+    .map(|v| flat(v.abs().into()));
     let names = ["DSAC K_e", "DSAC K_x", "DSAC K_u", "DMSAC K_e"];
     let mut s = dsac.initial_state(&q);
     let mut sm = dmsac.initial_state(&q);
@@ -313,6 +333,7 @@ fn each_gain_element_stays_within_its_own_sigma_modification_bound() {
     }
     for k in 0..4 {
         let (_, gamma_i, sigma) = rates[k];
+        let (gamma_i, sigma) = (flat(gamma_i), flat(sigma));
         for i in 0..4 {
             let bound = gamma_i[i] * r[k][i] / sigma[i];
             assert!(
@@ -338,10 +359,10 @@ fn dmsac_equals_dsac_without_state_and_input_gains() {
         gamma_pe: dm.gamma_pe,
         gamma_ie: dm.gamma_ie,
         sigma_e: dm.sigma_e,
-        gamma_px: [0.0; 4],
-        gamma_ix: [0.0; 4],
-        gamma_pu: [0.0; 4],
-        gamma_iu: [0.0; 4],
+        gamma_px: [[0.0; 2]; 2],
+        gamma_ix: [[0.0; 2]; 2],
+        gamma_pu: [[0.0; 2]; 2],
+        gamma_iu: [[0.0; 2]; 2],
         ..DsacParams::paper()
     }
     .build(arm)
@@ -354,7 +375,7 @@ fn dmsac_equals_dsac_without_state_and_input_gains() {
     let (mut arm_a, mut arm_b) = (ArmState::at_rest(q0), ArmState::at_rest(q0));
     for n in 0..3000 {
         let t = n as f64 * 1e-3;
-        let u = Vector4::new(6.3, -6.3 + 0.84 * t, 0.0, 0.84);
+        let u = channels([6.3, -6.3 + 0.84 * t], [0.0, 0.84]);
         let oa = dsac.step(&mut sa, &arm_a.q, &arm_a.q_dot, &u);
         let ob = dmsac.step(&mut sb, &arm_b.q, &arm_b.q_dot, &u);
         assert_eq!(oa.tau, ob.tau, "step {n}");
@@ -367,7 +388,7 @@ fn dmsac_equals_dsac_without_state_and_input_gains() {
 
 #[test]
 fn every_invalid_parameter_is_named() {
-    type Field = fn(&mut DsacParams<f64>) -> &mut [f64; 4];
+    type Field = fn(&mut DsacParams<f64>) -> &mut [[f64; 2]; 2];
     let fields: [(&str, Field); 9] = [
         ("gamma_pe", |p| &mut p.gamma_pe),
         ("gamma_ie", |p| &mut p.gamma_ie),
@@ -386,15 +407,15 @@ fn every_invalid_parameter_is_named() {
             (-1.0, ParamError::Negative(name)),
         ] {
             let mut p = DsacParams::paper();
-            field(&mut p)[2] = bad;
+            field(&mut p)[1][0] = bad; // ẋ
             assert_eq!(p.build(Cartesian).err(), Some(err));
         }
     }
     type Scalar = fn(&mut DsacParams<f64>) -> &mut f64;
     let scalars: [(&str, Scalar); 3] = [
-        ("dt", |p| &mut p.dt),
-        ("omega_n", |p| &mut p.omega_n),
-        ("zeta", |p| &mut p.zeta),
+        ("tracking.dt", |p| &mut p.tracking.dt),
+        ("tracking.omega_n", |p| &mut p.tracking.omega_n),
+        ("tracking.zeta", |p| &mut p.tracking.zeta),
     ];
     for (name, field) in scalars {
         for (bad, err) in [
@@ -408,7 +429,7 @@ fn every_invalid_parameter_is_named() {
         }
     }
     let bad = DmsacParams {
-        sigma_e: [0.0, -0.5, 0.0, 0.0],
+        sigma_e: [[0.0, -0.5], [0.0, 0.0]],
         ..DmsacParams::<f32>::paper()
     };
     let arm32 = TwoLinkArm::new(ArmParams::<f32>::paper()).unwrap();
@@ -417,12 +438,18 @@ fn every_invalid_parameter_is_named() {
         Some(ParamError::Negative("sigma_e"))
     );
     let bad = DmsacParams {
-        dt: 0.0,
+        tracking: TrackingParams {
+            dt: 0.0,
+            ..TrackingParams::paper()
+        },
         ..DmsacParams::<f32>::paper()
     };
-    assert_eq!(bad.build(arm32).err(), Some(ParamError::NonPositive("dt")));
+    assert_eq!(
+        bad.build(arm32).err(),
+        Some(ParamError::NonPositive("tracking.dt"))
+    );
     let bad = DmsacParams {
-        gamma_ie: [f32::NAN; 4],
+        gamma_ie: [[f32::NAN; 2]; 2],
         ..DmsacParams::<f32>::paper()
     };
     assert_eq!(

@@ -30,8 +30,7 @@
 
 mod ffi;
 
-use nalgebra::Vector4;
-use sac_adapt::{Dsac, DsacParams};
+use sac_adapt::{Channels, Dsac, DsacParams, channels};
 use sac_plant::{Elbow, TwoLinkArm, Unreachable};
 use sac_scenario::SquarePath;
 
@@ -68,17 +67,27 @@ impl CDsac {
         let p: &DsacParams<f64> = dsac.params();
         let [l1, l2] = dsac.kinematics().params().length;
         let model = dsac.reference_model();
-        let zero = Vector4::zeros();
-        let a_p = model.step(&Vector4::new(1.0, 0.0, 0.0, 0.0), &zero);
-        let a_v = model.step(&Vector4::new(0.0, 0.0, 1.0, 0.0), &zero);
-        let b_p = model.step(&zero, &Vector4::new(1.0, 0.0, 0.0, 0.0));
-        let b_v = model.step(&zero, &Vector4::new(0.0, 0.0, 1.0, 0.0));
-        // Row-major one-axis blocks: row 0 → position (index x), row 1 → velocity (index ẋ).
-        let ad = [a_p.x, a_v.x, a_p.z, a_v.z];
-        let bd = [b_p.x, b_v.x, b_p.z, b_v.z];
-        let cat = |a: [f64; 4], b: [f64; 4], c: [f64; 4]| {
+        let zero = Channels::zeros();
+        let a_p = model.step(&channels([1.0, 0.0], [0.0, 0.0]), &zero);
+        let a_v = model.step(&channels([0.0, 0.0], [1.0, 0.0]), &zero);
+        let b_p = model.step(&zero, &channels([1.0, 0.0], [0.0, 0.0]));
+        let b_v = model.step(&zero, &channels([0.0, 0.0], [1.0, 0.0]));
+        // Row-major one-axis blocks: row 0 → position (x), row 1 → velocity (ẋ).
+        let x_axis = |m: Channels<f64>| {
+            let [[x, _], [x_dot, _]]: [[f64; 2]; 2] = m.into();
+            (x, x_dot)
+        };
+        let ((ap_x, ap_v), (av_x, av_v)) = (x_axis(a_p), x_axis(a_v));
+        let ((bp_x, bp_v), (bv_x, bv_v)) = (x_axis(b_p), x_axis(b_v));
+        let ad = [ap_x, av_x, ap_v, av_v];
+        let bd = [bp_x, bv_x, bp_v, bv_v];
+        // Gain order K_e, K_x, K_u, each in channel order [x, y, ẋ, ẏ].
+        let cat = |a: [[f64; 2]; 2], b: [[f64; 2]; 2], c: [[f64; 2]; 2]| {
             let mut out = [0.0; 12];
-            for (o, v) in out.iter_mut().zip(a.into_iter().chain(b).chain(c)) {
+            for (o, v) in out
+                .iter_mut()
+                .zip([a, b, c].into_iter().flatten().flatten())
+            {
                 *o = v;
             }
             out
@@ -93,7 +102,7 @@ impl CDsac {
             &cat(p.gamma_pe, p.gamma_px, p.gamma_pu),
             &cat(p.gamma_ie, p.gamma_ix, p.gamma_iu),
             &cat(p.sigma_e, p.sigma_x, p.sigma_u),
-            p.dt,
+            p.tracking.dt,
         );
         Self { cfg }
     }

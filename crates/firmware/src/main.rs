@@ -29,11 +29,11 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::{Peripherals, SYST};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use nalgebra::{Vector2, Vector4};
+use nalgebra::Vector2;
 use panic_semihosting as _;
 use sac_adapt::{
-    Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacParams, DsacState, Fuzzy, FuzzyParams,
-    FuzzyState, FuzzyTable, StepOutput, TABLE_INTERVALS,
+    Channels, Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacParams, DsacState, Fuzzy,
+    FuzzyParams, FuzzyState, FuzzyTable, StepOutput, TABLE_INTERVALS,
 };
 use sac_plant::{ArmState, Elbow};
 use sac_scenario::ClosedLoop;
@@ -139,7 +139,7 @@ fn control_step<C: Controller<f32>>(
     state: &mut C::State,
     q: &Vector2<f32>,
     q_dot: &Vector2<f32>,
-    u_m: &Vector4<f32>,
+    u_m: &Channels<f32>,
 ) -> StepOutput<f32, C::Gains> {
     c.step(state, q, q_dot, u_m)
 }

@@ -82,14 +82,15 @@ pub fn setup() -> Result<Setup, SetupError> {
 
 /// What is compared with the host at step n: τ\[n\], y_m\[n\], and the arm state after the step.
 pub fn record<G>(sample: &Sample<f32, G>, next: &ArmState<f32>) -> [f32; RECORD] {
-    let (tau, y_m) = (sample.out.tau, sample.out.y_m);
+    let tau = sample.out.tau;
+    let [[x, y], [x_dot, y_dot]]: [[f32; 2]; 2] = sample.out.y_m.into();
     [
         tau.x,
         tau.y,
-        y_m.x,
-        y_m.y,
-        y_m.z,
-        y_m.w,
+        x,
+        y,
+        x_dot,
+        y_dot,
         next.q.x,
         next.q.y,
         next.q_dot.x,

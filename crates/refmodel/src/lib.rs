@@ -1,11 +1,13 @@
 //! The reference model of simple adaptive control (docs/model.md §3, eqs. 11–16).
 //!
 //! ```text
-//! ẋ_m = A_m x_m + B_m u_m,   y_m = x_m = [x_rm; ẋ_rm] ∈ R⁴,   u_m = [x_rd; ẋ_rd] ∈ R⁴
+//! ẋ_m = A_m x_m + B_m u_m,   y_m = x_m = [x_rm; ẋ_rm] ∈ R^2P,   u_m = [x_rd; ẋ_rd] ∈ R^2P
 //! per axis:  ẍ_rm = ωn² (x_rd − x_rm) + 2ζωn (ẋ_rd − ẋ_rm)
 //! ```
 //!
-//! The vector layout is the paper's: positions first, then velocities, `[x, y, ẋ, ẏ]`.
+//! P decoupled second-order models with the same ωn and ζ, one per task axis (the paper has
+//! P = 2). Signals are [`Channels<T, P>`](Channels): positions first, then velocities — for the
+//! paper, `[x, y, ẋ, ẏ]`.
 //!
 //! **Discretisation: exact zero-order hold**, computed once at construction. With u_m held over
 //! a sample, the model's state at the next sample is exactly `x[n+1] = A_d x[n] + B_d u[n]` with
@@ -14,29 +16,31 @@
 //! in `f64`; nalgebra's `exp` needs `std`), rounded once to the working type. Why not RK4: a step
 //! of RK4 on a linear system is also a fixed 2×2 + 2×2 linear map, so it costs the same per step,
 //! but it is only an approximation of the map ZOH gives exactly (they agree to ~1e-10 at T = 1 ms,
-//! docs/model.md §8.1, and drift apart at larger T). The two axes share the same 2×2 blocks, so a
-//! step is 16 multiplications and 12 additions.
+//! docs/model.md §8.1, and drift apart at larger T). Every axis shares the same 2×2 blocks, so a
+//! step is 8 multiplications and 6 additions per axis.
 //!
 //! ```
-//! use nalgebra::Vector4;
+//! use nalgebra::Vector2;
+//! use sac_kinematics::channels;
 //! use sac_refmodel::ReferenceModel;
 //!
 //! let model = ReferenceModel::<f32>::new(10.0, 0.9, 1e-3).unwrap();
-//! let mut x_m = ReferenceModel::at_rest(1.0, 2.0);
-//! let u_m = Vector4::new(1.5, 2.0, 0.0, 0.0); // move 0.5 m in x
+//! let mut x_m = ReferenceModel::at_rest(&Vector2::new(1.0, 2.0));
+//! let u_m = channels([1.5, 2.0], [0.0, 0.0]); // move 0.5 m in x
 //! for _ in 0..2000 {
 //!     x_m = model.step(&x_m, &u_m);
 //! }
-//! assert!((x_m.x - 1.5).abs() < 1e-4 && (x_m.y - 2.0).abs() < 1e-6);
+//! assert!((x_m[0] - 1.5).abs() < 1e-4 && (x_m[1] - 2.0).abs() < 1e-6);
 //! ```
 #![no_std]
 #![deny(missing_docs)]
 
-use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
+use nalgebra::{Matrix2, Matrix4, SVector};
+pub use sac_kinematics::Channels;
 use sac_scalar::check_positive;
 pub use sac_scalar::{ParamError, Real};
 
-/// The discretised second-order reference model of one Cartesian axis pair (x and y share it).
+/// The discretised second-order reference model of one task axis; every axis shares it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceModel<T: Real> {
     omega_n: T,
@@ -100,33 +104,38 @@ impl<T: Real> ReferenceModel<T> {
         self.dt
     }
 
-    /// The state of a model at rest at the point (x, y): `[x, y, 0, 0]`.
-    pub fn at_rest(x: T, y: T) -> Vector4<T> {
-        Vector4::new(x, y, T::zero(), T::zero())
+    /// The state of a model at rest at the point `p`: positions `p`, velocities zero.
+    pub fn at_rest<const P: usize>(p: &SVector<T, P>) -> Channels<T, P> {
+        Channels::from_columns(&[*p, SVector::zeros()])
     }
 
     /// x_m\[n+1\] from x_m\[n\] with u_m held over the sample (exact for a held input).
     #[inline]
-    pub fn step(&self, x_m: &Vector4<T>, u_m: &Vector4<T>) -> Vector4<T> {
-        let axis = |p: T, v: T, pd: T, vd: T| {
-            self.ad * Vector2::new(p, v) + self.bd * Vector2::new(pd, vd)
-        };
-        let x = axis(x_m.x, x_m.z, u_m.x, u_m.z);
-        let y = axis(x_m.y, x_m.w, u_m.y, u_m.w);
-        Vector4::new(x.x, y.x, x.y, y.y)
+    pub fn step<const P: usize>(
+        &self,
+        x_m: &Channels<T, P>,
+        u_m: &Channels<T, P>,
+    ) -> Channels<T, P> {
+        let mut next = Channels::<T, P>::zeros();
+        for ((mut out, x), u) in next.row_iter_mut().zip(x_m.row_iter()).zip(u_m.row_iter()) {
+            let axis = self.ad * x.transpose() + self.bd * u.transpose();
+            out.copy_from(&axis.transpose());
+        }
+        next
     }
 
     /// The continuous-time derivative ẋ_m = A_m x_m + B_m u_m (eq. 11).
-    pub fn derivative(&self, x_m: &Vector4<T>, u_m: &Vector4<T>) -> Vector4<T> {
+    pub fn derivative<const P: usize>(
+        &self,
+        x_m: &Channels<T, P>,
+        u_m: &Channels<T, P>,
+    ) -> Channels<T, P> {
         let k_p = self.omega_n * self.omega_n;
         let k_d = T::of(2.0) * self.zeta * self.omega_n;
-        let acc = |p: T, v: T, pd: T, vd: T| k_p * (pd - p) + k_d * (vd - v);
-        Vector4::new(
-            x_m.z,
-            x_m.w,
-            acc(x_m.x, x_m.z, u_m.x, u_m.z),
-            acc(x_m.y, x_m.w, u_m.y, u_m.w),
-        )
+        let (p, v) = (x_m.column(0), x_m.column(1));
+        let (pd, vd) = (u_m.column(0), u_m.column(1));
+        let acc = (pd - p) * k_p + (vd - v) * k_d;
+        Channels::from_columns(&[v.into_owned(), acc])
     }
 }
 
@@ -156,6 +165,7 @@ fn expm(m: Matrix4<f64>) -> Matrix4<f64> {
 mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
+    use sac_kinematics::channels;
 
     const W: f64 = 10.0;
     const Z: f64 = 0.9;
@@ -174,16 +184,16 @@ mod tests {
     fn step_response_matches_the_analytic_solution() {
         let dt = 1e-3;
         let m = ReferenceModel::<f64>::new(W, Z, dt).unwrap();
-        let mut x = ReferenceModel::at_rest(0.0, 0.0);
+        let mut x = ReferenceModel::at_rest(&nalgebra::Vector2::new(0.0, 0.0));
         // Unit step in x; in y a step of −2 (same shape, scaled): the axes are independent.
-        let u = Vector4::new(1.0, -2.0, 0.0, 0.0);
+        let u = channels([1.0, -2.0], [0.0, 0.0]);
         for n in 1..=3000 {
             x = m.step(&x, &u);
             let (p, v) = step_response(n as f64 * dt);
-            assert_abs_diff_eq!(x.x, p, epsilon = 1e-10);
-            assert_abs_diff_eq!(x.z, v, epsilon = 1e-9);
-            assert_abs_diff_eq!(x.y, -2.0 * p, epsilon = 2e-10);
-            assert_abs_diff_eq!(x.w, -2.0 * v, epsilon = 2e-9);
+            assert_abs_diff_eq!(x[0], p, epsilon = 1e-10);
+            assert_abs_diff_eq!(x[2], v, epsilon = 1e-9);
+            assert_abs_diff_eq!(x[1], -2.0 * p, epsilon = 2e-10);
+            assert_abs_diff_eq!(x[3], -2.0 * v, epsilon = 2e-9);
         }
     }
 
@@ -195,28 +205,28 @@ mod tests {
         let (dt, v) = (1e-3, 1.0);
         let m = ReferenceModel::<f64>::new(W, Z, dt).unwrap();
         let wd = W * (1.0 - Z * Z).sqrt();
-        let mut x = ReferenceModel::at_rest(0.0, 0.0);
+        let mut x = ReferenceModel::at_rest(&nalgebra::Vector2::new(0.0, 0.0));
         let mut worst = 0.0_f64;
         for n in 0..3000 {
             let t = n as f64 * dt;
-            x = m.step(&x, &Vector4::new(v * t, 0.0, v, 0.0));
+            x = m.step(&x, &channels([v * t, 0.0], [v, 0.0]));
             let t1 = t + dt;
             let e = v / wd * (-Z * W * t1).exp() * (wd * t1).sin();
-            worst = worst.max((x.x - (v * t1 - e)).abs());
-            assert_abs_diff_eq!(x.y, 0.0);
+            worst = worst.max((x[0] - (v * t1 - e)).abs());
+            assert_abs_diff_eq!(x[1], 0.0);
         }
         assert!(worst < v * dt, "ramp error {worst}");
         // After the transient the velocity is v up to the hold's sawtooth: its mean effect is
         // ωn² v T² / 12 = 8.3e-6 m/s here.
-        assert_abs_diff_eq!(x.z, v - W * W * v * dt * dt / 12.0, epsilon = 1e-7);
+        assert_abs_diff_eq!(x[2], v - W * W * v * dt * dt / 12.0, epsilon = 1e-7);
     }
 
     #[test]
     fn zoh_agrees_with_a_fine_rk4_of_the_continuous_model() {
         let dt = 1e-3;
         let m = ReferenceModel::<f64>::new(W, Z, dt).unwrap();
-        let x0 = Vector4::new(0.3, -0.2, 1.0, -0.5);
-        let u = Vector4::new(1.0, 2.0, 0.1, -0.3);
+        let x0 = channels([0.3, -0.2], [1.0, -0.5]);
+        let u = channels([1.0, 2.0], [0.1, -0.3]);
         let exact = m.step(&x0, &u);
         let mut x = x0;
         let h = dt / 100.0;

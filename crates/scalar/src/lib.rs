@@ -194,6 +194,17 @@ impl ParamError {
             }
         }
     }
+
+    /// The same error about the field `field` (a caller that knows the field by a longer path,
+    /// e.g. `tracking.dt` for a model's `dt`).
+    pub fn renamed(self, field: &'static str) -> Self {
+        match self {
+            Self::NonFinite(_) => Self::NonFinite(field),
+            Self::NonPositive(_) => Self::NonPositive(field),
+            Self::Negative(_) => Self::Negative(field),
+            Self::OutOfRange(_) => Self::OutOfRange(field),
+        }
+    }
 }
 
 impl fmt::Display for ParamError {
@@ -234,6 +245,19 @@ pub fn check_non_negative<T: Real>(field: &'static str, value: T) -> Result<T, P
     } else {
         Err(ParamError::Negative(field))
     }
+}
+
+/// Checks every value with `check`, naming `field` on the first failure (for vectors and
+/// matrices: `check_all("gamma", &m, check_non_negative)`).
+pub fn check_all<'a, T: Real>(
+    field: &'static str,
+    values: impl IntoIterator<Item = &'a T>,
+    check: fn(&'static str, T) -> Result<T, ParamError>,
+) -> Result<(), ParamError> {
+    for v in values {
+        check(field, *v)?;
+    }
+    Ok(())
 }
 
 /// Applies `check` to every element of `values`, naming `field` on the first failure.

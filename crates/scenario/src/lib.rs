@@ -19,14 +19,14 @@
 //! for _ in 0..1000 {
 //!     let sample = sim.step();
 //!     // Position error against the reference model, |(x_rm − x_r, y_rm − y_r)|.
-//!     assert!(sample.out.e_y.fixed_rows::<2>(0).norm() < 0.02);
+//!     assert!(sample.out.e_y.column(0).norm() < 0.02);
 //! }
 //! ```
 #![no_std]
 #![deny(missing_docs)]
 
-use nalgebra::{Vector2, Vector4};
-use sac_adapt::{Controller, StepOutput};
+use nalgebra::Vector2;
+use sac_adapt::{Channels, Controller, StepOutput};
 use sac_plant::{ArmState, Elbow, TwoLinkArm, Unreachable};
 use sac_scalar::{ParamError, Real, check_finite, check_positive};
 
@@ -197,11 +197,8 @@ impl<T: Real> SquarePath<T> {
 
     /// The command u_m(t) = [x_d; ẋ_d] at time `t` \[s\]. Before 0 and after the last lap the path
     /// is at rest on the start corner; a non-finite `t` also gives that rest point.
-    pub fn sample(&self, t: T) -> Vector4<T> {
-        let at_rest = {
-            let c = self.corner(0);
-            Vector4::new(c.x, c.y, T::zero(), T::zero())
-        };
+    pub fn sample(&self, t: T) -> Channels<T> {
+        let at_rest = Channels::from_columns(&[self.corner(0), Vector2::zeros()]);
         let end = self.period * T::of_u32(self.laps);
         // NaN takes this branch too.
         if !(t >= T::zero() && t < end) {
@@ -212,8 +209,7 @@ impl<T: Real> SquarePath<T> {
         let k = ((lap_time / self.side_time).floor().as_f64() as usize).min(3);
         let s = lap_time - self.side_time * T::of_u32(k as u32);
         let p = self.corner(k) + self.side_velocity(k) * s;
-        let v = self.side_velocity(k);
-        Vector4::new(p.x, p.y, v.x, v.y)
+        Channels::from_columns(&[p, self.side_velocity(k)])
     }
 }
 
@@ -312,7 +308,7 @@ pub struct Sample<T: Real, G> {
     /// [`ClosedLoop::step_with`]'s `sense` hook changed that).
     pub arm: ArmState<T>,
     /// The command u_m(t).
-    pub u_m: Vector4<T>,
+    pub u_m: Channels<T>,
     /// The controller's output at this step.
     pub out: StepOutput<T, G>,
 }
@@ -414,6 +410,7 @@ impl<'a, T: Real, C: Controller<T>> ClosedLoop<'a, T, C> {
 mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
+    use sac_adapt::channels;
 
     #[test]
     fn paper_preset_equals_the_general_constructor() {
@@ -440,36 +437,36 @@ mod tests {
     #[test]
     fn the_paper_path_visits_its_corners_at_constant_speed() {
         let p = SquarePath::<f64>::paper();
-        assert_eq!(p.sample(0.0), Vector4::new(6.3, -6.3, 0.0, 0.84));
+        assert_eq!(p.sample(0.0), channels([6.3, -6.3], [0.0, 0.84]));
         assert_abs_diff_eq!(
             p.sample(7.5),
-            Vector4::new(6.3, 0.0, 0.0, 0.84),
+            channels([6.3, 0.0], [0.0, 0.84]),
             epsilon = 1e-12
         );
         // At a corner time the velocity is the new side's.
         assert_abs_diff_eq!(
             p.sample(15.0),
-            Vector4::new(6.3, 6.3, -0.84, 0.0),
+            channels([6.3, 6.3], [-0.84, 0.0]),
             epsilon = 1e-12
         );
         assert_abs_diff_eq!(
             p.sample(30.0),
-            Vector4::new(-6.3, 6.3, 0.0, -0.84),
+            channels([-6.3, 6.3], [0.0, -0.84]),
             epsilon = 1e-12
         );
         assert_abs_diff_eq!(
             p.sample(45.0),
-            Vector4::new(-6.3, -6.3, 0.84, 0.0),
+            channels([-6.3, -6.3], [0.84, 0.0]),
             epsilon = 1e-12
         );
         assert_abs_diff_eq!(
             p.sample(59.999),
-            Vector4::new(6.3 - 0.00084, -6.3, 0.84, 0.0),
+            channels([6.3 - 0.00084, -6.3], [0.84, 0.0]),
             epsilon = 1e-9
         );
         // After the last lap: at rest on the start.
-        assert_eq!(p.sample(60.0), Vector4::new(6.3, -6.3, 0.0, 0.0));
-        assert_eq!(p.sample(f64::NAN), Vector4::new(6.3, -6.3, 0.0, 0.0));
+        assert_eq!(p.sample(60.0), channels([6.3, -6.3], [0.0, 0.0]));
+        assert_eq!(p.sample(f64::NAN), channels([6.3, -6.3], [0.0, 0.0]));
     }
 
     #[test]
@@ -481,12 +478,12 @@ mod tests {
         assert_eq!(p.corner(2), Vector2::new(2.0, 1.0));
         assert_abs_diff_eq!(
             p.sample(1.0),
-            Vector4::new(1.0, 3.0, 1.0, 0.0),
+            channels([1.0, 3.0], [1.0, 0.0]),
             epsilon = 1e-12
         );
         // Second lap repeats the first; the end is at rest.
         assert_abs_diff_eq!(p.sample(9.0), p.sample(1.0), epsilon = 1e-12);
-        assert_eq!(p.sample(16.0), Vector4::new(0.0, 3.0, 0.0, 0.0));
+        assert_eq!(p.sample(16.0), channels([0.0, 3.0], [0.0, 0.0]));
     }
 
     #[test]

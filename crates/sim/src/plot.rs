@@ -364,7 +364,7 @@ where
 {
     root.fill(&WHITE).map_err(err)?;
     let panels = root.split_evenly((1, 3));
-    let fls = fuzzy.fls();
+    let fls = fuzzy.law().fls();
     let grid = |lo: f64, hi: f64| (0..=500).map(move |i| lo + (hi - lo) * f64::from(i) / 500.0);
     let palette = |j: usize| Palette99::pick(j).to_rgba();
     let rgb = |c: RGBAColor| RGBColor(c.0, c.1, c.2);
@@ -400,7 +400,7 @@ where
             color: RGBColor(255, 127, 14),
             dashed: true,
             points: grid(-1.25, 1.25)
-                .map(|x| (x, fuzzy.table().eval(x)))
+                .map(|x| (x, fuzzy.law().table().eval(x)))
                 .collect(),
         },
     ];

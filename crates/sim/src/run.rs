@@ -234,7 +234,10 @@ where
             break;
         }
         // The true end-effector, by the simulated arm's own kinematics.
-        let y = sim.plant().output(&s.arm.q, &s.arm.q_dot);
+        let [[x, y], [x_dot, y_dot]]: [[f64; 2]; 2] =
+            sim.plant().output(&s.arm.q, &s.arm.q_dot).into();
+        let [[xm, ym], [xm_dot, ym_dot]]: [[f64; 2]; 2] = s.out.y_m.into();
+        let [[xd, yd], [xd_dot, yd_dot]]: [[f64; 2]; 2] = s.u_m.into();
         s.out.gains.raise_max(&mut max_abs_gains);
         fault_steps += u64::from(s.out.fault.is_some());
         saturated_steps += u64::from(s.out.saturated);
@@ -244,18 +247,18 @@ where
             q2: s.arm.q.y,
             q1_dot: s.arm.q_dot.x,
             q2_dot: s.arm.q_dot.y,
-            x: y[0],
-            y: y[1],
-            x_dot: y[2],
-            y_dot: y[3],
-            xm: s.out.y_m.x,
-            ym: s.out.y_m.y,
-            xm_dot: s.out.y_m.z,
-            ym_dot: s.out.y_m.w,
-            xd: s.u_m.x,
-            yd: s.u_m.y,
-            xd_dot: s.u_m.z,
-            yd_dot: s.u_m.w,
+            x,
+            y,
+            x_dot,
+            y_dot,
+            xm,
+            ym,
+            xm_dot,
+            ym_dot,
+            xd,
+            yd,
+            xd_dot,
+            yd_dot,
             tau1: s.out.tau.x,
             tau2: s.out.tau.y,
         };

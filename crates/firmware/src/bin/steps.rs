@@ -20,10 +20,10 @@ use core::hint::black_box;
 use core::panic::PanicInfo;
 
 use cortex_m_rt::entry;
-use nalgebra::{Vector2, Vector4};
+use nalgebra::Vector2;
 use sac_adapt::{
-    Dmsac, DmsacParams, DmsacState, Dsac, DsacGains, DsacParams, DsacState, Fuzzy, FuzzyGains,
-    FuzzyParams, FuzzyState, GainElements, StepOutput,
+    Channels, Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacGains, DsacParams, DsacState,
+    Fuzzy, FuzzyGains, FuzzyParams, FuzzyState, GainElements, StepOutput,
 };
 use sac_plant::{ArmParams, TwoLinkArm};
 
@@ -36,7 +36,7 @@ fn sac_fw_step_dsac_f32(
     s: &mut DsacState<f32>,
     q: &Vector2<f32>,
     q_dot: &Vector2<f32>,
-    u_m: &Vector4<f32>,
+    u_m: &Channels<f32>,
 ) -> StepOutput<f32, DsacGains<f32>> {
     c.step(s, q, q_dot, u_m)
 }
@@ -48,7 +48,7 @@ fn sac_fw_step_dmsac_f32(
     s: &mut DmsacState<f32>,
     q: &Vector2<f32>,
     q_dot: &Vector2<f32>,
-    u_m: &Vector4<f32>,
+    u_m: &Channels<f32>,
 ) -> StepOutput<f32, GainElements<f32>> {
     c.step(s, q, q_dot, u_m)
 }
@@ -60,7 +60,7 @@ fn sac_fw_step_fuzzy_f32(
     s: &mut FuzzyState<f32>,
     q: &Vector2<f32>,
     q_dot: &Vector2<f32>,
-    u_m: &Vector4<f32>,
+    u_m: &Channels<f32>,
 ) -> StepOutput<f32, FuzzyGains<f32>> {
     c.step(s, q, q_dot, u_m)
 }
@@ -84,7 +84,7 @@ fn main() -> ! {
     let mut dmsac_state = dmsac.initial_state(&q0);
     let mut fuzzy_state = fuzzy.initial_state(&q0);
     loop {
-        let (q, q_dot, u_m) = black_box((q0, Vector2::zeros(), Vector4::zeros()));
+        let (q, q_dot, u_m) = black_box((q0, Vector2::zeros(), Channels::zeros()));
         black_box(sac_fw_step_dsac_f32(
             black_box(&dsac),
             &mut dsac_state,

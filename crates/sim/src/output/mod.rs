@@ -80,7 +80,7 @@ pub fn write_fuzzy_curves<K: Kinematics<f64>>(
     w.write_record(["input", "exact", "table"])?;
     for i in 0..FUZZY_CURVE_POINTS {
         let x = -1.25 + 2.5 * i as f64 / (FUZZY_CURVE_POINTS - 1) as f64;
-        let (exact, table) = (fuzzy.fls().exact(x), fuzzy.table().eval(x));
+        let (exact, table) = (fuzzy.law().fls().exact(x), fuzzy.law().table().eval(x));
         w.write_record([x.to_string(), exact.to_string(), table.to_string()])?;
     }
     w.flush()

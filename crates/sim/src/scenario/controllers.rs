@@ -1,7 +1,9 @@
 //! `[reference_model]` and the controller sections `[dsac]`, `[dmsac]`, `[fuzzy]`, built into the
 //! controllers of `sac-adapt`.
 
-use sac_adapt::{Dmsac, DmsacParams, Dsac, DsacParams, Evaluation, Fuzzy, FuzzyParams, Limits};
+use sac_adapt::{
+    Dmsac, DmsacParams, Dsac, DsacParams, Evaluation, Fuzzy, FuzzyParams, Limits, TrackingParams,
+};
 use sac_plant::{ParamError, TwoLinkArm};
 use serde::Deserialize;
 
@@ -35,6 +37,10 @@ pub struct DsacSection {
     pub gamma_pu: Fixed<4>,
     pub gamma_iu: Fixed<4>,
     pub sigma_u: Fixed<4>,
+    /// Optional: add the arm model's gravity torque g(q) to τ (default false).
+    pub gravity_feedforward: Option<bool>,
+    /// Optional: k ≥ 0, damping of a redundant arm's self-motion (default 0: none).
+    pub nullspace_damping: Option<f64>,
 }
 
 /// `[dmsac]`: the diagonals of the DMSAC law's matrices (docs/model.md §6, case 1).
@@ -45,6 +51,10 @@ pub struct DmsacSection {
     pub gamma_pe: Fixed<4>,
     pub gamma_ie: Fixed<4>,
     pub sigma_e: Fixed<4>,
+    /// Optional: add the arm model's gravity torque g(q) to τ (default false).
+    pub gravity_feedforward: Option<bool>,
+    /// Optional: k ≥ 0, damping of a redundant arm's self-motion (default 0: none).
+    pub nullspace_damping: Option<f64>,
 }
 
 /// `[fuzzy]`: the paper's case 2 (eq. 30).
@@ -57,6 +67,10 @@ pub struct FuzzySection {
     pub output_scale: Fixed<4>,
     /// Optional: `"exact"` or `"table"` (default).
     pub evaluation: Option<Evaluation>,
+    /// Optional: add the arm model's gravity torque g(q) to τ (default false).
+    pub gravity_feedforward: Option<bool>,
+    /// Optional: k ≥ 0, damping of a redundant arm's self-motion (default 0: none).
+    pub nullspace_damping: Option<f64>,
 }
 
 /// What every controller shares, validated once: the sample time, the reference model and the
@@ -64,10 +78,7 @@ pub struct FuzzySection {
 #[derive(Clone, Copy, Debug)]
 pub struct TrackingContext<'a> {
     src: &'a Source,
-    dt: f64,
-    omega_n: f64,
-    zeta: f64,
-    limits: Limits<f64>,
+    tracking: TrackingParams<f64>,
 }
 
 impl<'a> TrackingContext<'a> {
@@ -98,24 +109,50 @@ impl<'a> TrackingContext<'a> {
                 .unwrap_or(Limits::none().torque),
             gain: faults.and_then(|f| f.gain_limit).unwrap_or(f64::INFINITY),
         };
-        Ok(Self {
-            src,
+        let tracking = TrackingParams {
             dt,
             omega_n: model.omega_n,
             zeta: model.zeta,
             limits,
+            ..TrackingParams::paper()
+        };
+        Ok(Self { src, tracking })
+    }
+
+    /// The tracking frame of the controller in `section`, with its options.
+    fn params(
+        &self,
+        section: &str,
+        gravity_feedforward: Option<bool>,
+        nullspace_damping: Option<f64>,
+    ) -> Result<TrackingParams<f64>, ScenarioError> {
+        let damping = nullspace_damping.unwrap_or(0.0);
+        Bounds::non_negative(MAX_WEIGHT, "N·m·s").check(
+            self.src,
+            section,
+            "nullspace_damping",
+            &[damping],
+        )?;
+        Ok(TrackingParams {
+            gravity_feedforward: gravity_feedforward.unwrap_or(false),
+            nullspace_damping: damping,
+            ..self.tracking
         })
     }
 
-    /// A builder's error in `section`: the shared fields belong to their own sections.
+    /// A builder's error in `section`, under the key the scenario file spells: the tracking
+    /// frame's fields belong to their own sections.
     fn error(&self, section: &str, e: ParamError) -> ScenarioError {
-        let section = match e.field() {
-            "dt" => "sim",
-            "omega_n" | "zeta" => "reference_model",
-            "torque_limit" | "gain_limit" => "faults",
-            _ => section,
+        let (section, key) = match e.field() {
+            "tracking.dt" => ("sim", "dt"),
+            "tracking.omega_n" => ("reference_model", "omega_n"),
+            "tracking.zeta" => ("reference_model", "zeta"),
+            "tracking.limits.torque" => ("faults", "torque_limit"),
+            "tracking.limits.gain" => ("faults", "gain_limit"),
+            "tracking.nullspace_damping" => (section, "nullspace_damping"),
+            field => (section, field),
         };
-        param_error(self.src, section, e)
+        param_error(self.src, section, e.renamed(key))
     }
 
     /// Checks the weights γ and the σ of `section`.
@@ -133,6 +170,13 @@ impl<'a> TrackingContext<'a> {
         }
         Ok(())
     }
+}
+
+/// A scenario file's 2P channel values `[positions..., velocities...]` as the controllers'
+/// parameters hold them, `[positions, velocities]`.
+fn channels<const P2: usize>(v: &Fixed<P2>) -> [[f64; 2]; 2] {
+    let c = |i: usize| v.0.get(i).copied().unwrap_or(f64::NAN);
+    [[c(0), c(1)], [c(2), c(3)]]
 }
 
 impl DsacSection {
@@ -159,19 +203,16 @@ impl DsacSection {
             ],
         )?;
         DsacParams {
-            dt: ctx.dt,
-            omega_n: ctx.omega_n,
-            zeta: ctx.zeta,
-            gamma_pe: self.gamma_pe.0,
-            gamma_ie: self.gamma_ie.0,
-            sigma_e: self.sigma_e.0,
-            gamma_px: self.gamma_px.0,
-            gamma_ix: self.gamma_ix.0,
-            sigma_x: self.sigma_x.0,
-            gamma_pu: self.gamma_pu.0,
-            gamma_iu: self.gamma_iu.0,
-            sigma_u: self.sigma_u.0,
-            limits: ctx.limits,
+            tracking: ctx.params("dsac", self.gravity_feedforward, self.nullspace_damping)?,
+            gamma_pe: channels(&self.gamma_pe),
+            gamma_ie: channels(&self.gamma_ie),
+            sigma_e: channels(&self.sigma_e),
+            gamma_px: channels(&self.gamma_px),
+            gamma_ix: channels(&self.gamma_ix),
+            sigma_x: channels(&self.sigma_x),
+            gamma_pu: channels(&self.gamma_pu),
+            gamma_iu: channels(&self.gamma_iu),
+            sigma_u: channels(&self.sigma_u),
         }
         .build(arm)
         .map_err(|e| ctx.error("dsac", e))
@@ -191,13 +232,10 @@ impl DmsacSection {
             &[("sigma_e", &self.sigma_e)],
         )?;
         DmsacParams {
-            dt: ctx.dt,
-            omega_n: ctx.omega_n,
-            zeta: ctx.zeta,
-            gamma_pe: self.gamma_pe.0,
-            gamma_ie: self.gamma_ie.0,
-            sigma_e: self.sigma_e.0,
-            limits: ctx.limits,
+            tracking: ctx.params("dmsac", self.gravity_feedforward, self.nullspace_damping)?,
+            gamma_pe: channels(&self.gamma_pe),
+            gamma_ie: channels(&self.gamma_ie),
+            sigma_e: channels(&self.sigma_e),
         }
         .build(arm)
         .map_err(|e| ctx.error("dmsac", e))
@@ -225,13 +263,10 @@ impl FuzzySection {
             &self.output_scale.0,
         )?;
         FuzzyParams {
-            dt: ctx.dt,
-            omega_n: ctx.omega_n,
-            zeta: ctx.zeta,
-            input_range: self.input_range.0,
-            output_scale: self.output_scale.0,
+            tracking: ctx.params(sec, self.gravity_feedforward, self.nullspace_damping)?,
+            input_range: channels(&self.input_range),
+            output_scale: channels(&self.output_scale),
             evaluation: self.evaluation.unwrap_or_default(),
-            limits: ctx.limits,
         }
         .build(arm)
         .map_err(|e| ctx.error(sec, e))

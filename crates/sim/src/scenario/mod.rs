@@ -432,8 +432,14 @@ mod tests {
             "the controllers keep [plant]"
         );
         assert_eq!(f.torque_limit, Some([1000.0, 200.0]));
-        assert_eq!(p.dsac.unwrap().params().limits.torque, [1000.0, 200.0]);
-        assert_eq!(p.fuzzy.unwrap().params().limits.torque, [1000.0, 200.0]);
+        assert_eq!(
+            p.dsac.unwrap().params().tracking.limits.torque,
+            [1000.0, 200.0]
+        );
+        assert_eq!(
+            p.fuzzy.unwrap().params().tracking.limits.torque,
+            [1000.0, 200.0]
+        );
         let c = p.campaign.unwrap();
         assert_eq!(c.mass_scale, Some([0.7, 1.3]));
         assert_eq!(c.payload_mass, Some([0.0, 2.0]));
