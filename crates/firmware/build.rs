@@ -34,6 +34,25 @@ fn main() -> Result<(), String> {
     reference(&out, &mut consts, "dsac_f32", &s.dsac, &s)?;
     reference(&out, &mut consts, "dmsac_f32", &s.dmsac, &s)?;
     reference(&out, &mut consts, "fuzzy_f32", &s.fuzzy, &s)?;
+    let n3 = shared::n3_setup().map_err(|e| format!("the three-link case does not build: {e}"))?;
+    let mut bytes = Vec::with_capacity(shared::N3_REFERENCE_BYTES);
+    let state = shared::run_n3(
+        &n3,
+        |st, q, qd, um| n3.dsac.step(st, q, qd, um),
+        |_, rec| {
+            for v in rec {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        },
+    );
+    fs::write(out.join("dsac_n3_f32.bin"), &bytes)
+        .map_err(|e| format!("cannot write dsac_n3_f32.bin: {e}"))?;
+    writeln!(
+        consts,
+        "/// The host's final-state fingerprint of `dsac_n3_f32`.\npub const DSAC_N3_F32_STATE: u64 = {:#018x};",
+        shared::fingerprint(&state)
+    )
+    .map_err(|e| e.to_string())?;
     fs::write(out.join("reference.rs"), consts)
         .map_err(|e| format!("cannot write reference.rs: {e}"))
 }

@@ -30,6 +30,7 @@ use cortex_m::peripheral::{Peripherals, SYST};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 use nalgebra::Vector2;
+use nalgebra::Vector3;
 use panic_semihosting as _;
 use sac_adapt::{
     Channels, Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacParams, DsacState, Fuzzy,
@@ -54,6 +55,8 @@ static DMSAC_F32_REF: &[u8; REFERENCE_BYTES] =
     include_bytes!(concat!(env!("OUT_DIR"), "/dmsac_f32.bin"));
 static FUZZY_F32_REF: &[u8; REFERENCE_BYTES] =
     include_bytes!(concat!(env!("OUT_DIR"), "/fuzzy_f32.bin"));
+static DSAC_N3_F32_REF: &[u8; shared::N3_REFERENCE_BYTES] =
+    include_bytes!(concat!(env!("OUT_DIR"), "/dsac_n3_f32.bin"));
 
 // Instruction budgets per controller step, reference model, kinematics and adaptation included.
 // This is the only place they are written: the firmware checks each measured count against its
@@ -65,6 +68,9 @@ const DSAC_BUDGET: u32 = 600;
 const DMSAC_BUDGET: u32 = 450;
 /// Budget of the fuzzy controller's step (table evaluation) \[instructions\].
 const FUZZY_BUDGET: u32 = 450;
+/// Budget of the DSAC step of a redundant three-link planar arm with null-space damping
+/// \[instructions\].
+const DSAC_N3_BUDGET: u32 = 800;
 
 /// Under `-icount shift=0` one instruction takes 1 ns of virtual time; SysTick runs on the 25 MHz
 /// core clock of mps2-an386, so one tick is 40 instructions.
@@ -354,6 +360,76 @@ fn check_rk4(s: &Setup, verdict: &mut Verdict) {
     }
 }
 
+/// One DSAC step of a three-link planar arm (N = 3, P = 2), not inlined.
+#[inline(never)]
+fn control_step_n3(
+    c: &Dsac<f32, shared::Planar3, 3, 2>,
+    state: &mut DsacState<f32>,
+    q: &Vector3<f32>,
+    q_dot: &Vector3<f32>,
+    u_m: &Channels<f32>,
+) -> StepOutput<f32, sac_adapt::DsacGains<f32>, 3, 2> {
+    c.step(state, q, q_dot, u_m)
+}
+
+/// The three-link case of [`shared::n3_setup`] (a redundant planar arm, N = 3, P = 2, null-space
+/// damping on): every step's τ and y_m compared with the host bit for bit, the final state's
+/// fingerprint, and the step's cost against its budget.
+fn check_dsac_n3(verdict: &mut Verdict) {
+    let name = "dsac_n3_f32";
+    let s = match shared::n3_setup() {
+        Ok(s) => s,
+        Err(e) => return verdict.fail(format_args!("{name}: does not build: {e}")),
+    };
+    let mut records = DSAC_N3_F32_REF.chunks_exact(shared::N3_RECORD * 4);
+    let (mut ticks, mut mismatches, mut max_diff) = (Ticks::default(), 0_u32, 0.0_f32);
+    let state = shared::run_n3(
+        &s,
+        |st, q, qd, um| {
+            let args = (&s.dsac, &mut *st, q, qd, um);
+            let window = empty_window((args.0, &mut *args.1, args.2, args.3, args.4));
+            let (out, gross) = timed(args, |(c, st, q, qd, um)| control_step_n3(c, st, q, qd, um));
+            ticks = ticks + Ticks { gross, window };
+            out
+        },
+        |_, rec| {
+            let mut host = host_record(records.next().unwrap_or(&[]));
+            for v in rec {
+                let h = host.next().unwrap_or(f32::NAN);
+                if v.to_bits() != h.to_bits() {
+                    mismatches += 1;
+                    let d = (v - h).abs();
+                    max_diff = if d > max_diff || d.is_nan() {
+                        d
+                    } else {
+                        max_diff
+                    };
+                }
+            }
+        },
+    );
+    let insns = ticks.per_call(u64::from(STEPS));
+    hprintln!("insns_per_step {} {}", name, insns);
+    hprintln!("max_abs_diff_vs_host {} {}", name, max_diff);
+    if mismatches > 0 {
+        verdict.fail(format_args!(
+            "{name}: {mismatches} values differ from the host"
+        ));
+    }
+    let same = shared::fingerprint(&state) == host::DSAC_N3_F32_STATE;
+    hprintln!(
+        "state_fingerprint_vs_host {} {}",
+        name,
+        if same { "ok" } else { "differs" }
+    );
+    if !same {
+        verdict.fail(format_args!(
+            "{name}: the final state differs from the host's"
+        ));
+    }
+    check_budget(name, insns, DSAC_N3_BUDGET, verdict);
+}
+
 /// The cost of `sincos_f32` on angles spread over the arm's range (−2π..2π).
 fn check_sincos() {
     const CALLS: u32 = 4096;
@@ -454,6 +530,7 @@ fn main() -> ! {
                 &mut verdict,
             );
             check_rk4(&s, &mut verdict);
+            check_dsac_n3(&mut verdict);
         }
         Err(e) => verdict.fail(format_args!("the paper scenario does not build: {e}")),
     }

@@ -7,10 +7,15 @@
 
 use core::fmt::{self, Debug, Write};
 
-use sac_adapt::{Controller, Dmsac, DmsacParams, Dsac, DsacParams, Fuzzy, FuzzyParams, ParamError};
-use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm, Unreachable};
+use nalgebra::Vector3;
+use sac_adapt::{Channels, StepOutput, TrackingParams};
+use sac_adapt::{
+    Controller, Dmsac, DmsacParams, Dsac, DsacGains, DsacParams, DsacState, Fuzzy, FuzzyParams,
+    ParamError,
+};
+use sac_plant::{ArmParams, ArmState, Elbow, PlanarArm, TwoLinkArm, Unreachable};
 use sac_scalar::{FNV1A64_OFFSET_BASIS, fnv1a64_update};
-use sac_scenario::{ClosedLoop, Sample, SquarePath};
+use sac_scenario::{ClosedLoop, Corner, Direction, Sample, SquarePath};
 
 /// Controller and plant sample time T \[s\] (docs/model.md §8).
 pub const DT: f32 = 1e-3;
@@ -140,4 +145,70 @@ pub fn fingerprint<S: Debug>(state: &S) -> u64 {
     // Writing into `Fnv1a` never fails.
     let _ = write!(h, "{state:?}");
     h.0
+}
+
+/// `f32` values recorded per step of the three-link case: τ\[n\] (3), then y_m\[n\] (4).
+pub const N3_RECORD: usize = 7;
+/// Bytes of the three-link case's reference.
+pub const N3_REFERENCE_BYTES: usize = STEPS as usize * N3_RECORD * 4;
+
+/// A redundant three-link planar arm (N = 3 joints, P = 2 task axes).
+pub type Planar3 = PlanarArm<f32, 3>;
+
+/// DSAC for [`Planar3`] and the square it is commanded along.
+pub struct N3Setup {
+    /// The paper's gains on both axes, with null-space damping 2 N·m·s.
+    pub dsac: Dsac<f32, Planar3, 3, 2>,
+    /// A 0.8 m square centred at (1.2, 0.6) m, 8 s per lap.
+    pub path: SquarePath<f32>,
+}
+
+/// The three-link case: links of 1.0, 0.8 and 0.6 m.
+pub fn n3_setup() -> Result<N3Setup, SetupError> {
+    let params = DsacParams::<f32, 3, 2> {
+        tracking: TrackingParams {
+            nullspace_damping: 2.0,
+            ..TrackingParams::paper()
+        },
+        ..DsacParams::paper()
+    };
+    Ok(N3Setup {
+        dsac: params.build(PlanarArm::new([1.0, 0.8, 0.6])?)?,
+        path: SquarePath::new([1.2, 0.6], 0.8, 8.0, Direction::Ccw, Corner::LowerRight, 2)?,
+    })
+}
+
+/// The inputs of step n of the three-link case: a joint trajectory that sweeps the arm (there
+/// is no plant: the case measures the controller's step) and the square's command at t = nT.
+pub fn n3_inputs(s: &N3Setup, n: u32) -> (Vector3<f32>, Vector3<f32>, Channels<f32>) {
+    let t = n as f32 * DT;
+    let (sin, cos) = sac_scalar::sincos_f32(0.7 * t);
+    (
+        Vector3::new(0.3 + 0.2 * sin, 0.6 + 0.3 * cos, 0.4 - 0.2 * sin),
+        Vector3::new(0.14 * cos, -0.21 * sin, -0.14 * cos),
+        s.path.sample(t),
+    )
+}
+
+/// Runs [`STEPS`] steps of the three-link case; `step` takes one controller step, `visit(n,
+/// record)` sees τ and y_m of every step. Returns the final state.
+pub fn run_n3(
+    s: &N3Setup,
+    mut step: impl FnMut(
+        &mut DsacState<f32>,
+        &Vector3<f32>,
+        &Vector3<f32>,
+        &Channels<f32>,
+    ) -> StepOutput<f32, DsacGains<f32>, 3, 2>,
+    mut visit: impl FnMut(u32, &[f32; N3_RECORD]),
+) -> DsacState<f32> {
+    let mut state = s.dsac.initial_state(&n3_inputs(s, 0).0);
+    for n in 0..STEPS {
+        let (q, q_dot, u_m) = n3_inputs(s, n);
+        let out = step(&mut state, &q, &q_dot, &u_m);
+        let [t1, t2, t3]: [f32; 3] = out.tau.into();
+        let [[x, y], [x_dot, y_dot]]: [[f32; 2]; 2] = out.y_m.into();
+        visit(n, &[t1, t2, t3, x, y, x_dot, y_dot]);
+    }
+    state
 }

@@ -12,6 +12,8 @@
 //!   [RK4 step](TwoLinkArm::rk4_step) with the torque held over the step.
 //! * It implements [`Kinematics`] (from `sac-kinematics`, re-exported here), the trait the
 //!   controllers use: Γ(q) and J(q).
+//! * [`PlanarArm`] is the closed-form kinematics of a planar arm of any number of joints (a
+//!   redundant three-link arm, for instance).
 //!
 //! `#![no_std]`, no allocation, no panics. All trigonometry in the step functions goes through
 //! [`Real::sincos`], so `f32` results are bit-identical on the host and on a Cortex-M4F.
@@ -35,6 +37,9 @@
 
 use core::fmt;
 use nalgebra::{Matrix2, Vector2};
+mod planar;
+
+pub use planar::PlanarArm;
 pub use sac_kinematics::{Channels, Kinematics};
 pub use sac_scalar::{ParamError, Real};
 use sac_scalar::{check_each, check_non_negative, check_positive};

@@ -239,3 +239,38 @@ fn invalid_parameters_are_named() {
     }
     assert_relative_eq!(ok.inertia_or_rod()[0], 1.5075 * 4.5 * 4.5 / 12.0);
 }
+
+/// The closed-form planar arm of N links is the paper's arm for N = 2 (Γ and J of eqs. 9–10 as
+/// `TwoLinkArm` writes them), and its Jacobian is the derivative of its position for N = 3.
+#[test]
+fn planar_arm_is_the_paper_arm_and_its_jacobian_differentiates_its_position() {
+    use nalgebra::Vector3;
+    use sac_plant::PlanarArm;
+    let two = TwoLinkArm::new(ArmParams::<f64>::paper()).unwrap();
+    let planar2 = PlanarArm::new([4.5, 4.5]).unwrap();
+    let three = PlanarArm::new([1.0, 0.8, 0.6]).unwrap();
+    let h = 1e-6;
+    for i in 0..200 {
+        let t = f64::from(i) * 0.37;
+        let q = Vector2::new(t.sin() * 3.0, (1.3 * t).cos() * 3.0);
+        let (p, j) = two.position_jacobian(&q);
+        let (pp, jp) = planar2.position_jacobian(&q);
+        assert!((p - pp).amax() < 1e-12 && (j - jp).amax() < 1e-12);
+        let q3 = Vector3::new(t.sin(), (0.7 * t).cos() * 2.0, (1.9 * t).sin() * 2.5);
+        let j3 = three.jacobian(&q3);
+        for k in 0..3 {
+            let mut dq = Vector3::zeros();
+            dq[k] = h;
+            let fd = (three.position(&(q3 + dq)) - three.position(&(q3 - dq))) / (2.0 * h);
+            assert!(
+                (fd - j3.column(k)).amax() < 1e-8,
+                "column {k}: {fd} vs {}",
+                j3.column(k)
+            );
+        }
+    }
+    assert_eq!(
+        PlanarArm::new([1.0, 0.0, 0.5]).err(),
+        Some(sac_plant::ParamError::NonPositive("length"))
+    );
+}

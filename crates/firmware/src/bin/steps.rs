@@ -21,11 +21,13 @@ use core::panic::PanicInfo;
 
 use cortex_m_rt::entry;
 use nalgebra::Vector2;
+use nalgebra::Vector3;
+use sac_adapt::TrackingParams;
 use sac_adapt::{
     Channels, Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacGains, DsacParams, DsacState,
     Fuzzy, FuzzyGains, FuzzyParams, FuzzyState, GainElements, StepOutput,
 };
-use sac_plant::{ArmParams, TwoLinkArm};
+use sac_plant::{ArmParams, PlanarArm, TwoLinkArm};
 
 type Arm = TwoLinkArm<f32>;
 
@@ -65,6 +67,18 @@ fn sac_fw_step_fuzzy_f32(
     c.step(s, q, q_dot, u_m)
 }
 
+/// One DSAC step of a redundant three-link planar arm with null-space damping (N = 3, P = 2).
+#[inline(never)]
+fn sac_fw_step_dsac_n3_f32(
+    c: &Dsac<f32, PlanarArm<f32, 3>, 3, 2>,
+    s: &mut DsacState<f32>,
+    q: &Vector3<f32>,
+    q_dot: &Vector3<f32>,
+    u_m: &Channels<f32>,
+) -> StepOutput<f32, DsacGains<f32>, 3, 2> {
+    c.step(s, q, q_dot, u_m)
+}
+
 /// Builds the controllers; the builders return errors instead of panicking, and an error here
 /// just parks the core (a real firmware would report it).
 #[entry]
@@ -79,6 +93,21 @@ fn main() -> ! {
     ) else {
         park()
     };
+    let Ok(planar3) = PlanarArm::new(black_box([1.0_f32, 0.8, 0.6])) else {
+        park()
+    };
+    let n3 = DsacParams::<f32, 3, 2> {
+        tracking: TrackingParams {
+            nullspace_damping: 2.0,
+            ..TrackingParams::paper()
+        },
+        ..DsacParams::paper()
+    };
+    let Ok(dsac_n3) = black_box(n3).build(planar3) else {
+        park()
+    };
+    let q3 = black_box(Vector3::new(0.3_f32, 0.6, 0.4));
+    let mut n3_state = dsac_n3.initial_state(&q3);
     let q0 = black_box(Vector2::new(-1.5_f32, 0.28));
     let mut dsac_state = dsac.initial_state(&q0);
     let mut dmsac_state = dmsac.initial_state(&q0);
@@ -104,6 +133,14 @@ fn main() -> ! {
             &mut fuzzy_state,
             &q,
             &q_dot,
+            &u_m,
+        ));
+        let (q3, q3_dot) = black_box((q3, Vector3::zeros()));
+        black_box(sac_fw_step_dsac_n3_f32(
+            black_box(&dsac_n3),
+            &mut n3_state,
+            &q3,
+            &q3_dot,
             &u_m,
         ));
         #[cfg(feature = "panic-canary")]
