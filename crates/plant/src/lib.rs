@@ -34,7 +34,10 @@
 #![deny(missing_docs)]
 
 use core::fmt;
-use nalgebra::{Matrix2, Vector2};
+mod dynamics;
+
+pub use dynamics::Dynamics;
+use nalgebra::{Matrix2, SVector, Vector2};
 pub use sac_kinematics::{Channels, Kinematics};
 pub use sac_scalar::{ParamError, Real};
 use sac_scalar::{check_each, check_non_negative, check_positive};
@@ -108,21 +111,29 @@ pub enum Elbow {
     Negative,
 }
 
-/// Joint positions and velocities of the arm.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct ArmState<T: Real> {
-    /// Joint angles q \[rad\].
-    pub q: Vector2<T>,
-    /// Joint velocities q̇ \[rad/s\].
-    pub q_dot: Vector2<T>,
+/// Joint positions and velocities of an arm of `N` joints (the paper's two by default, so
+/// `ArmState<T>` is the two-link arm's state).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmState<T: Real, const N: usize = 2> {
+    /// Joint positions q: angles \[rad\] for revolute joints, displacements \[m\] for prismatic.
+    pub q: SVector<T, N>,
+    /// Joint velocities q̇ \[rad/s\] or \[m/s\].
+    pub q_dot: SVector<T, N>,
 }
 
-impl<T: Real> ArmState<T> {
+/// At rest at q = 0.
+impl<T: Real, const N: usize> Default for ArmState<T, N> {
+    fn default() -> Self {
+        Self::at_rest(SVector::zeros())
+    }
+}
+
+impl<T: Real, const N: usize> ArmState<T, N> {
     /// The arm at rest at `q`.
-    pub fn at_rest(q: Vector2<T>) -> Self {
+    pub fn at_rest(q: SVector<T, N>) -> Self {
         Self {
             q,
-            q_dot: Vector2::zeros(),
+            q_dot: SVector::zeros(),
         }
     }
 }
@@ -240,18 +251,7 @@ impl<T: Real> TwoLinkArm<T> {
 
     /// One classic fourth-order Runge–Kutta step of length `dt` with `tau` held constant.
     pub fn rk4_step(&self, s: &ArmState<T>, tau: &Vector2<T>, dt: T) -> ArmState<T> {
-        let half = T::of(0.5) * dt;
-        let f = |q: &Vector2<T>, qd: &Vector2<T>| (*qd, self.acceleration(q, qd, tau));
-        let (k1q, k1v) = f(&s.q, &s.q_dot);
-        let (k2q, k2v) = f(&(s.q + k1q * half), &(s.q_dot + k1v * half));
-        let (k3q, k3v) = f(&(s.q + k2q * half), &(s.q_dot + k2v * half));
-        let (k4q, k4v) = f(&(s.q + k3q * dt), &(s.q_dot + k3v * dt));
-        let sixth = dt / T::of(6.0);
-        let two = T::of(2.0);
-        ArmState {
-            q: s.q + (k1q + k2q * two + k3q * two + k4q) * sixth,
-            q_dot: s.q_dot + (k1v + k2v * two + k3v * two + k4v) * sixth,
-        }
+        dynamics::rk4(s, dt, |q, qd| self.acceleration(q, qd, tau))
     }
 
     /// Joint angles that put the end-effector at `p`, with the elbow bent as `elbow` says.
