@@ -7,7 +7,7 @@ use nalgebra::{SVector, Vector2};
 /// needs to integrate it.
 ///
 /// Implemented by [`TwoLinkArm`] (closed form, docs/model.md §1) and by
-/// other arms.
+/// [`SerialChain`](crate::SerialChain) (recursive algorithms).
 pub trait Dynamics<T: Real, const N: usize = 2> {
     /// The joint accelerations q̈ the torques `tau` produce at the state (q, q̇): the solution of
     /// M(q) q̈ + C(q, q̇) q̇ + g(q) = τ.

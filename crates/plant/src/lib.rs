@@ -11,7 +11,16 @@
 //!   [inverse kinematics](TwoLinkArm::inverse_kinematics) and one classic
 //!   [RK4 step](TwoLinkArm::rk4_step) with the torque held over the step.
 //! * It implements [`Kinematics`] (from `sac-kinematics`, re-exported here), the trait the
-//!   controllers use: Γ(q) and J(q).
+//!   controllers use: Γ(q) and J(q), and [`Dynamics`], the trait a simulation integrates.
+//! * [`SerialChain<T, N>`](SerialChain) generalises it to any serial chain of `N` revolute or
+//!   prismatic joints described as URDF describes one ([`ChainSpec`]): forward kinematics, the
+//!   mass matrix by composite rigid bodies, the bias and the inverse dynamics by recursive
+//!   Newton–Euler, the gravity torque, the forward dynamics and the RK4 step.
+//!   [`SerialChain::planar_two_link`] is the paper's arm as such a chain. [`ChainTask`] picks `P`
+//!   of the tip's base-frame coordinates and implements [`Kinematics<T, N, P>`](Kinematics).
+//! * [`inverse_kinematics`] solves Γ(q) = target for any [`Kinematics`] by damped least squares
+//!   from a seed; [`TwoLinkArm::inverse_kinematics`] is the closed form with an elbow choice.
+//! * [`ArmState<T, N>`](ArmState) is the joint state of any of them (two joints by default).
 //!
 //! `#![no_std]`, no allocation, no panics. All trigonometry in the step functions goes through
 //! [`Real::sincos`], so `f32` results are bit-identical on the host and on a Cortex-M4F.
@@ -34,9 +43,16 @@
 #![deny(missing_docs)]
 
 use core::fmt;
+mod chain;
 mod dynamics;
+mod ik;
 
+pub use chain::{
+    ChainError, ChainErrorKind, ChainSpec, ChainTask, Inertia, Joint, JointKind, Link, Origin,
+    SerialChain,
+};
 pub use dynamics::Dynamics;
+pub use ik::{IkError, IkOptions, inverse_kinematics, inverse_kinematics_with};
 use nalgebra::{Matrix2, SVector, Vector2};
 pub use sac_kinematics::{Channels, Kinematics};
 pub use sac_scalar::{ParamError, Real};
