@@ -11,9 +11,19 @@
 //!   [inverse kinematics](TwoLinkArm::inverse_kinematics) and one classic
 //!   [RK4 step](TwoLinkArm::rk4_step) with the torque held over the step.
 //! * It implements [`Kinematics`] (from `sac-kinematics`, re-exported here), the trait the
-//!   controllers use: Γ(q) and J(q).
+//!   controllers use: Γ(q) and J(q), and [`Dynamics`], the trait a simulation integrates.
+//! * [`SerialChain<T, N>`](SerialChain) generalises it to any serial chain of `N` revolute or
+//!   prismatic joints described as URDF describes one ([`ChainSpec`]): forward kinematics, the
+//!   mass matrix by composite rigid bodies, the bias and the inverse dynamics by recursive
+//!   Newton–Euler, the gravity torque, the forward dynamics and the RK4 step.
+//!   [`SerialChain::planar_two_link`] is the paper's arm as such a chain. [`ChainTask`] picks `P`
+//!   of the tip's base-frame coordinates and implements [`Kinematics<T, N, P>`](Kinematics).
+//! * [`inverse_kinematics`] solves Γ(q) = target for any [`Kinematics`] by damped least squares
+//!   from a seed; [`TwoLinkArm::inverse_kinematics`] is the closed form with an elbow choice.
+//! * [`ArmState<T, N>`](ArmState) is the joint state of any of them (two joints by default).
 //! * [`PlanarArm`] is the closed-form kinematics of a planar arm of any number of joints (a
-//!   redundant three-link arm, for instance).
+//!   redundant three-link arm, for instance): cheaper than a chain where only kinematics is
+//!   needed, as on a microcontroller.
 //!
 //! `#![no_std]`, no allocation, no panics. All trigonometry in the step functions goes through
 //! [`Real::sincos`], so `f32` results are bit-identical on the host and on a Cortex-M4F.
@@ -36,9 +46,18 @@
 #![deny(missing_docs)]
 
 use core::fmt;
-use nalgebra::{Matrix2, Vector2};
+mod chain;
+mod dynamics;
+mod ik;
 mod planar;
 
+pub use chain::{
+    ChainError, ChainErrorKind, ChainSpec, ChainTask, Inertia, Joint, JointKind, Link, Origin,
+    SerialChain,
+};
+pub use dynamics::Dynamics;
+pub use ik::{IkError, IkOptions, inverse_kinematics, inverse_kinematics_with};
+use nalgebra::{Matrix2, SVector, Vector2};
 pub use planar::PlanarArm;
 pub use sac_kinematics::{Channels, Kinematics};
 pub use sac_scalar::{ParamError, Real};
@@ -113,21 +132,29 @@ pub enum Elbow {
     Negative,
 }
 
-/// Joint positions and velocities of the arm.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct ArmState<T: Real> {
-    /// Joint angles q \[rad\].
-    pub q: Vector2<T>,
-    /// Joint velocities q̇ \[rad/s\].
-    pub q_dot: Vector2<T>,
+/// Joint positions and velocities of an arm of `N` joints (the paper's two by default, so
+/// `ArmState<T>` is the two-link arm's state).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmState<T: Real, const N: usize = 2> {
+    /// Joint positions q: angles \[rad\] for revolute joints, displacements \[m\] for prismatic.
+    pub q: SVector<T, N>,
+    /// Joint velocities q̇ \[rad/s\] or \[m/s\].
+    pub q_dot: SVector<T, N>,
 }
 
-impl<T: Real> ArmState<T> {
+/// At rest at q = 0.
+impl<T: Real, const N: usize> Default for ArmState<T, N> {
+    fn default() -> Self {
+        Self::at_rest(SVector::zeros())
+    }
+}
+
+impl<T: Real, const N: usize> ArmState<T, N> {
     /// The arm at rest at `q`.
-    pub fn at_rest(q: Vector2<T>) -> Self {
+    pub fn at_rest(q: SVector<T, N>) -> Self {
         Self {
             q,
-            q_dot: Vector2::zeros(),
+            q_dot: SVector::zeros(),
         }
     }
 }
@@ -245,18 +272,7 @@ impl<T: Real> TwoLinkArm<T> {
 
     /// One classic fourth-order Runge–Kutta step of length `dt` with `tau` held constant.
     pub fn rk4_step(&self, s: &ArmState<T>, tau: &Vector2<T>, dt: T) -> ArmState<T> {
-        let half = T::of(0.5) * dt;
-        let f = |q: &Vector2<T>, qd: &Vector2<T>| (*qd, self.acceleration(q, qd, tau));
-        let (k1q, k1v) = f(&s.q, &s.q_dot);
-        let (k2q, k2v) = f(&(s.q + k1q * half), &(s.q_dot + k1v * half));
-        let (k3q, k3v) = f(&(s.q + k2q * half), &(s.q_dot + k2v * half));
-        let (k4q, k4v) = f(&(s.q + k3q * dt), &(s.q_dot + k3v * dt));
-        let sixth = dt / T::of(6.0);
-        let two = T::of(2.0);
-        ArmState {
-            q: s.q + (k1q + k2q * two + k3q * two + k4q) * sixth,
-            q_dot: s.q_dot + (k1v + k2v * two + k3v * two + k4v) * sixth,
-        }
+        dynamics::rk4(s, dt, |q, qd| self.acceleration(q, qd, tau))
     }
 
     /// Joint angles that put the end-effector at `p`, with the elbow bent as `elbow` says.
