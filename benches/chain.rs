@@ -15,8 +15,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
 use sac_plant::{
-    ArmParams, ArmState, ChainSpec, Dynamics, Inertia, Joint, Link, Origin, SerialChain,
-    TwoLinkArm,
+    ArmParams, ArmState, ChainSpec, Dynamics, Inertia, Joint, Link, Origin, SerialChain, TwoLinkArm,
 };
 use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;
@@ -90,13 +89,62 @@ fn panda() -> SerialChain<f64, 7> {
         [1.0517e-02, -4.252e-03, 6.1597e-02],
     ];
     let inertia: [[f64; 6]; 7] = [
-        [7.0337e-01, -1.3900e-04, 6.7720e-03, 7.0661e-01, 1.9169e-02, 9.1170e-03],
-        [7.9620e-03, -3.9250e-03, 1.0254e-02, 2.8110e-02, 7.0400e-04, 2.5995e-02],
-        [3.7242e-02, -4.7610e-03, -1.1396e-02, 3.6155e-02, -1.2805e-02, 1.0830e-02],
-        [2.5853e-02, 7.7960e-03, -1.3320e-03, 1.9552e-02, 8.6410e-03, 2.8323e-02],
-        [3.5549e-02, -2.1170e-03, -4.0370e-03, 2.9474e-02, 2.2900e-04, 8.6270e-03],
-        [1.9640e-03, 1.0900e-04, -1.1580e-03, 4.3540e-03, 3.4100e-04, 5.4330e-03],
-        [1.2516e-02, -4.2800e-04, -1.1960e-03, 1.0027e-02, -7.4100e-04, 4.8150e-03],
+        [
+            7.0337e-01,
+            -1.3900e-04,
+            6.7720e-03,
+            7.0661e-01,
+            1.9169e-02,
+            9.1170e-03,
+        ],
+        [
+            7.9620e-03,
+            -3.9250e-03,
+            1.0254e-02,
+            2.8110e-02,
+            7.0400e-04,
+            2.5995e-02,
+        ],
+        [
+            3.7242e-02,
+            -4.7610e-03,
+            -1.1396e-02,
+            3.6155e-02,
+            -1.2805e-02,
+            1.0830e-02,
+        ],
+        [
+            2.5853e-02,
+            7.7960e-03,
+            -1.3320e-03,
+            1.9552e-02,
+            8.6410e-03,
+            2.8323e-02,
+        ],
+        [
+            3.5549e-02,
+            -2.1170e-03,
+            -4.0370e-03,
+            2.9474e-02,
+            2.2900e-04,
+            8.6270e-03,
+        ],
+        [
+            1.9640e-03,
+            1.0900e-04,
+            -1.1580e-03,
+            4.3540e-03,
+            3.4100e-04,
+            5.4330e-03,
+        ],
+        [
+            1.2516e-02,
+            -4.2800e-04,
+            -1.1960e-03,
+            1.0027e-02,
+            -7.4100e-04,
+            4.8150e-03,
+        ],
     ];
     let joints = std::array::from_fn(|i| {
         let [ixx, ixy, ixz, iyy, iyz, izz] = inertia[i];
@@ -155,7 +203,11 @@ fn spatial3() -> SerialChain<f64, 3> {
         Joint::revolute(
             Origin::translation([0.4, 0.0, 0.05]),
             [0.0, 0.0, 1.0],
-            Link::new(1.0, [0.15, 0.0, 0.02], Inertia::diagonal(0.002, 0.02, 0.021)),
+            Link::new(
+                1.0,
+                [0.15, 0.0, 0.02],
+                Inertia::diagonal(0.002, 0.02, 0.021),
+            ),
         ),
     ];
     let mut spec = ChainSpec::new(joints, [0.3, 0.05, 0.0]);
@@ -211,7 +263,9 @@ fn plant(c: &mut Criterion) {
     bench_ring(&mut g, "chain_rnea_n7", &ring7_acc, |(s, acc)| {
         seven.inverse_dynamics(&s.q, &s.q_dot, acc)
     });
-    bench_ring(&mut g, "chain_crba_n7", &ring7, |(s, _)| seven.mass_matrix(&s.q));
+    bench_ring(&mut g, "chain_crba_n7", &ring7, |(s, _)| {
+        seven.mass_matrix(&s.q)
+    });
     bench_ring(&mut g, "two_link_rk4", &ring2, |(s, tau)| {
         arm.rk4_step(s, tau, black_box(DT))
     });

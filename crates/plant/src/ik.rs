@@ -112,12 +112,7 @@ pub fn inverse_kinematics<T: Real, const N: usize, const P: usize, K: Kinematics
 /// starts again, at most four times; only then does it report [`IkError::NoConvergence`] with
 /// the smallest residual it saw. At a true closest approach (an unreachable target) the kicks
 /// lead back to it.
-pub fn inverse_kinematics_with<
-    T: Real,
-    const N: usize,
-    const P: usize,
-    K: Kinematics<T, N, P>,
->(
+pub fn inverse_kinematics_with<T: Real, const N: usize, const P: usize, K: Kinematics<T, N, P>>(
     k: &K,
     target: &SVector<T, P>,
     q0: &SVector<T, N>,
@@ -153,7 +148,9 @@ pub fn inverse_kinematics_with<
         let lambda = scale * T::of(mu);
         let step = Cholesky::new(jjt + SMatrix::<T, P, P>::from_diagonal_element(lambda))
             .map(|c| j.transpose() * c.solve(&e));
-        let trial = step.map(|dq| q + dq).map(|q_new| (q_new, k.position_jacobian(&q_new)));
+        let trial = step
+            .map(|dq| q + dq)
+            .map(|q_new| (q_new, k.position_jacobian(&q_new)));
         match trial {
             Some((q_new, (p_new, j_new))) if (target - p_new).norm() < r => {
                 q = q_new;
@@ -200,7 +197,5 @@ const KICKS: u32 = 4;
 /// kick to the next, so that the arm leaves a symmetric configuration whatever its geometry.
 fn kick<T: Real, const N: usize>(n: u32) -> SVector<T, N> {
     let d = T::of(0.05);
-    SVector::from_fn(|i, _| {
-        if (i ^ n as usize) & 1 == 0 { d } else { -d }
-    })
+    SVector::from_fn(|i, _| if (i ^ n as usize) & 1 == 0 { d } else { -d })
 }

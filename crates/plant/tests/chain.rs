@@ -112,7 +112,11 @@ fn with_prismatic(gravity: [f64; 3]) -> SerialChain<f64, 4> {
         Joint::revolute(
             Origin::translation([0.3, 0.0, 0.0]),
             [1.0, 0.0, 1.0],
-            Link::new(0.5, [0.05, 0.02, 0.0], Inertia::diagonal(0.002, 0.003, 0.004)),
+            Link::new(
+                0.5,
+                [0.05, 0.02, 0.0],
+                Inertia::diagonal(0.002, 0.003, 0.004),
+            ),
         ),
     ];
     let mut spec = ChainSpec::new(joints, [0.1, 0.0, 0.05]);
@@ -524,7 +528,11 @@ fn payload_and_mass_scaling_change_the_mass_matrix_as_physics_says() {
     assert_eq!(loaded.with_tip_payload(0.0).unwrap(), chain);
     let heavier = chain.with_mass_scale(1, 2.5).unwrap();
     assert_eq!(heavier.spec().joints[1].link.mass, 5.0);
-    assert_relative_eq!(heavier.spec().joints[1].link.inertia.iyy, 0.125, max_relative = 1e-15);
+    assert_relative_eq!(
+        heavier.spec().joints[1].link.inertia.iyy,
+        0.125,
+        max_relative = 1e-15
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -638,7 +646,10 @@ fn dynamics_trait_forwards_to_the_closed_form() {
         Dynamics::acceleration(&arm, &s.q, &s.q_dot, &tau),
         arm.acceleration(&s.q, &s.q_dot, &tau)
     );
-    assert_eq!(ArmState::<f64>::default(), ArmState::at_rest(Vector2::zeros()));
+    assert_eq!(
+        ArmState::<f64>::default(),
+        ArmState::at_rest(Vector2::zeros())
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -655,7 +666,10 @@ fn task_selects_rows_and_carries_gravity() {
     assert_eq!(tp, Vector2::new(p.z, p.x));
     assert_eq!(tj.row(0), j.row(2));
     assert_eq!(tj.row(1), j.row(0));
-    assert_eq!(Kinematics::gravity_torque(&task, &q), chain.gravity_torque(&q));
+    assert_eq!(
+        Kinematics::gravity_torque(&task, &q),
+        chain.gravity_torque(&q)
+    );
     assert_eq!(task.axes(), [2, 0]);
     let v = SVector::from([0.1, 0.2, -0.3]);
     assert_eq!(task.output(&q, &v).column(1), tj * v);
@@ -689,7 +703,12 @@ fn ik_reaches_targets_of_a_redundant_planar_arm() {
 fn ik_reaches_targets_of_a_spatial_arm() {
     let chain = spatial([0.0, 0.0, -G]);
     let task = ChainTask::new(chain, [0, 1, 2]).unwrap();
-    for q_star in [[0.3, -0.8, 1.4], [-2.0, 0.5, -1.0], [1.0, 1.5, 0.2], [2.8, -2.0, 2.5]] {
+    for q_star in [
+        [0.3, -0.8, 1.4],
+        [-2.0, 0.5, -1.0],
+        [1.0, 1.5, 0.2],
+        [2.8, -2.0, 2.5],
+    ] {
         let q_star = SVector::from(q_star);
         let target = chain.tip_position(&q_star);
         for dq in [[0.3, -0.3, 0.3], [-0.5, 0.4, 0.2]] {
@@ -724,7 +743,11 @@ fn ik_returns_the_seed_bit_for_bit_when_it_is_already_there() {
 fn ik_reports_unreachable_targets() {
     let task = ChainTask::new(planar3(), [0, 1]).unwrap();
     // 3 m away with a 2.4 m reach: the nearest the tip gets is 0.6 m short.
-    match inverse_kinematics(&task, &Vector2::new(0.0, 3.0), &SVector::from([0.1, 0.5, 0.5])) {
+    match inverse_kinematics(
+        &task,
+        &Vector2::new(0.0, 3.0),
+        &SVector::from([0.1, 0.5, 0.5]),
+    ) {
         Err(IkError::NoConvergence { residual, .. }) => {
             assert!((residual - 0.6).abs() < 1e-3, "residual {residual}")
         }
@@ -743,14 +766,21 @@ fn ik_reports_unreachable_targets() {
 #[test]
 fn ik_on_the_two_link_arm_matches_the_closed_form() {
     let arm = TwoLinkArm::new(ArmParams::<f64>::paper()).unwrap();
-    for target in [Vector2::new(6.3, -6.3), Vector2::new(-2.0, 5.0), Vector2::new(8.9, 0.1)] {
+    for target in [
+        Vector2::new(6.3, -6.3),
+        Vector2::new(-2.0, 5.0),
+        Vector2::new(8.9, 0.1),
+    ] {
         let exact = arm
             .inverse_kinematics(&target, sac_plant::Elbow::Positive)
             .unwrap();
         let q = inverse_kinematics(&arm, &target, &Vector2::new(exact.x + 0.2, 0.5)).unwrap();
         assert!((arm.position(&q) - target).norm() <= 1e-10);
         let wrap = |x: f64| (x + PI).rem_euclid(2.0 * PI) - PI;
-        assert!(wrap(q.x - exact.x).abs() < 1e-8 && (q.y - exact.y).abs() < 1e-8, "{q} vs {exact}");
+        assert!(
+            wrap(q.x - exact.x).abs() < 1e-8 && (q.y - exact.y).abs() < 1e-8,
+            "{q} vs {exact}"
+        );
     }
 }
 
@@ -770,9 +800,18 @@ fn bad_parameters_are_rejected_naming_the_joint_and_field() {
         edit(&mut s);
         cases.push((s, expected));
     };
-    case(&|s| s.joints[1].link.mass = 0.0, e(Some(1), "link.mass", NonPositive));
-    case(&|s| s.joints[0].link.mass = -2.0, e(Some(0), "link.mass", NonPositive));
-    case(&|s| s.joints[2].link.mass = f64::NAN, e(Some(2), "link.mass", NonFinite));
+    case(
+        &|s| s.joints[1].link.mass = 0.0,
+        e(Some(1), "link.mass", NonPositive),
+    );
+    case(
+        &|s| s.joints[0].link.mass = -2.0,
+        e(Some(0), "link.mass", NonPositive),
+    );
+    case(
+        &|s| s.joints[2].link.mass = f64::NAN,
+        e(Some(2), "link.mass", NonFinite),
+    );
     case(
         &|s| s.joints[2].link.inertia.ixx = -0.002,
         e(Some(2), "link.inertia", NotPositiveDefinite),
@@ -791,22 +830,40 @@ fn bad_parameters_are_rejected_naming_the_joint_and_field() {
         &|s| s.joints[1].link.inertia.iyz = f64::INFINITY,
         e(Some(1), "link.inertia", NonFinite),
     );
-    case(&|s| s.joints[0].axis = [0.0; 3], e(Some(0), "axis", ZeroAxis));
-    case(&|s| s.joints[2].axis = [1.0, f64::NAN, 0.0], e(Some(2), "axis", NonFinite));
+    case(
+        &|s| s.joints[0].axis = [0.0; 3],
+        e(Some(0), "axis", ZeroAxis),
+    );
+    case(
+        &|s| s.joints[2].axis = [1.0, f64::NAN, 0.0],
+        e(Some(2), "axis", NonFinite),
+    );
     case(
         &|s| s.joints[1].origin.xyz[2] = f64::INFINITY,
         e(Some(1), "origin.xyz", NonFinite),
     );
-    case(&|s| s.joints[2].origin.rpy[0] = f64::NAN, e(Some(2), "origin.rpy", NonFinite));
-    case(&|s| s.joints[0].link.com.xyz[1] = f64::NAN, e(Some(0), "link.com.xyz", NonFinite));
+    case(
+        &|s| s.joints[2].origin.rpy[0] = f64::NAN,
+        e(Some(2), "origin.rpy", NonFinite),
+    );
+    case(
+        &|s| s.joints[0].link.com.xyz[1] = f64::NAN,
+        e(Some(0), "link.com.xyz", NonFinite),
+    );
     case(
         &|s| s.joints[0].link.com.rpy[2] = f64::NEG_INFINITY,
         e(Some(0), "link.com.rpy", NonFinite),
     );
     case(&|s| s.tip = [0.0, f64::NAN, 0.0], e(None, "tip", NonFinite));
-    case(&|s| s.gravity = [0.0, 0.0, f64::INFINITY], e(None, "gravity", NonFinite));
+    case(
+        &|s| s.gravity = [0.0, 0.0, f64::INFINITY],
+        e(None, "gravity", NonFinite),
+    );
     case(&|s| s.tip_payload = -0.1, e(None, "tip_payload", Negative));
-    case(&|s| s.tip_payload = f64::NAN, e(None, "tip_payload", NonFinite));
+    case(
+        &|s| s.tip_payload = f64::NAN,
+        e(None, "tip_payload", NonFinite),
+    );
     for (spec, expected) in cases {
         assert_eq!(SerialChain::new(spec).map(|_| ()), expected);
     }
@@ -829,13 +886,15 @@ fn bad_parameters_are_rejected_naming_the_joint_and_field() {
     );
 
     let chain = SerialChain::new(ok).unwrap();
-    let err = |joint, field, kind| ChainError {
-        joint,
-        field,
-        kind,
-    };
-    assert_eq!(chain.with_tip_payload(-1.0).unwrap_err(), err(None, "tip_payload", Negative));
-    assert_eq!(chain.with_mass_scale(3, 2.0).unwrap_err(), err(Some(3), "link", OutOfRange));
+    let err = |joint, field, kind| ChainError { joint, field, kind };
+    assert_eq!(
+        chain.with_tip_payload(-1.0).unwrap_err(),
+        err(None, "tip_payload", Negative)
+    );
+    assert_eq!(
+        chain.with_mass_scale(3, 2.0).unwrap_err(),
+        err(Some(3), "link", OutOfRange)
+    );
     assert_eq!(
         chain.with_mass_scale(1, 0.0).unwrap_err(),
         err(Some(1), "mass_scale", NonPositive)
@@ -844,10 +903,22 @@ fn bad_parameters_are_rejected_naming_the_joint_and_field() {
         chain.with_mass_scale(1, f64::INFINITY).unwrap_err(),
         err(Some(1), "mass_scale", NonFinite)
     );
-    assert_eq!(chain.with_gravity([f64::NAN, 0.0, 0.0]).unwrap_err(), err(None, "gravity", NonFinite));
-    assert_eq!(ChainTask::new(chain, [0, 0]).unwrap_err(), err(None, "axes", Repeated));
-    assert_eq!(ChainTask::new(chain, [1, 2, 1]).unwrap_err(), err(None, "axes", Repeated));
-    assert_eq!(ChainTask::new(chain, [0, 3]).unwrap_err(), err(None, "axes", OutOfRange));
+    assert_eq!(
+        chain.with_gravity([f64::NAN, 0.0, 0.0]).unwrap_err(),
+        err(None, "gravity", NonFinite)
+    );
+    assert_eq!(
+        ChainTask::new(chain, [0, 0]).unwrap_err(),
+        err(None, "axes", Repeated)
+    );
+    assert_eq!(
+        ChainTask::new(chain, [1, 2, 1]).unwrap_err(),
+        err(None, "axes", Repeated)
+    );
+    assert_eq!(
+        ChainTask::new(chain, [0, 3]).unwrap_err(),
+        err(None, "axes", OutOfRange)
+    );
 
     let msg = err(Some(2), "link.inertia", TriangleInequality).to_string();
     assert!(msg.starts_with("joint 2: `link.inertia`"), "{msg}");

@@ -305,13 +305,7 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         let poses = self.poses(q);
         let inertials = self.inertials(&poses);
         let m = self.crba(&poses, &inertials);
-        let b = self.rnea(
-            &poses,
-            &inertials,
-            q_dot,
-            &SVector::zeros(),
-            -self.gravity,
-        );
+        let b = self.rnea(&poses, &inertials, q_dot, &SVector::zeros(), -self.gravity);
         match Cholesky::new(m) {
             Some(chol) => chol.solve(&(tau - b)),
             None => SVector::from_element(T::of(f64::NAN)),

@@ -527,10 +527,11 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
             ));
         }
         let mut spec = self.spec;
-        let joint = spec
-            .joints
-            .get_mut(link)
-            .ok_or(ChainError::joint(link, "link", ChainErrorKind::OutOfRange))?;
+        let joint = spec.joints.get_mut(link).ok_or(ChainError::joint(
+            link,
+            "link",
+            ChainErrorKind::OutOfRange,
+        ))?;
         joint.link.mass *= factor;
         joint.link.inertia = joint.link.inertia.scaled(factor);
         Self::new(spec)
