@@ -65,7 +65,7 @@ where
     let r = simulate(controller, paper, ControllerName::Fuzzy, options, None)?;
     let rms = r.metrics.rms_error_m;
     Ok(Metrics {
-        overshoot: r.metrics.overshoot_m,
+        overshoot: r.metrics.overshoot(),
         rms: if rms.is_finite() && !r.diverged() {
             rms
         } else {

@@ -26,7 +26,7 @@ fn hour_long() -> Prepared {
         .prepare()
         .unwrap();
     assert_eq!(p.steps, 3_600_001);
-    assert_eq!(p.path.laps(), 60);
+    assert_eq!(p.path.square().unwrap().laps(), 60);
     p
 }
 
@@ -36,8 +36,9 @@ where
     C: Controller<f64>,
     C::Gains: GainSize,
 {
-    let per_lap = (p.path.period() / p.dt).round() as u32;
-    let mut sim = ClosedLoop::start(controller, &p.arm, &p.path, p.dt, p.elbow).unwrap();
+    let square = p.path.square().unwrap();
+    let per_lap = (square.period() / p.dt).round() as u32;
+    let mut sim = ClosedLoop::start(controller, &p.arm, square, p.dt, p.start).unwrap();
     let (mut rms, mut gain) = (vec![0.0; LAPS], vec![0.0_f64; LAPS]);
     for lap in 0..LAPS {
         let mut sq = 0.0;

@@ -25,14 +25,14 @@ fn dsac_beats_dmsac_and_dmsac_improves_corner_by_corner() {
     assert_eq!(dsac.steps, 60_001);
     for k in 0..3 {
         assert!(
-            dsac.overshoot_m[k] < dmsac.overshoot_m[k],
+            dsac.overshoot()[k] < dmsac.overshoot()[k],
             "corner {}: {dsac:?} vs {dmsac:?}",
             k + 1
         );
     }
     // The paper: DMSAC's overshoot decreases at each change of direction as its gains grow.
     assert!(
-        dmsac.overshoot_m[0] > dmsac.overshoot_m[1] && dmsac.overshoot_m[1] > dmsac.overshoot_m[2],
+        dmsac.overshoot()[0] > dmsac.overshoot()[1] && dmsac.overshoot()[1] > dmsac.overshoot()[2],
         "{dmsac:?}"
     );
     assert!(dsac.rms_error_m < dmsac.rms_error_m);
@@ -44,10 +44,10 @@ fn max_regressor(rows: &[Row], i: usize, signal: fn(&Row) -> [f64; 4]) -> f64 {
     rows.iter()
         .map(|r| {
             let e = [
-                r.xm - r.x,
-                r.ym - r.y,
-                r.xm_dot - r.x_dot,
-                r.ym_dot - r.y_dot,
+                r.pm.at(0) - r.p.at(0),
+                r.pm.at(1) - r.p.at(1),
+                r.pm_dot.at(0) - r.p_dot.at(0),
+                r.pm_dot.at(1) - r.p_dot.at(1),
             ];
             (e[i] * signal(r)[i]).abs()
         })
@@ -99,14 +99,14 @@ fn every_gain_stays_within_its_sigma_modification_bound() {
     let d = dsac.params();
     let e: fn(&Row) -> [f64; 4] = |r| {
         [
-            r.xm - r.x,
-            r.ym - r.y,
-            r.xm_dot - r.x_dot,
-            r.ym_dot - r.y_dot,
+            r.pm.at(0) - r.p.at(0),
+            r.pm.at(1) - r.p.at(1),
+            r.pm_dot.at(0) - r.p_dot.at(0),
+            r.pm_dot.at(1) - r.p_dot.at(1),
         ]
     };
-    let x_m: fn(&Row) -> [f64; 4] = |r| [r.xm, r.ym, r.xm_dot, r.ym_dot];
-    let u_m: fn(&Row) -> [f64; 4] = |r| [r.xd, r.yd, r.xd_dot, r.yd_dot];
+    let x_m: fn(&Row) -> [f64; 4] = |r| [r.pm.at(0), r.pm.at(1), r.pm_dot.at(0), r.pm_dot.at(1)];
+    let u_m: fn(&Row) -> [f64; 4] = |r| [r.pd.at(0), r.pd.at(1), r.pd_dot.at(0), r.pd_dot.at(1)];
     check_bounds(
         &runs[0],
         &[
@@ -140,14 +140,14 @@ fn the_paper_ranking_holds_with_the_fuzzy_controller() {
     assert!(dsac.rms_error_m < fuzzy.rms_error_m && fuzzy.rms_error_m < dmsac.rms_error_m);
     for k in 0..3 {
         assert!(
-            dsac.overshoot_m[k] < fuzzy.overshoot_m[k]
-                && fuzzy.overshoot_m[k] < dmsac.overshoot_m[k]
+            dsac.overshoot()[k] < fuzzy.overshoot()[k]
+                && fuzzy.overshoot()[k] < dmsac.overshoot()[k]
         );
         assert!(
-            (fuzzy.overshoot_m[k] - 0.100).abs() < 0.005,
+            (fuzzy.overshoot()[k] - 0.100).abs() < 0.005,
             "fuzzy corner {}: {}",
             k + 1,
-            fuzzy.overshoot_m[k]
+            fuzzy.overshoot()[k]
         );
     }
     assert!(runs[1].max_abs_gain().is_finite());
@@ -167,7 +167,7 @@ fn the_same_scenario_gives_byte_identical_csv() {
             .iter()
             .map(|f| {
                 let path = dir.join(f);
-                let mut log = CsvLog::create(&path).unwrap();
+                let mut log = CsvLog::create(&path, &p.layout).unwrap();
                 simulate_named(&p, name, options, Some(&mut log))
                     .unwrap()
                     .unwrap();

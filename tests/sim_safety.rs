@@ -390,7 +390,14 @@ fn exact_arrays_absurd_magnitudes_and_unreadable_files_are_refused_with_key_and_
             "gamma_pe = [120.0",
             "gamma_pe = [1.0, 2.0, 3.0, 4.0, 120.0",
             "[dmsac] gamma_pe",
-            "expected an array of 4 numbers, found 8",
+            "expected an array of at most 6 numbers",
+        ),
+        // Two task axes: every channel array has 2P = 4 values.
+        (
+            "gamma_pe = [120.0",
+            "gamma_pe = [1.0, 2.0, 120.0",
+            "[dmsac] gamma_pe",
+            "has 6 values; with 2 task axes every channel array has 4",
         ),
     ];
     for (k, (from, to, key, what)) in cases.into_iter().enumerate() {

@@ -25,9 +25,9 @@
 #![no_std]
 #![deny(missing_docs)]
 
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 use sac_adapt::{Channels, Controller, StepOutput};
-use sac_plant::{ArmState, Elbow, TwoLinkArm, Unreachable};
+use sac_plant::{ArmState, Dynamics, Elbow, TwoLinkArm, Unreachable};
 use sac_scalar::{ParamError, Real, check_finite, check_positive};
 
 /// The way round the square. With the `serde` feature: `"ccw"` / `"cw"`.
@@ -297,32 +297,137 @@ fn distance_to_segment(a: &Vector2<f64>, b: &Vector2<f64>) -> f64 {
     (a + ab * t).norm()
 }
 
+/// A desired end-effector path along `P` task axes: the command u_m(t) = [x_d; ẋ_d].
+pub trait Path<T: Real, const P: usize = 2> {
+    /// The command at time `t` \[s\].
+    fn sample(&self, t: T) -> Channels<T, P>;
+}
+
+impl<T: Real> Path<T> for SquarePath<T> {
+    #[inline]
+    fn sample(&self, t: T) -> Channels<T> {
+        SquarePath::sample(self, t)
+    }
+}
+
+impl<T: Real> Path<T> for CirclePath<T> {
+    #[inline]
+    fn sample(&self, t: T) -> Channels<T> {
+        CirclePath::sample(self, t)
+    }
+}
+
+/// A circle tracked at constant speed, lap after lap: the other shape of the harness's paths.
+///
+/// It starts at the angle `start` \[rad\] from the centre's +x direction and runs `laps` laps of
+/// `period` seconds each, counter-clockwise or clockwise; before 0 and after the last lap the
+/// command is the start point at rest.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CirclePath<T: Real> {
+    center: Vector2<T>,
+    radius: T,
+    start: T,
+    /// Signed angular speed \[rad/s\]: positive counter-clockwise.
+    omega: T,
+    period: T,
+    laps: u32,
+}
+
+impl<T: Real> CirclePath<T> {
+    /// The circle of `radius` (> 0) about `center`, from the angle `start`, one lap per
+    /// `period` (> 0) seconds. Errors name `center`, `radius`, `start` or `period`.
+    pub fn new(
+        center: [T; 2],
+        radius: T,
+        start: T,
+        period: T,
+        direction: Direction,
+        laps: u32,
+    ) -> Result<Self, ParamError> {
+        check_finite("center", center[0])?;
+        check_finite("center", center[1])?;
+        check_positive("radius", radius)?;
+        check_finite("start", start)?;
+        check_positive("period", period)?;
+        let speed = T::two_pi() / period;
+        Ok(Self {
+            center: Vector2::new(center[0], center[1]),
+            radius,
+            start,
+            omega: match direction {
+                Direction::Ccw => speed,
+                Direction::Cw => -speed,
+            },
+            period,
+            laps,
+        })
+    }
+
+    /// The point at angle `a` from the start, and the velocity there.
+    fn at(&self, a: T) -> (Vector2<T>, Vector2<T>) {
+        let (s, c) = (self.start + a).sincos();
+        let p = self.center + Vector2::new(c, s) * self.radius;
+        (p, Vector2::new(-s, c) * (self.radius * self.omega))
+    }
+
+    /// The radius \[m\].
+    pub fn radius(&self) -> T {
+        self.radius
+    }
+
+    /// The centre \[m\].
+    pub fn center(&self) -> Vector2<T> {
+        self.center
+    }
+
+    /// The command u_m(t) = [x_d; ẋ_d] at time `t` \[s\].
+    pub fn sample(&self, t: T) -> Channels<T> {
+        let end = self.period * T::of_u32(self.laps);
+        // NaN takes this branch too.
+        if !(t >= T::zero() && t < end) {
+            let (p, _) = self.at(T::zero());
+            return Channels::from_columns(&[p, Vector2::zeros()]);
+        }
+        let (p, v) = self.at(self.omega * t);
+        Channels::from_columns(&[p, v])
+    }
+}
+
 /// What one closed-loop step saw and did.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample<T: Real, G> {
+pub struct Sample<T: Real, G, const N: usize = 2, const P: usize = 2> {
     /// The step index n.
     pub n: u32,
     /// Its time t = n T \[s\].
     pub t: T,
     /// The arm's state at t, before the torque was applied (what the controller measured, unless
     /// [`ClosedLoop::step_with`]'s `sense` hook changed that).
-    pub arm: ArmState<T>,
+    pub arm: ArmState<T, N>,
     /// The command u_m(t).
-    pub u_m: Channels<T>,
+    pub u_m: Channels<T, P>,
     /// The controller's output at this step.
-    pub out: StepOutput<T, G>,
+    pub out: StepOutput<T, G, N, P>,
 }
 
-/// A controller and the simulated arm in closed loop on a [`SquarePath`].
+/// A controller and a simulated arm `D` (N joints) in closed loop on a path `S` (P task axes);
+/// by default the paper's: the two-link arm on a [`SquarePath`].
 #[derive(Clone, Debug)]
-pub struct ClosedLoop<'a, T: Real, C: Controller<T>> {
+pub struct ClosedLoop<
+    'a,
+    T: Real,
+    C: Controller<T, N, P>,
+    D = TwoLinkArm<T>,
+    S = SquarePath<T>,
+    const N: usize = 2,
+    const P: usize = 2,
+> {
     controller: &'a C,
-    plant: &'a TwoLinkArm<T>,
-    path: &'a SquarePath<T>,
+    plant: &'a D,
+    path: &'a S,
     dt: T,
     n: u32,
     /// The simulated arm's state at the next step's time.
-    pub arm: ArmState<T>,
+    pub arm: ArmState<T, N>,
     /// The controller's state.
     pub state: C::State,
 }
@@ -338,16 +443,29 @@ impl<'a, T: Real, C: Controller<T>> ClosedLoop<'a, T, C> {
         elbow: Elbow,
     ) -> Result<Self, Unreachable> {
         let q = plant.inverse_kinematics(&path.corner(0), elbow)?;
-        let arm = ArmState::at_rest(q);
-        Ok(Self {
+        Ok(Self::at_rest(controller, plant, path, dt, q))
+    }
+}
+
+impl<'a, T, C, D, S, const N: usize, const P: usize> ClosedLoop<'a, T, C, D, S, N, P>
+where
+    T: Real,
+    C: Controller<T, N, P>,
+    D: Dynamics<T, N>,
+    S: Path<T, P>,
+{
+    /// Any arm and path: the arm at rest at `q`, the controller's reference model at rest at
+    /// its tip, integral gains zero.
+    pub fn at_rest(controller: &'a C, plant: &'a D, path: &'a S, dt: T, q: SVector<T, N>) -> Self {
+        Self {
             controller,
             plant,
             path,
             dt,
             n: 0,
-            arm,
+            arm: ArmState::at_rest(q),
             state: controller.initial_state(&q),
-        })
+        }
     }
 
     /// The index of the next step.
@@ -357,12 +475,12 @@ impl<'a, T: Real, C: Controller<T>> ClosedLoop<'a, T, C> {
 
     /// Replaces the simulated plant from the next step on (e.g. a payload picked up mid-run). The
     /// controller keeps the kinematics it was built with; only the simulated dynamics change.
-    pub fn set_plant(&mut self, plant: &'a TwoLinkArm<T>) {
+    pub fn set_plant(&mut self, plant: &'a D) {
         self.plant = plant;
     }
 
     /// The simulated plant in use.
-    pub fn plant(&self) -> &'a TwoLinkArm<T> {
+    pub fn plant(&self) -> &'a D {
         self.plant
     }
 
@@ -371,7 +489,7 @@ impl<'a, T: Real, C: Controller<T>> ClosedLoop<'a, T, C> {
     ///
     /// The same as [`step_with`](Self::step_with) with identity hooks.
     #[inline]
-    pub fn step(&mut self) -> Sample<T, C::Gains> {
+    pub fn step(&mut self) -> Sample<T, C::Gains, N, P> {
         self.step_with(|arm| *arm, |tau| *tau)
     }
 
@@ -382,9 +500,9 @@ impl<'a, T: Real, C: Controller<T>> ClosedLoop<'a, T, C> {
     #[inline]
     pub fn step_with(
         &mut self,
-        sense: impl FnOnce(&ArmState<T>) -> ArmState<T>,
-        actuate: impl FnOnce(&Vector2<T>) -> Vector2<T>,
-    ) -> Sample<T, C::Gains> {
+        sense: impl FnOnce(&ArmState<T, N>) -> ArmState<T, N>,
+        actuate: impl FnOnce(&SVector<T, N>) -> SVector<T, N>,
+    ) -> Sample<T, C::Gains, N, P> {
         let t = T::of_u32(self.n) * self.dt;
         let u_m = self.path.sample(t);
         let arm = self.arm;

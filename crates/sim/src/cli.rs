@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
 
+use crate::arm::SimArm;
 use crate::campaign::shard::{ShardSet, ShardWriter, shard_file_name};
 use crate::campaign::summary::table as campaign_table;
 use crate::campaign::{CampaignOptions, CampaignSpec, Shard, draw_plan, meta, run_campaign};
@@ -144,9 +145,9 @@ where
 }
 
 /// The controllers to run: `requested` (checked against the scenario), or every configured one.
-fn select(
+fn select<A: SimArm<N, P>, const N: usize, const P: usize>(
     scenario: &LoadedScenario,
-    prepared: &Prepared,
+    prepared: &Prepared<A, N, P>,
     requested: &[String],
 ) -> Result<Vec<ControllerName>, String> {
     let configured = configured(prepared, &ControllerName::ALL);
@@ -215,10 +216,6 @@ fn inputs(path: Option<&Path>) -> Vec<&Path> {
 
 fn run(args: RunArgs) -> Result<i32, String> {
     let (scenario, prepared) = load(args.scenario.as_deref())?;
-    let names = select(&scenario, &prepared, &args.controllers)?;
-    scenario
-        .check_output_size(&prepared, names.len())
-        .map_err(|e| e.to_string())?;
     let (plan, stem) = match args.replay_seed {
         None => (prepared.faults.clone(), scenario.stem.clone()),
         Some(seed) => {
@@ -229,23 +226,42 @@ fn run(args: RunArgs) -> Result<i32, String> {
             )
         }
     };
+    run_prepared(&args, &scenario, &prepared, plan.as_ref(), &stem)
+}
+
+/// Runs the selected controllers of a prepared scenario under the fault plan `plan` and writes
+/// every output into `target/sim/<stem>` (or `--out`).
+fn run_prepared<A: SimArm<N, P>, const N: usize, const P: usize>(
+    args: &RunArgs,
+    scenario: &LoadedScenario,
+    prepared: &Prepared<A, N, P>,
+    plan: Option<&A::Faults>,
+    stem: &str,
+) -> Result<i32, String> {
+    let names = select(scenario, prepared, &args.controllers)?;
+    scenario
+        .check_output_size(prepared, names.len())
+        .map_err(|e| e.to_string())?;
     let faulted = plan.is_some();
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| default_root().join(&stem));
+        .unwrap_or_else(|| default_root().join(stem));
     let out = OutputDir::claim(&out, &inputs(args.scenario.as_deref()))?;
     let staging = out.stage()?;
     let dir = staging.path();
     let io = |e: std::io::Error| format!("cannot write into {}: {e}", out.path().display());
     let options = RunOptions {
-        faults: plan.as_ref(),
+        faults: plan,
         figure_rows: FIGURE_ROWS,
     };
     let mut runs: Vec<Run> = Vec::new();
     for &name in &names {
-        let mut log = CsvLog::create(&dir.join(format!("{}.csv", name.as_str())))?;
-        let run = simulate_named(&prepared, name, options, Some(&mut log))
+        let mut log = CsvLog::create(
+            &dir.join(format!("{}.csv", name.as_str())),
+            &prepared.layout,
+        )?;
+        let run = simulate_named(prepared, name, options, Some(&mut log))
             .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))??;
         log.finish()?;
         runs.push(run);
@@ -257,12 +273,12 @@ fn run(args: RunArgs) -> Result<i32, String> {
         .as_ref()
         .filter(|_| names.contains(&ControllerName::Fuzzy))
     {
-        write_fuzzy_curves(&dir.join("fuzzy-curves.csv"), fuzzy).map_err(io)?;
-        write_membership_figure(dir, fuzzy)?;
+        write_fuzzy_curves(&dir.join("fuzzy-curves.csv"), fuzzy.law()).map_err(io)?;
+        write_membership_figure(dir, fuzzy.law())?;
     }
     std::fs::write(
         dir.join("report.md"),
-        report(&scenario, &runs, prepared.steps),
+        report(scenario, &runs, prepared.steps),
     )
     .map_err(io)?;
     staging.commit()?;

@@ -24,6 +24,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod arm;
 pub mod campaign;
 pub mod cli;
 pub mod inject;
@@ -31,6 +32,7 @@ pub mod limits;
 pub mod log;
 pub mod metrics;
 pub mod output;
+pub mod path;
 pub mod plan;
 pub mod plot;
 pub mod report;

@@ -1,32 +1,196 @@
 //! The log of a run: one [`Row`] per step, as the CSV files hold them.
+//!
+//! A row holds the joint state and torques of an arm of N joints (at most
+//! [`MAX_JOINTS`]) and the task signals along its P task axes (at most [`MAX_AXES`]), so that one
+//! type serves the paper's arm and any robot. The CSV header ([`Layout::header`]) names the
+//! columns: `t`, `q1..qN`, `q1_dot..qN_dot`, the task axes by name (`x,y[,z]`), their velocities
+//! (`x_dot,…`), the reference model (`xm,…`, `xm_dot,…`), the desired path (`xd,…`,
+//! `xd_dot,…`) and `tau1..tauN` — for the paper's arm exactly
+//! `t,q1,q2,q1_dot,q2_dot,x,y,x_dot,y_dot,xm,ym,xm_dot,ym_dot,xd,yd,xd_dot,yd_dot,tau1,tau2`.
 
-use serde::Serialize;
+use serde::ser::{Serialize, SerializeSeq, Serializer};
 
-/// One CSV row: one controller step, SI units. Field order and names are the CSV header.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-#[allow(missing_docs)]
-pub struct Row {
-    pub t: f64,
-    pub q1: f64,
-    pub q2: f64,
-    pub q1_dot: f64,
-    pub q2_dot: f64,
-    pub x: f64,
-    pub y: f64,
-    pub x_dot: f64,
-    pub y_dot: f64,
-    pub xm: f64,
-    pub ym: f64,
-    pub xm_dot: f64,
-    pub ym_dot: f64,
-    pub xd: f64,
-    pub yd: f64,
-    pub xd_dot: f64,
-    pub yd_dot: f64,
-    pub tau1: f64,
-    pub tau2: f64,
+/// The most joints a row holds.
+pub const MAX_JOINTS: usize = 7;
+/// The most task axes a row holds.
+pub const MAX_AXES: usize = 3;
+
+/// Up to `CAP` values (one per joint, or one per task axis), inline and `Copy`. Serialises as a
+/// sequence of its values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Values<const CAP: usize> {
+    len: usize,
+    values: [f64; CAP],
 }
 
-/// The CSV header, exactly as the rows serialise.
+impl<const CAP: usize> Values<CAP> {
+    /// The values of `v` (at most `CAP` of them are kept).
+    pub fn from_slice(v: &[f64]) -> Self {
+        let mut values = [0.0; CAP];
+        for (d, s) in values.iter_mut().zip(v) {
+            *d = *s;
+        }
+        Self {
+            len: v.len().min(CAP),
+            values,
+        }
+    }
+
+    /// `len` zeros (at most `CAP`).
+    pub fn zeros(len: usize) -> Self {
+        Self {
+            len: len.min(CAP),
+            values: [0.0; CAP],
+        }
+    }
+
+    /// The values, to change them.
+    pub fn as_mut_slice(&mut self) -> &mut [f64] {
+        self.values.get_mut(..self.len).unwrap_or(&mut [])
+    }
+
+    /// The values.
+    pub fn as_slice(&self) -> &[f64] {
+        self.values.get(..self.len).unwrap_or(&[])
+    }
+
+    /// Value `i`, or NaN past the end.
+    pub fn at(&self, i: usize) -> f64 {
+        self.as_slice().get(i).copied().unwrap_or(f64::NAN)
+    }
+
+    /// How many values.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// `true` when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+impl<const CAP: usize> Serialize for Values<CAP> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(Some(self.len))?;
+        for v in self.as_slice() {
+            seq.serialize_element(v)?;
+        }
+        seq.end()
+    }
+}
+
+/// One value per joint.
+pub type Joints = Values<MAX_JOINTS>;
+/// One value per task axis.
+pub type Axes = Values<MAX_AXES>;
+
+/// One CSV row: one controller step, SI units, in the column order of [`Layout::header`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Row {
+    /// t \[s\].
+    pub t: f64,
+    /// Joint positions q \[rad, or m for a prismatic joint\].
+    pub q: Joints,
+    /// Joint velocities q̇.
+    pub q_dot: Joints,
+    /// The end-effector position along the task axes \[m\] (the simulated arm's own kinematics).
+    pub p: Axes,
+    /// The end-effector velocity \[m/s\].
+    pub p_dot: Axes,
+    /// The reference model's position y_m \[m\].
+    pub pm: Axes,
+    /// The reference model's velocity \[m/s\].
+    pub pm_dot: Axes,
+    /// The desired position x_d \[m\].
+    pub pd: Axes,
+    /// The desired velocity ẋ_d \[m/s\].
+    pub pd_dot: Axes,
+    /// The commanded joint torques τ \[N·m, or N\].
+    pub tau: Joints,
+}
+
+impl Serialize for Row {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let columns = 1 + 3 * self.q.len() + 6 * self.p.len();
+        let mut seq = s.serialize_seq(Some(columns))?;
+        seq.serialize_element(&self.t)?;
+        for v in [&self.q, &self.q_dot] {
+            for x in v.as_slice() {
+                seq.serialize_element(x)?;
+            }
+        }
+        for v in [
+            &self.p,
+            &self.p_dot,
+            &self.pm,
+            &self.pm_dot,
+            &self.pd,
+            &self.pd_dot,
+        ] {
+            for x in v.as_slice() {
+                seq.serialize_element(x)?;
+            }
+        }
+        for x in self.tau.as_slice() {
+            seq.serialize_element(x)?;
+        }
+        seq.end()
+    }
+}
+
+/// The shape of a run's rows: how many joints, and the names of the task axes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// N, the number of joints.
+    pub joints: usize,
+    /// The task axes by name, in order (`["x", "y"]` for the paper).
+    pub axes: Vec<&'static str>,
+}
+
+impl Layout {
+    /// The paper's arm: two joints, axes x and y.
+    pub fn paper() -> Self {
+        Self {
+            joints: 2,
+            axes: vec!["x", "y"],
+        }
+    }
+
+    /// The CSV header, in the order rows serialise.
+    pub fn header(&self) -> String {
+        let n = 1..=self.joints;
+        let mut cols = vec!["t".to_string()];
+        cols.extend(n.clone().map(|i| format!("q{i}")));
+        cols.extend(n.clone().map(|i| format!("q{i}_dot")));
+        for suffix in ["", "m", "d"] {
+            cols.extend(self.axes.iter().map(|a| format!("{a}{suffix}")));
+            cols.extend(self.axes.iter().map(|a| format!("{a}{suffix}_dot")));
+        }
+        cols.extend(n.map(|i| format!("tau{i}")));
+        cols.join(",")
+    }
+}
+
+/// The paper's CSV header (two joints, axes x and y), exactly as its rows serialise.
 pub const CSV_HEADER: &str =
     "t,q1,q2,q1_dot,q2_dot,x,y,x_dot,y_dot,xm,ym,xm_dot,ym_dot,xd,yd,xd_dot,yd_dot,tau1,tau2";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_layout_is_the_paper_header_and_a_spatial_one_names_every_axis() {
+        assert_eq!(Layout::paper().header(), CSV_HEADER);
+        let spatial = Layout {
+            joints: 3,
+            axes: vec!["x", "y", "z"],
+        };
+        assert_eq!(
+            spatial.header(),
+            "t,q1,q2,q3,q1_dot,q2_dot,q3_dot,x,y,z,x_dot,y_dot,z_dot,xm,ym,zm,xm_dot,ym_dot,zm_dot,\
+             xd,yd,zd,xd_dot,yd_dot,zd_dot,tau1,tau2,tau3"
+        );
+    }
+}

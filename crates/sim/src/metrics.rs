@@ -4,31 +4,39 @@
 //! its first diverged step ([`crate::limits::DIVERGED_Q_RAD`]), so its metrics cover the steps
 //! before it, and [`Metrics::diverged_at_s`] says so.
 
-use nalgebra::Vector2;
-use sac_scenario::SquarePath;
+use nalgebra::{Vector2, Vector3};
 use serde::Serialize;
 
-use crate::log::Row;
+use crate::log::{Axes, Joints, Row};
+use crate::path::TaskPath;
 
 /// What `metrics.json` holds per controller.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Metrics {
-    /// Overshoot at the first three corners \[m\]: max over the following side's time of
-    /// (p(t) − c_k) · d_in, clipped at 0 (docs/model.md §8.4); d_in the incoming side's direction.
-    pub overshoot_m: [f64; 3],
+    /// Overshoot at the first three corners of a square path \[m\]: max over the following
+    /// side's time of (p(t) − c_k) · d_in, clipped at 0 (docs/model.md §8.4); d_in the incoming
+    /// side's direction, both in the path's plane. `None` (`null`) for a circle.
+    pub overshoot_m: Option<[f64; 3]>,
     /// RMS over all steps of |p − p_d|, end-effector against the desired point \[m\].
     pub rms_error_m: f64,
     /// Largest |p − p_d| \[m\].
     pub max_error_m: f64,
     /// RMS over all steps of |p − p_m|, end-effector against the reference model \[m\].
     pub rms_model_error_m: f64,
-    /// Largest |τ_i| per joint \[N·m\].
-    pub peak_torque_nm: [f64; 2],
+    /// Largest |τ_i| per joint \[N·m\], one entry per joint.
+    pub peak_torque_nm: Joints,
     /// Steps the metrics cover (every step of the run, or those before it diverged).
     pub steps: usize,
     /// The time of the step at which the run diverged and stopped \[s\]; `None` (`null`) when it
     /// ran to the end.
     pub diverged_at_s: Option<f64>,
+}
+
+impl Metrics {
+    /// The corner overshoots, NaN for a path without corners (for tables).
+    pub fn overshoot(&self) -> [f64; 3] {
+        self.overshoot_m.unwrap_or([f64::NAN; 3])
+    }
 }
 
 /// `max(a, b)` that keeps a NaN of either (`f64::max` drops it).
@@ -40,8 +48,26 @@ fn max_nan(a: f64, b: f64) -> f64 {
     }
 }
 
+/// |a − b|² over the task axes (2 or 3).
+fn distance_squared(a: &Axes, b: &Axes) -> f64 {
+    match a.len() {
+        2 => (Vector2::new(a.at(0), a.at(1)) - Vector2::new(b.at(0), b.at(1))).norm_squared(),
+        _ => (Vector3::new(a.at(0), a.at(1), a.at(2)) - Vector3::new(b.at(0), b.at(1), b.at(2)))
+            .norm_squared(),
+    }
+}
+
+/// |a − b| over the task axes (2 or 3).
+fn distance(a: &Axes, b: &Axes) -> f64 {
+    match a.len() {
+        2 => (Vector2::new(a.at(0), a.at(1)) - Vector2::new(b.at(0), b.at(1))).norm(),
+        _ => (Vector3::new(a.at(0), a.at(1), a.at(2)) - Vector3::new(b.at(0), b.at(1), b.at(2)))
+            .norm(),
+    }
+}
+
 /// Computes the metrics of `rows` on `path`.
-pub fn metrics(rows: &[Row], path: &SquarePath<f64>) -> Metrics {
+pub fn metrics(rows: &[Row], path: &TaskPath) -> Metrics {
     let mut acc = MetricsAccumulator::new(path);
     for r in rows {
         acc.push(r);
@@ -53,46 +79,50 @@ pub fn metrics(rows: &[Row], path: &SquarePath<f64>) -> Metrics {
 /// pushing every row and finishing gives exactly [`metrics`] of those rows.
 #[derive(Clone, Debug)]
 pub struct MetricsAccumulator<'a> {
-    path: &'a SquarePath<f64>,
+    path: &'a TaskPath,
     overshoot: [f64; 3],
     sq: f64,
     sq_model: f64,
     max_error: f64,
-    peak: [f64; 2],
+    peak: Joints,
     steps: usize,
 }
 
 impl<'a> MetricsAccumulator<'a> {
     /// No rows yet.
-    pub fn new(path: &'a SquarePath<f64>) -> Self {
+    pub fn new(path: &'a TaskPath) -> Self {
         Self {
             path,
             overshoot: [0.0; 3],
             sq: 0.0,
             sq_model: 0.0,
             max_error: 0.0,
-            peak: [0.0; 2],
+            peak: Joints::zeros(0),
             steps: 0,
         }
     }
 
     /// Adds one row.
     pub fn push(&mut self, r: &Row) {
-        let p = Vector2::new(r.x, r.y);
-        let e = (p - Vector2::new(r.xd, r.yd)).norm();
+        let e = distance(&r.p, &r.pd);
         self.sq += e * e;
         self.max_error = max_nan(self.max_error, e);
-        self.sq_model += (p - Vector2::new(r.xm, r.ym)).norm_squared();
-        self.peak = [
-            max_nan(self.peak[0], r.tau1.abs()),
-            max_nan(self.peak[1], r.tau2.abs()),
-        ];
-        let side = self.path.side_time();
-        for (k, o) in (1..=3).zip(self.overshoot.iter_mut()) {
-            let start = side * f64::from(k);
-            if r.t >= start && r.t < start + side {
-                let d_in = self.path.side_velocity(k as usize - 1).normalize();
-                *o = max_nan(*o, (p - self.path.corner(k as usize)).dot(&d_in));
+        self.sq_model += distance_squared(&r.p, &r.pm);
+        if self.peak.len() != r.tau.len() {
+            self.peak = Joints::zeros(r.tau.len());
+        }
+        for (m, t) in self.peak.as_mut_slice().iter_mut().zip(r.tau.as_slice()) {
+            *m = max_nan(*m, t.abs());
+        }
+        if let Some(corners) = self.path.corners() {
+            let side = corners.side_time();
+            let p = self.path.to_plane(r.p.as_slice());
+            for (k, o) in (1..=3).zip(self.overshoot.iter_mut()) {
+                let start = side * f64::from(k);
+                if r.t >= start && r.t < start + side {
+                    let k = k as usize;
+                    *o = max_nan(*o, (p - corners.corner(k)).dot(&corners.incoming(k)));
+                }
             }
         }
         self.steps += 1;
@@ -102,7 +132,7 @@ impl<'a> MetricsAccumulator<'a> {
     pub fn finish(&self, diverged_at_s: Option<f64>) -> Metrics {
         let n = self.steps.max(1) as f64;
         Metrics {
-            overshoot_m: self.overshoot,
+            overshoot_m: self.path.corners().map(|_| self.overshoot),
             rms_error_m: (self.sq / n).sqrt(),
             max_error_m: self.max_error,
             rms_model_error_m: (self.sq_model / n).sqrt(),
@@ -117,28 +147,27 @@ impl<'a> MetricsAccumulator<'a> {
 mod tests {
     use super::*;
 
+    use crate::path::Shape;
+    use sac_scenario::SquarePath;
+
     fn row(t: f64, x: f64, y: f64, xd: f64, yd: f64) -> Row {
+        let zero = Axes::from_slice(&[0.0, 0.0]);
         Row {
             t,
-            q1: 0.0,
-            q2: 0.0,
-            q1_dot: 0.0,
-            q2_dot: 0.0,
-            x,
-            y,
-            x_dot: 0.0,
-            y_dot: 0.0,
-            xm: x,
-            ym: y,
-            xm_dot: 0.0,
-            ym_dot: 0.0,
-            xd,
-            yd,
-            xd_dot: 0.0,
-            yd_dot: 0.0,
-            tau1: -t,
-            tau2: t / 2.0,
+            q: Joints::from_slice(&[0.0, 0.0]),
+            q_dot: Joints::from_slice(&[0.0, 0.0]),
+            p: Axes::from_slice(&[x, y]),
+            p_dot: zero,
+            pm: Axes::from_slice(&[x, y]),
+            pm_dot: zero,
+            pd: Axes::from_slice(&[xd, yd]),
+            pd_dot: zero,
+            tau: Joints::from_slice(&[-t, t / 2.0]),
         }
+    }
+
+    fn paper_path() -> TaskPath {
+        TaskPath::planar(Shape::Square(SquarePath::paper()))
     }
 
     /// Hand-made rows on the paper path: at t = 16 s the tip is 0.2 m past the first corner
@@ -146,7 +175,7 @@ mod tests {
     /// the second corner in −x; it never passes the third.
     #[test]
     fn overshoot_and_errors_follow_their_definitions() {
-        let path = SquarePath::paper();
+        let path = paper_path();
         let rows = [
             row(0.0, 6.3, -6.3, 6.3, -6.3),
             row(16.0, 6.25, 6.5, 5.46, 6.3),
@@ -154,9 +183,10 @@ mod tests {
             row(46.0, -6.3, -6.2, -5.46, -6.3),
         ];
         let m = metrics(&rows, &path);
-        assert!((m.overshoot_m[0] - 0.2).abs() < 1e-12);
-        assert!((m.overshoot_m[1] - 0.1).abs() < 1e-12);
-        assert_eq!(m.overshoot_m[2], 0.0);
+        let o = m.overshoot_m.unwrap();
+        assert!((o[0] - 0.2).abs() < 1e-12);
+        assert!((o[1] - 0.1).abs() < 1e-12);
+        assert_eq!(o[2], 0.0);
         let e = [
             0.0,
             (0.79_f64.powi(2) + 0.2_f64.powi(2)).sqrt(),
@@ -169,7 +199,7 @@ mod tests {
         assert!((m.max_error_m - e[2]).abs() < 1e-12);
         assert!(e[2] > e[1]);
         assert_eq!(m.rms_model_error_m, 0.0);
-        assert_eq!(m.peak_torque_nm, [46.0, 23.0]);
+        assert_eq!(m.peak_torque_nm.as_slice(), &[46.0, 23.0]);
         assert_eq!(m.steps, 4);
         assert_eq!(m.diverged_at_s, None);
     }
@@ -177,12 +207,12 @@ mod tests {
     /// A NaN row is never skipped: the largest error, the RMS and the peak torque become NaN.
     #[test]
     fn a_nan_row_poisons_the_maxima_instead_of_vanishing() {
-        let path = SquarePath::paper();
+        let path = paper_path();
         let mut bad = row(1.0, f64::NAN, 0.0, 6.3, -6.3);
-        bad.tau1 = f64::NAN;
+        bad.tau = Joints::from_slice(&[f64::NAN, 0.0]);
         let m = metrics(&[row(0.0, 6.3, -6.3, 6.3, -6.2), bad], &path);
         assert!(m.max_error_m.is_nan() && m.rms_error_m.is_nan(), "{m:?}");
-        assert!(m.peak_torque_nm[0].is_nan());
+        assert!(m.peak_torque_nm.at(0).is_nan());
         assert_eq!(max_nan(1.0, 2.0), 2.0);
         assert!(max_nan(f64::NAN, 2.0).is_nan() && max_nan(2.0, f64::NAN).is_nan());
     }

@@ -6,13 +6,13 @@ use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use sac_adapt::{Fuzzy, Kinematics};
-use sac_scenario::SquarePath;
+use sac_adapt::FuzzyLaw;
 
 use crate::campaign::CampaignMeta;
 use crate::campaign::summary::SortedMetric;
 use crate::limits::CAMPAIGN_FIGURE_POINTS;
 use crate::log::Row;
+use crate::path::TaskPath;
 use crate::run::{ControllerName, Run};
 
 /// DejaVu Sans (free licence, `assets/DejaVuSans-LICENSE.txt`), registered as "sans-serif".
@@ -166,20 +166,22 @@ where
     Ok(())
 }
 
-/// The desired square as a closed polyline.
-fn square(path: &SquarePath<f64>) -> Vec<(f64, f64)> {
-    (0..=4)
-        .map(|k| path.corner(k))
-        .map(|c| (c.x, c.y))
-        .collect()
+/// The axis names of a path's plane: the task axes for two of them, (u, v) in a plane of three.
+fn plane_axes(path: &TaskPath) -> [&'static str; 2] {
+    if path.axes() == 2 {
+        ["x", "y"]
+    } else {
+        ["u", "v"]
+    }
 }
 
-/// `<controller>-path`: the end-effector path against the dashed desired square, and a second
-/// panel magnifying the first corner so that an overshoot of a few centimetres is visible.
+/// `<controller>-path`: the end-effector path against the dashed desired path, in the path's
+/// plane, and a second panel magnifying the first corner of a square (the start of a circle) so
+/// that an overshoot of a few centimetres is visible.
 fn path_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     run: &Run,
-    path: &SquarePath<f64>,
+    path: &TaskPath,
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -187,8 +189,14 @@ where
     root.fill(&WHITE).map_err(err)?;
     let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
     let name = run.controller.label();
-    let actual: Vec<(f64, f64)> = decimate(&run.rows, 6000).map(|r| (r.x, r.y)).collect();
-    let desired = square(path);
+    let [a, b] = plane_axes(path);
+    let (a_desc, b_desc) = (format!("{a} [m]"), format!("{b} [m]"));
+    let in_plane = |r: &Row| {
+        let p = path.to_plane(r.p.as_slice());
+        (p.x, p.y)
+    };
+    let actual: Vec<(f64, f64)> = decimate(&run.rows, 6000).map(in_plane).collect();
+    let desired = path.outline();
     // Equal scales on both axes: one span for both.
     let (x0, x1) = bounds(desired.iter().chain(&actual).map(|p| p.0));
     let (y0, y1) = bounds(desired.iter().chain(&actual).map(|p| p.1));
@@ -199,8 +207,8 @@ where
         &left,
         &Chart {
             title: &title,
-            x_desc: "x [m]",
-            y_desc: "y [m]",
+            x_desc: &a_desc,
+            y_desc: &b_desc,
             x: (cx - span, cx + span),
             y: (cy - span, cy + span),
             lines: vec![
@@ -222,22 +230,25 @@ where
         },
     )?;
     // The zoom: the first corner, wide enough for the largest overshoot or error seen there.
-    let c = path.corner(1);
-    let o = &run.metrics.overshoot_m;
+    let (c, what) = match path.corners() {
+        Some(corners) => (corners.corner(1), "corner"),
+        None => (path.to_plane(path.start().as_slice()), "start"),
+    };
+    let o = run.metrics.overshoot_m.unwrap_or([0.0; 3]);
     let half = (2.0 * o[0].max(o[1]).max(o[2])).clamp(0.05, 2.0);
     let near: Vec<(f64, f64)> = run
         .rows
         .iter()
-        .filter(|r| (r.x - c.x).abs() < 1.5 * half && (r.y - c.y).abs() < 1.5 * half)
-        .map(|r| (r.x, r.y))
+        .map(in_plane)
+        .filter(|p| (p.0 - c.x).abs() < 1.5 * half && (p.1 - c.y).abs() < 1.5 * half)
         .collect();
-    let title = format!("corner ({:.1}, {:.1}) magnified", c.x, c.y);
+    let title = format!("{what} ({:.1}, {:.1}) magnified", c.x, c.y);
     draw_chart(
         &right,
         &Chart {
             title: &title,
-            x_desc: "x [m]",
-            y_desc: "y [m]",
+            x_desc: &a_desc,
+            y_desc: &b_desc,
             x: (c.x - half, c.x + half),
             y: (c.y - half, c.y + half),
             lines: vec![
@@ -260,23 +271,59 @@ where
     )
 }
 
-/// `<controller>-errors`: x and y position errors x_d − x, y_d − y against time.
+/// `<controller>-errors`: the position errors in the path's plane (x_d − x and y_d − y for two
+/// task axes; along u and v for three, and a third panel with the distance from the plane)
+/// against time.
 fn errors_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     runs: &[&Run],
     title: &str,
+    path: &TaskPath,
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
-    let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 / 2);
+    let [a, b] = plane_axes(path);
+    let panels: Vec<DrawingArea<DB, Shift>> = if path.axes() == 2 {
+        let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 / 2);
+        vec![top, bottom]
+    } else {
+        root.split_evenly((3, 1))
+    };
     let t_end = runs
         .iter()
         .filter_map(|r| r.rows.last())
         .map(|r| r.t)
         .fold(0.0, f64::max);
-    for (area, axis, desc) in [(&top, 0, "x_d − x [m]"), (&bottom, 1, "y_d − y [m]")] {
+    // Errors in plane coordinates; for two task axes exactly x_d − x and y_d − y.
+    let error = |r: &Row, panel: usize| match (path.axes(), panel) {
+        (2, 0) => r.pd.at(0) - r.p.at(0),
+        (2, _) => r.pd.at(1) - r.p.at(1),
+        (_, 2) => path.out_of_plane(r.pd.as_slice()) - path.out_of_plane(r.p.as_slice()),
+        (_, k) => {
+            let (d, p) = (
+                path.to_plane(r.pd.as_slice()),
+                path.to_plane(r.p.as_slice()),
+            );
+            if k == 0 { d.x - p.x } else { d.y - p.y }
+        }
+    };
+    let names = [
+        (
+            format!("{a}_d − {a} [m]"),
+            format!("{title}: {a} position error"),
+        ),
+        (
+            format!("{b}_d − {b} [m]"),
+            format!("{title}: {b} position error"),
+        ),
+        (
+            "out of plane [m]".to_string(),
+            format!("{title}: distance from the path's plane"),
+        ),
+    ];
+    for (panel, (area, (desc, t))) in panels.iter().zip(&names).enumerate() {
         let lines: Vec<Line> = runs
             .iter()
             .map(|run| Line {
@@ -284,20 +331,15 @@ where
                 color: color(run.controller),
                 dashed: false,
                 points: decimate(&run.rows, 6000)
-                    .map(|r| (r.t, if axis == 0 { r.xd - r.x } else { r.yd - r.y }))
+                    .map(|r| (r.t, error(r, panel)))
                     .collect(),
             })
             .collect();
         let y = bounds(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
-        let t = if axis == 0 {
-            format!("{title}: x position error")
-        } else {
-            format!("{title}: y position error")
-        };
         draw_chart(
             area,
             &Chart {
-                title: &t,
+                title: t,
                 x_desc: "t [s]",
                 y_desc: desc,
                 x: (0.0, t_end.max(1e-3)),
@@ -326,7 +368,7 @@ macro_rules! render {
 }
 
 /// Writes every figure of `runs` into `dir`: `<c>-path`, `<c>-errors` and `comparison`.
-pub fn write_figures(dir: &Path, runs: &[Run], path: &SquarePath<f64>) -> DrawResult {
+pub fn write_figures(dir: &Path, runs: &[Run], path: &TaskPath) -> DrawResult {
     register_font();
     for run in runs {
         let c = run.controller.as_str();
@@ -340,7 +382,7 @@ pub fn write_figures(dir: &Path, runs: &[Run], path: &SquarePath<f64>) -> DrawRe
             dir,
             format!("{c}-errors"),
             (1400, 900),
-            errors_figure(&[run], run.controller.label())
+            errors_figure(&[run], run.controller.label(), path)
         );
     }
     let all: Vec<&Run> = runs.iter().collect();
@@ -348,23 +390,23 @@ pub fn write_figures(dir: &Path, runs: &[Run], path: &SquarePath<f64>) -> DrawRe
         dir,
         "comparison",
         (1400, 900),
-        errors_figure(&all, "All controllers")
+        errors_figure(&all, "All controllers", path)
     );
     Ok(())
 }
 
 /// The normalized fuzzy system as fuzzy-logic tools show it: the 9 input and 5 output membership
 /// functions, and the input–output curve (exact and table).
-fn membership_figure<DB: DrawingBackend, K: Kinematics<f64>>(
+fn membership_figure<DB: DrawingBackend, const N: usize, const P: usize>(
     root: &DrawingArea<DB, Shift>,
-    fuzzy: &Fuzzy<f64, K>,
+    fuzzy: &FuzzyLaw<f64, N, P>,
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
     let panels = root.split_evenly((1, 3));
-    let fls = fuzzy.law().fls();
+    let fls = fuzzy.fls();
     let grid = |lo: f64, hi: f64| (0..=500).map(move |i| lo + (hi - lo) * f64::from(i) / 500.0);
     let palette = |j: usize| Palette99::pick(j).to_rgba();
     let rgb = |c: RGBAColor| RGBColor(c.0, c.1, c.2);
@@ -400,7 +442,7 @@ where
             color: RGBColor(255, 127, 14),
             dashed: true,
             points: grid(-1.25, 1.25)
-                .map(|x| (x, fuzzy.law().table().eval(x)))
+                .map(|x| (x, fuzzy.table().eval(x)))
                 .collect(),
         },
     ];
@@ -453,9 +495,9 @@ where
 }
 
 /// Writes `fuzzy-membership.png` and `.svg` into `dir`.
-pub fn write_membership_figure<K: Kinematics<f64>>(
+pub fn write_membership_figure<const N: usize, const P: usize>(
     dir: &Path,
-    fuzzy: &Fuzzy<f64, K>,
+    fuzzy: &FuzzyLaw<f64, N, P>,
 ) -> DrawResult {
     register_font();
     render!(

@@ -23,27 +23,28 @@ pub fn table(runs: &[Run], is_paper: bool) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "| controller | overshoot c1 / c2 / c3 [m] | paper's overshoot [m] | RMS error [m] | max error [m] | RMS vs model [m] | peak τ1 / τ2 [N·m] |"
+        "| controller | overshoot c1 / c2 / c3 [m] | paper's overshoot [m] | RMS error [m] | max error [m] | RMS vs model [m] | peak {} [N·m] |",
+        torque_columns(runs)
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for r in runs {
         let m = &r.metrics;
         let _ = writeln!(
             s,
-            "| {}{} | {:.3} / {:.3} / {:.3} | {} | {:.4} | {:.4} | {:.4} | {:.1} / {:.1} |",
+            "| {}{} | {} | {} | {:.4} | {:.4} | {:.4} | {} |",
             r.controller.label(),
             r.metrics
                 .diverged_at_s
                 .map_or(String::new(), |t| format!(" (diverged at {t} s)")),
-            m.overshoot_m[0],
-            m.overshoot_m[1],
-            m.overshoot_m[2],
+            m.overshoot_m.map_or("—".to_string(), |o| format!(
+                "{:.3} / {:.3} / {:.3}",
+                o[0], o[1], o[2]
+            )),
             paper_cell(r, is_paper),
             m.rms_error_m,
             m.max_error_m,
             m.rms_model_error_m,
-            m.peak_torque_nm[0],
-            m.peak_torque_nm[1],
+            joined(m.peak_torque_nm.as_slice(), 1),
         );
     }
     for r in runs {
@@ -84,4 +85,22 @@ pub fn report(scenario: &LoadedScenario, runs: &[Run], steps: u32) -> String {
         scenario.source.text.trim_end()
     );
     s
+}
+
+/// `values` with `digits` decimals, separated by " / ".
+pub fn joined(values: &[f64], digits: usize) -> String {
+    values
+        .iter()
+        .map(|v| format!("{v:.digits$}"))
+        .collect::<Vec<_>>()
+        .join(" / ")
+}
+
+/// "τ1 / τ2 / …", one per joint of the runs' arm.
+fn torque_columns(runs: &[Run]) -> String {
+    let joints = runs.first().map_or(2, |r| r.metrics.peak_torque_nm.len());
+    (1..=joints)
+        .map(|i| format!("τ{i}"))
+        .collect::<Vec<_>>()
+        .join(" / ")
 }

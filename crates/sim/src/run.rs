@@ -9,13 +9,12 @@
 
 use std::fmt;
 
-use sac_adapt::{Controller, DsacGains, FuzzyGains, GainElements};
-use sac_plant::Kinematics;
-use sac_scenario::{ClosedLoop, Sample};
+use sac_adapt::{Channels, Controller, DsacGains, FuzzyGains, GainElements};
+use sac_scenario::{ClosedLoop, Path, Sample};
 
-use crate::inject::{Actuator, Sensor};
+use crate::arm::SimArm;
 use crate::limits::{DIVERGED_Q_DOT_RAD_S, DIVERGED_Q_RAD, DIVERGED_TORQUE_NM};
-use crate::log::Row;
+use crate::log::{Axes, Joints, Row};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::plan::FaultPlan;
 use crate::scenario::Prepared;
@@ -135,28 +134,29 @@ fn raise(max: &mut [f64], values: impl Iterator<Item = f64>) {
     }
 }
 
-impl GainSize for GainElements<f64> {
-    /// P part of the 4 channels, then I part.
-    const ELEMENTS: usize = 8;
+impl<const P: usize> GainSize for GainElements<f64, P> {
+    /// P part of the 2P channels, then I part.
+    const ELEMENTS: usize = 4 * P;
     fn raise_max(&self, max: &mut [f64]) {
         raise(max, self.p.iter().chain(self.i.iter()).copied());
     }
 }
 
-impl GainSize for FuzzyGains<f64> {
-    /// h_i φ_i of the 4 channels.
-    const ELEMENTS: usize = 4;
+impl<const P: usize> GainSize for FuzzyGains<f64, P> {
+    /// h_i φ_i of the 2P channels.
+    const ELEMENTS: usize = 2 * P;
     fn raise_max(&self, max: &mut [f64]) {
         raise(max, self.gain.iter().copied());
     }
 }
 
-impl GainSize for DsacGains<f64> {
-    /// K_e (P, I), then K_x (P, I), then K_u (P, I): 24 elements.
-    const ELEMENTS: usize = 24;
+impl<const P: usize> GainSize for DsacGains<f64, P> {
+    /// K_e (P, I), then K_x (P, I), then K_u (P, I): 12P elements.
+    const ELEMENTS: usize = 12 * P;
     fn raise_max(&self, max: &mut [f64]) {
-        let (e, rest) = max.split_at_mut(8.min(max.len()));
-        let (x, u) = rest.split_at_mut(8.min(rest.len()));
+        let per_gain = 4 * P;
+        let (e, rest) = max.split_at_mut(per_gain.min(max.len()));
+        let (x, u) = rest.split_at_mut(per_gain.min(rest.len()));
         self.e.raise_max(e);
         self.x.raise_max(x);
         self.u.raise_max(u);
@@ -169,43 +169,59 @@ pub trait RowSink {
     fn push(&mut self, row: &Row) -> Result<(), String>;
 }
 
-/// How to run.
-#[derive(Clone, Copy, Debug)]
-pub struct RunOptions<'a> {
+/// How to run, for an arm whose fault plans are `F`.
+#[derive(Debug)]
+pub struct RunOptions<'a, F = FaultPlan> {
     /// The faults to inject (`None`: the plain closed loop of [`ClosedLoop::step`]).
-    pub faults: Option<&'a FaultPlan>,
+    pub faults: Option<&'a F>,
     /// The most rows to keep in memory for figures (0: none).
     pub figure_rows: usize,
 }
 
+impl<F> Clone for RunOptions<'_, F> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<F> Copy for RunOptions<'_, F> {}
+
 /// Why a step counts as diverged: a value not finite or beyond the divergence bounds.
-fn diverged<G>(s: &Sample<f64, G>) -> bool {
+fn diverged<G, const N: usize, const P: usize>(s: &Sample<f64, G, N, P>) -> bool {
     let within = |v: &f64, bound: f64| v.abs() <= bound;
     !(s.arm.q.iter().all(|v| within(v, DIVERGED_Q_RAD))
         && s.arm.q_dot.iter().all(|v| within(v, DIVERGED_Q_DOT_RAD_S))
         && s.out.tau.iter().all(|v| within(v, DIVERGED_TORQUE_NM)))
 }
 
+/// The values of one column of task channels (positions or velocities).
+fn axes<const P: usize>(c: &Channels<f64, P>, column: usize) -> Axes {
+    Axes::from_slice(c.column(column).as_slice())
+}
+
 /// Runs one controller over the prepared scenario: `log` (if any) receives the steps n with
 /// n mod `p.every` = 0. The run stops at its first diverged step. An error is the log's, or a
 /// start the simulated arm cannot reach.
-pub fn simulate<C>(
+pub fn simulate<C, A, const N: usize, const P: usize>(
     controller: &C,
-    p: &Prepared,
+    p: &Prepared<A, N, P>,
     name: ControllerName,
-    options: RunOptions,
+    options: RunOptions<A::Faults>,
     mut log: Option<&mut dyn RowSink>,
 ) -> Result<Run, String>
 where
-    C: Controller<f64>,
+    C: Controller<f64, N, P>,
     C::Gains: GainSize,
+    A: SimArm<N, P>,
 {
     let faults = options.faults;
-    let plant = faults.map_or(&p.arm, |f| &f.plant);
-    let mut sim = ClosedLoop::start(controller, plant, &p.path, p.dt, p.elbow).map_err(|e| {
+    let plant = faults.map_or(&p.arm, |f| A::plant_at(f, 0.0));
+    let start = Path::<f64, P>::sample(&p.path, 0.0).column(0).into_owned();
+    let q0 = plant.start(&start, &p.start).map_err(|e| {
         format!("{name}: the path's start is out of the simulated arm's reach: {e}")
     })?;
-    let mut hooks = faults.map(|f| (f, Sensor::new(f), Actuator::new(f)));
+    let mut sim = ClosedLoop::at_rest(controller, plant, &p.path, p.dt, q0);
+    let mut hooks = faults.map(|f| (f, A::hooks(f)));
     let figure_stride = if options.figure_rows == 0 {
         u32::MAX
     } else {
@@ -222,9 +238,9 @@ where
     for _ in 0..p.steps {
         let s = match &mut hooks {
             None => sim.step(),
-            Some((plan, sensor, actuator)) => {
+            Some((plan, (sensor, actuator))) => {
                 let t = f64::from(sim.n()) * p.dt;
-                sim.set_plant(plan.plant_at(t));
+                sim.set_plant(A::plant_at(plan, t));
                 sim.step_with(|a| sensor.measure(t, a), |tau| actuator.apply(t, tau))
             }
         };
@@ -234,33 +250,21 @@ where
             break;
         }
         // The true end-effector, by the simulated arm's own kinematics.
-        let [[x, y], [x_dot, y_dot]]: [[f64; 2]; 2] =
-            sim.plant().output(&s.arm.q, &s.arm.q_dot).into();
-        let [[xm, ym], [xm_dot, ym_dot]]: [[f64; 2]; 2] = s.out.y_m.into();
-        let [[xd, yd], [xd_dot, yd_dot]]: [[f64; 2]; 2] = s.u_m.into();
+        let y = sim.plant().output(&s.arm.q, &s.arm.q_dot);
         s.out.gains.raise_max(&mut max_abs_gains);
         fault_steps += u64::from(s.out.fault.is_some());
         saturated_steps += u64::from(s.out.saturated);
         let row = Row {
             t,
-            q1: s.arm.q.x,
-            q2: s.arm.q.y,
-            q1_dot: s.arm.q_dot.x,
-            q2_dot: s.arm.q_dot.y,
-            x,
-            y,
-            x_dot,
-            y_dot,
-            xm,
-            ym,
-            xm_dot,
-            ym_dot,
-            xd,
-            yd,
-            xd_dot,
-            yd_dot,
-            tau1: s.out.tau.x,
-            tau2: s.out.tau.y,
+            q: Joints::from_slice(s.arm.q.as_slice()),
+            q_dot: Joints::from_slice(s.arm.q_dot.as_slice()),
+            p: axes(&y, 0),
+            p_dot: axes(&y, 1),
+            pm: axes(&s.out.y_m, 0),
+            pm_dot: axes(&s.out.y_m, 1),
+            pd: axes(&s.u_m, 0),
+            pd_dot: axes(&s.u_m, 1),
+            tau: Joints::from_slice(s.out.tau.as_slice()),
         };
         acc.push(&row);
         if let Some(log) = log.as_deref_mut().filter(|_| s.n % every == 0) {
@@ -282,7 +286,10 @@ where
 }
 
 /// The controllers `names` that the scenario configures, in the order given.
-pub fn configured(p: &Prepared, names: &[ControllerName]) -> Vec<ControllerName> {
+pub fn configured<A: SimArm<N, P>, const N: usize, const P: usize>(
+    p: &Prepared<A, N, P>,
+    names: &[ControllerName],
+) -> Vec<ControllerName> {
     names
         .iter()
         .copied()
@@ -295,10 +302,10 @@ pub fn configured(p: &Prepared, names: &[ControllerName]) -> Vec<ControllerName>
 }
 
 /// Runs controller `name` if the scenario configures it (`None` otherwise).
-pub fn simulate_named(
-    p: &Prepared,
+pub fn simulate_named<A: SimArm<N, P>, const N: usize, const P: usize>(
+    p: &Prepared<A, N, P>,
     name: ControllerName,
-    options: RunOptions,
+    options: RunOptions<A::Faults>,
     log: Option<&mut dyn RowSink>,
 ) -> Option<Result<Run, String>> {
     match name {
@@ -310,7 +317,10 @@ pub fn simulate_named(
 
 /// Runs the named controllers the scenario configures, in the order given, with its `[faults]`,
 /// keeping up to [`FIGURE_ROWS`](crate::limits::FIGURE_ROWS) rows each and writing no log.
-pub fn run_all(p: &Prepared, names: &[ControllerName]) -> Result<Vec<Run>, String> {
+pub fn run_all<A: SimArm<N, P>, const N: usize, const P: usize>(
+    p: &Prepared<A, N, P>,
+    names: &[ControllerName],
+) -> Result<Vec<Run>, String> {
     let options = RunOptions {
         faults: p.faults.as_ref(),
         figure_rows: crate::limits::FIGURE_ROWS,

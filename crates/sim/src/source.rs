@@ -258,3 +258,46 @@ mod tests {
         assert!(toml::from_str::<Two>("v = [1.0, \"a\"]").is_err());
     }
 }
+
+/// An array of at most `CAP` numbers in a scenario file whose length depends on the robot (a
+/// gain array of 2P channels, a `q0` of N joints): kept inline (`Copy`); a longer array is an
+/// error that says the most allowed, and the exact length is checked where the robot is known.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Upto<const CAP: usize> {
+    len: usize,
+    values: [f64; CAP],
+}
+
+impl<const CAP: usize> Upto<CAP> {
+    /// The numbers as written.
+    pub fn as_slice(&self) -> &[f64] {
+        self.values.get(..self.len).unwrap_or(&[])
+    }
+}
+
+impl<'de, const CAP: usize> Deserialize<'de> for Upto<CAP> {
+    fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct AtMost<const CAP: usize>;
+        impl<'de, const CAP: usize> Visitor<'de> for AtMost<CAP> {
+            type Value = Upto<CAP>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, "an array of at most {CAP} numbers")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+                let mut out = Upto {
+                    len: 0,
+                    values: [0.0; CAP],
+                };
+                while let Some(v) = seq.next_element::<f64>()? {
+                    let slot = out.values.get_mut(out.len).ok_or_else(|| {
+                        de::Error::custom(format!("expected an array of at most {CAP} numbers"))
+                    })?;
+                    *slot = v;
+                    out.len += 1;
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_seq(AtMost::<CAP>)
+    }
+}

@@ -135,11 +135,12 @@ fn finite(v: f64) -> Option<f64> {
 /// The result of `run` against the bound `bound_m`.
 pub fn result_of(run: &Run, bound_m: f64) -> ControllerResult {
     let m = &run.metrics;
-    let overshoot = m.overshoot_m.iter().copied().fold(0.0, f64::max);
+    let overshoots = m.overshoot_m.iter().flatten();
+    let overshoot = overshoots.clone().copied().fold(0.0, f64::max);
     let all_finite = !run.diverged()
         && m.rms_error_m.is_finite()
         && m.max_error_m.is_finite()
-        && m.overshoot_m.iter().all(|o| o.is_finite());
+        && overshoots.clone().all(|o| o.is_finite());
     ControllerResult {
         controller: run.controller.as_str().to_string(),
         rms_error_m: finite(m.rms_error_m).filter(|_| all_finite),

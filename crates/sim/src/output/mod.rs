@@ -7,15 +7,14 @@ use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
 
-use sac_adapt::{Fuzzy, Kinematics};
+use sac_adapt::FuzzyLaw;
 
 use crate::campaign::summary::{CampaignSummary, RUNS_CSV_HEADER, SummaryBuilder, runs_csv_lines};
 use crate::campaign::{CampaignMeta, RunRecord};
-use crate::log::Row;
+use crate::log::{Layout, Row};
 use crate::run::{RowSink, Run};
 
-/// A controller's CSV log, streamed to disk row by row (header
-/// [`CSV_HEADER`](crate::log::CSV_HEADER)).
+/// A controller's CSV log, streamed to disk row by row (header [`Layout::header`]).
 #[derive(Debug)]
 pub struct CsvLog {
     w: csv::Writer<BufWriter<File>>,
@@ -23,12 +22,17 @@ pub struct CsvLog {
 }
 
 impl CsvLog {
-    /// Creates the file.
-    pub fn create(path: &Path) -> Result<Self, String> {
+    /// Creates the file and writes the header of rows shaped as `layout`.
+    pub fn create(path: &Path, layout: &Layout) -> Result<Self, String> {
         let file =
             File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(BufWriter::with_capacity(1 << 16, file));
+        w.write_record(layout.header().split(','))
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         Ok(Self {
-            w: csv::Writer::from_writer(BufWriter::with_capacity(1 << 16, file)),
+            w,
             path: path.display().to_string(),
         })
     }
@@ -72,15 +76,15 @@ pub const FUZZY_CURVE_POINTS: usize = 1001;
 
 /// `fuzzy-curves.csv` (`input,exact,table`): the normalized fuzzy system's output against its
 /// normalized input, exact and from the table, at [`FUZZY_CURVE_POINTS`] evenly spaced inputs.
-pub fn write_fuzzy_curves<K: Kinematics<f64>>(
+pub fn write_fuzzy_curves<const N: usize, const P: usize>(
     path: &Path,
-    fuzzy: &Fuzzy<f64, K>,
+    fuzzy: &FuzzyLaw<f64, N, P>,
 ) -> io::Result<()> {
     let mut w = csv::Writer::from_path(path)?;
     w.write_record(["input", "exact", "table"])?;
     for i in 0..FUZZY_CURVE_POINTS {
         let x = -1.25 + 2.5 * i as f64 / (FUZZY_CURVE_POINTS - 1) as f64;
-        let (exact, table) = (fuzzy.law().fls().exact(x), fuzzy.law().table().eval(x));
+        let (exact, table) = (fuzzy.fls().exact(x), fuzzy.table().eval(x));
         w.write_record([x.to_string(), exact.to_string(), table.to_string()])?;
     }
     w.flush()

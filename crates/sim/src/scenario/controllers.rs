@@ -4,14 +4,17 @@
 use sac_adapt::{
     Dmsac, DmsacParams, Dsac, DsacParams, Evaluation, Fuzzy, FuzzyParams, Limits, TrackingParams,
 };
-use sac_plant::{ParamError, TwoLinkArm};
+use sac_plant::ParamError;
 use serde::Deserialize;
 
 use super::faults::FaultsSection;
 use super::{Bounds, ScenarioError, Source, param_error};
+use crate::arm::SimArm;
 use crate::limits::{MAX_INPUT_RANGE, MAX_OMEGA_N, MAX_OMEGA_N_DT, MAX_SIGMA, MAX_WEIGHT, ZETA};
-use crate::plan::FaultPlan;
-use crate::source::Fixed;
+use crate::source::Upto;
+
+/// A gain array of a controller section: 2P numbers, `[positions..., velocities...]`.
+pub type GainArray = Upto<{ 2 * crate::log::MAX_AXES }>;
 
 /// `[reference_model]`
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -28,15 +31,15 @@ pub struct ReferenceModelSection {
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct DsacSection {
-    pub gamma_pe: Fixed<4>,
-    pub gamma_ie: Fixed<4>,
-    pub sigma_e: Fixed<4>,
-    pub gamma_px: Fixed<4>,
-    pub gamma_ix: Fixed<4>,
-    pub sigma_x: Fixed<4>,
-    pub gamma_pu: Fixed<4>,
-    pub gamma_iu: Fixed<4>,
-    pub sigma_u: Fixed<4>,
+    pub gamma_pe: GainArray,
+    pub gamma_ie: GainArray,
+    pub sigma_e: GainArray,
+    pub gamma_px: GainArray,
+    pub gamma_ix: GainArray,
+    pub sigma_x: GainArray,
+    pub gamma_pu: GainArray,
+    pub gamma_iu: GainArray,
+    pub sigma_u: GainArray,
     /// Optional: add the arm model's gravity torque g(q) to τ (default false).
     pub gravity_feedforward: Option<bool>,
     /// Optional: k ≥ 0, damping of a redundant arm's self-motion (default 0: none).
@@ -48,9 +51,9 @@ pub struct DsacSection {
 #[serde(deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct DmsacSection {
-    pub gamma_pe: Fixed<4>,
-    pub gamma_ie: Fixed<4>,
-    pub sigma_e: Fixed<4>,
+    pub gamma_pe: GainArray,
+    pub gamma_ie: GainArray,
+    pub sigma_e: GainArray,
     /// Optional: add the arm model's gravity torque g(q) to τ (default false).
     pub gravity_feedforward: Option<bool>,
     /// Optional: k ≥ 0, damping of a redundant arm's self-motion (default 0: none).
@@ -62,9 +65,9 @@ pub struct DmsacSection {
 #[serde(deny_unknown_fields)]
 pub struct FuzzySection {
     /// Half widths of the input universes (m, m, m/s, m/s): g_i = 1 / input_range_i.
-    pub input_range: Fixed<4>,
+    pub input_range: GainArray,
     /// The output scaling gains h_i.
-    pub output_scale: Fixed<4>,
+    pub output_scale: GainArray,
     /// Optional: `"exact"` or `"table"` (default).
     pub evaluation: Option<Evaluation>,
     /// Optional: add the arm model's gravity torque g(q) to τ (default false).
@@ -74,21 +77,22 @@ pub struct FuzzySection {
 }
 
 /// What every controller shares, validated once: the sample time, the reference model and the
-/// limits (`[faults] torque_limit`, `gain_limit`).
+/// limits (`[faults] torque_limit`, `gain_limit`), for an arm of N joints.
 #[derive(Clone, Copy, Debug)]
-pub struct TrackingContext<'a> {
+pub struct TrackingContext<'a, const N: usize = 2> {
     src: &'a Source,
-    tracking: TrackingParams<f64>,
+    tracking: TrackingParams<f64, N>,
 }
 
-impl<'a> TrackingContext<'a> {
-    /// Checks the reference model (ω_n, ζ and ω_n · dt) and gathers the limits.
+impl<'a, const N: usize> TrackingContext<'a, N> {
+    /// Checks the reference model (ω_n, ζ and ω_n · dt) and gathers the limits: the plan's
+    /// per-joint `torque_limit`, `[faults] gain_limit`.
     pub fn new(
         src: &'a Source,
         dt: f64,
         model: &ReferenceModelSection,
         faults: Option<&FaultsSection>,
-        plan: Option<&FaultPlan>,
+        torque_limit: Option<[f64; N]>,
     ) -> Result<Self, ScenarioError> {
         let sec = "reference_model";
         Bounds::positive(MAX_OMEGA_N, "rad/s").check(src, sec, "omega_n", &[model.omega_n])?;
@@ -104,9 +108,7 @@ impl<'a> TrackingContext<'a> {
             ));
         }
         let limits = Limits {
-            torque: plan
-                .and_then(|p| p.torque_limit)
-                .unwrap_or(Limits::none().torque),
+            torque: torque_limit.unwrap_or(Limits::none().torque),
             gain: faults.and_then(|f| f.gain_limit).unwrap_or(f64::INFINITY),
         };
         let tracking = TrackingParams {
@@ -125,7 +127,7 @@ impl<'a> TrackingContext<'a> {
         section: &str,
         gravity_feedforward: Option<bool>,
         nullspace_damping: Option<f64>,
-    ) -> Result<TrackingParams<f64>, ScenarioError> {
+    ) -> Result<TrackingParams<f64, N>, ScenarioError> {
         let damping = nullspace_damping.unwrap_or(0.0);
         Bounds::non_negative(MAX_WEIGHT, "N·m·s").check(
             self.src,
@@ -159,33 +161,55 @@ impl<'a> TrackingContext<'a> {
     fn check_weights(
         &self,
         section: &str,
-        gammas: &[(&str, &Fixed<4>)],
-        sigmas: &[(&str, &Fixed<4>)],
+        gammas: &[(&str, &GainArray)],
+        sigmas: &[(&str, &GainArray)],
     ) -> Result<(), ScenarioError> {
         for (key, v) in gammas {
-            Bounds::non_negative(MAX_WEIGHT, "").check(self.src, section, key, &v.0)?;
+            Bounds::non_negative(MAX_WEIGHT, "").check(self.src, section, key, v.as_slice())?;
         }
         for (key, v) in sigmas {
-            Bounds::non_negative(MAX_SIGMA, "1/s").check(self.src, section, key, &v.0)?;
+            Bounds::non_negative(MAX_SIGMA, "1/s").check(self.src, section, key, v.as_slice())?;
         }
         Ok(())
     }
-}
 
-/// A scenario file's 2P channel values `[positions..., velocities...]` as the controllers'
-/// parameters hold them, `[positions, velocities]`.
-fn channels<const P2: usize>(v: &Fixed<P2>) -> [[f64; 2]; 2] {
-    let c = |i: usize| v.0.get(i).copied().unwrap_or(f64::NAN);
-    [[c(0), c(1)], [c(2), c(3)]]
+    /// `section`'s `key`, 2P channel values `[positions..., velocities...]`, as the controllers'
+    /// parameters hold them, `[positions, velocities]`.
+    fn channels<const P: usize>(
+        &self,
+        section: &str,
+        key: &str,
+        v: &GainArray,
+    ) -> Result<[[f64; P]; 2], ScenarioError> {
+        let v = v.as_slice();
+        if v.len() != 2 * P {
+            return Err(self.src.error(
+                section,
+                key,
+                format!(
+                    "has {} values; with {P} task axes every channel array has {} \
+                     ([positions..., velocities...])",
+                    v.len(),
+                    2 * P
+                ),
+            ));
+        }
+        let c = |i: usize| v.get(i).copied().unwrap_or(f64::NAN);
+        Ok([
+            core::array::from_fn(c),
+            core::array::from_fn(|i| c(P + i)),
+        ])
+    }
 }
 
 impl DsacSection {
     /// DSAC on `arm`'s kinematics.
-    pub fn build(
+    pub fn build<A: SimArm<N, P>, const N: usize, const P: usize>(
         &self,
-        ctx: &TrackingContext,
-        arm: TwoLinkArm<f64>,
-    ) -> Result<Dsac<f64, TwoLinkArm<f64>>, ScenarioError> {
+        ctx: &TrackingContext<N>,
+        arm: A,
+    ) -> Result<Dsac<f64, A, N, P>, ScenarioError> {
+        let sec = "dsac";
         ctx.check_weights(
             "dsac",
             &[
@@ -203,16 +227,16 @@ impl DsacSection {
             ],
         )?;
         DsacParams {
-            tracking: ctx.params("dsac", self.gravity_feedforward, self.nullspace_damping)?,
-            gamma_pe: channels(&self.gamma_pe),
-            gamma_ie: channels(&self.gamma_ie),
-            sigma_e: channels(&self.sigma_e),
-            gamma_px: channels(&self.gamma_px),
-            gamma_ix: channels(&self.gamma_ix),
-            sigma_x: channels(&self.sigma_x),
-            gamma_pu: channels(&self.gamma_pu),
-            gamma_iu: channels(&self.gamma_iu),
-            sigma_u: channels(&self.sigma_u),
+            tracking: ctx.params(sec, self.gravity_feedforward, self.nullspace_damping)?,
+            gamma_pe: ctx.channels(sec, "gamma_pe", &self.gamma_pe)?,
+            gamma_ie: ctx.channels(sec, "gamma_ie", &self.gamma_ie)?,
+            sigma_e: ctx.channels(sec, "sigma_e", &self.sigma_e)?,
+            gamma_px: ctx.channels(sec, "gamma_px", &self.gamma_px)?,
+            gamma_ix: ctx.channels(sec, "gamma_ix", &self.gamma_ix)?,
+            sigma_x: ctx.channels(sec, "sigma_x", &self.sigma_x)?,
+            gamma_pu: ctx.channels(sec, "gamma_pu", &self.gamma_pu)?,
+            gamma_iu: ctx.channels(sec, "gamma_iu", &self.gamma_iu)?,
+            sigma_u: ctx.channels(sec, "sigma_u", &self.sigma_u)?,
         }
         .build(arm)
         .map_err(|e| ctx.error("dsac", e))
@@ -221,21 +245,22 @@ impl DsacSection {
 
 impl DmsacSection {
     /// DMSAC on `arm`'s kinematics.
-    pub fn build(
+    pub fn build<A: SimArm<N, P>, const N: usize, const P: usize>(
         &self,
-        ctx: &TrackingContext,
-        arm: TwoLinkArm<f64>,
-    ) -> Result<Dmsac<f64, TwoLinkArm<f64>>, ScenarioError> {
+        ctx: &TrackingContext<N>,
+        arm: A,
+    ) -> Result<Dmsac<f64, A, N, P>, ScenarioError> {
+        let sec = "dmsac";
         ctx.check_weights(
             "dmsac",
             &[("gamma_pe", &self.gamma_pe), ("gamma_ie", &self.gamma_ie)],
             &[("sigma_e", &self.sigma_e)],
         )?;
         DmsacParams {
-            tracking: ctx.params("dmsac", self.gravity_feedforward, self.nullspace_damping)?,
-            gamma_pe: channels(&self.gamma_pe),
-            gamma_ie: channels(&self.gamma_ie),
-            sigma_e: channels(&self.sigma_e),
+            tracking: ctx.params(sec, self.gravity_feedforward, self.nullspace_damping)?,
+            gamma_pe: ctx.channels(sec, "gamma_pe", &self.gamma_pe)?,
+            gamma_ie: ctx.channels(sec, "gamma_ie", &self.gamma_ie)?,
+            sigma_e: ctx.channels(sec, "sigma_e", &self.sigma_e)?,
         }
         .build(arm)
         .map_err(|e| ctx.error("dmsac", e))
@@ -244,28 +269,28 @@ impl DmsacSection {
 
 impl FuzzySection {
     /// The fuzzy controller on `arm`'s kinematics.
-    pub fn build(
+    pub fn build<A: SimArm<N, P>, const N: usize, const P: usize>(
         &self,
-        ctx: &TrackingContext,
-        arm: TwoLinkArm<f64>,
-    ) -> Result<Fuzzy<f64, TwoLinkArm<f64>>, ScenarioError> {
+        ctx: &TrackingContext<N>,
+        arm: A,
+    ) -> Result<Fuzzy<f64, A, N, P>, ScenarioError> {
         let sec = "fuzzy";
         Bounds::positive(MAX_INPUT_RANGE, "").check(
             ctx.src,
             sec,
             "input_range",
-            &self.input_range.0,
+            self.input_range.as_slice(),
         )?;
         Bounds::non_negative(MAX_WEIGHT, "").check(
             ctx.src,
             sec,
             "output_scale",
-            &self.output_scale.0,
+            self.output_scale.as_slice(),
         )?;
         FuzzyParams {
             tracking: ctx.params(sec, self.gravity_feedforward, self.nullspace_damping)?,
-            input_range: channels(&self.input_range),
-            output_scale: channels(&self.output_scale),
+            input_range: ctx.channels(sec, "input_range", &self.input_range)?,
+            output_scale: ctx.channels(sec, "output_scale", &self.output_scale)?,
             evaluation: self.evaluation.unwrap_or_default(),
         }
         .build(arm)

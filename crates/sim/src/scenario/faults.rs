@@ -1,14 +1,15 @@
 //! `[faults]` and `[faults.plant]`, validated into a [`FaultPlan`].
 
 use sac_plant::{ArmParams, TwoLinkArm};
-use sac_scenario::SquarePath;
 use serde::Deserialize;
 
 use super::plant::build_arm;
+use super::trajectory::out_of_reach;
 use super::{Bounds, ScenarioError, Source};
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_FREQUENCY_HZ, MAX_GAIN_LIMIT, MAX_MASS_KG, MAX_NOISE_STD, MAX_TORQUE_NM,
 };
+use crate::path::TaskPath;
 use crate::plan::FaultPlan;
 use crate::source::Fixed;
 
@@ -80,7 +81,7 @@ impl FaultsSection {
         &self,
         src: &Source,
         arm: &TwoLinkArm<f64>,
-        path: &SquarePath<f64>,
+        path: &TaskPath,
         steps: u32,
     ) -> Result<FaultPlan, ScenarioError> {
         let sec = "faults";
@@ -161,13 +162,13 @@ impl FaultsSection {
         });
         let simulated = overrides.apply(arm.params());
         let plant = build_arm(src, "faults.plant", simulated)?;
-        path.check_reach(plant.params().length).map_err(|e| {
-            src.error(
+        if let Some((_, problem)) = out_of_reach(path, &plant) {
+            return Err(src.error(
                 "faults.plant",
                 "length",
-                format!("the simulated arm cannot follow the path: {e}"),
-            )
-        })?;
+                format!("the simulated arm cannot follow the path: {problem}"),
+            ));
+        }
         // The payload keeps every parameter in range (its centre of mass stays on the link); a
         // failure here can only be the payload's own.
         plan.with_plant(simulated, payload_mass, payload_time)

@@ -43,9 +43,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use sac_adapt::{Dmsac, Dsac, Fuzzy};
-use sac_plant::{Elbow, ParamError, TwoLinkArm};
-use sac_scenario::SquarePath;
+use sac_plant::{ParamError, TwoLinkArm};
 use serde::Deserialize;
+
+use crate::arm::SimArm;
+use crate::log::Layout;
+use crate::path::TaskPath;
 
 use crate::limits::{CSV_BYTES_PER_ROW, MAX_CSV_BYTES};
 use crate::plan::FaultPlan;
@@ -105,33 +108,37 @@ pub struct LoadedScenario {
 }
 
 /// Everything a run needs, validated: the plant, the path, the controllers.
+/// A scenario validated into what its runs need, for an arm `A` of N joints tracked along P
+/// task axes (by default the paper's two-link arm).
 #[derive(Clone, Debug)]
-pub struct Prepared {
-    /// The simulated arm (the controllers use the same kinematics).
-    pub arm: TwoLinkArm<f64>,
-    /// The elbow sign.
-    pub elbow: Elbow,
+pub struct Prepared<A: SimArm<N, P> = TwoLinkArm<f64>, const N: usize = 2, const P: usize = 2> {
+    /// The arm: the controllers' model, and the simulated plant unless `[faults]` changes it.
+    pub arm: A,
+    /// How the start configuration is found (the paper's elbow; a URDF robot's `q0`).
+    pub start: A::Start,
     /// The desired path.
-    pub path: SquarePath<f64>,
-    /// Sample time \[s\].
+    pub path: TaskPath,
+    /// The shape of the CSV rows (joints, task axes).
+    pub layout: Layout,
+    /// Controller and plant sample time \[s\].
     pub dt: f64,
-    /// Steps in a run: round(duration / dt) + 1.
+    /// Steps of a run.
     pub steps: u32,
-    /// The CSV logs keep the steps n with n mod `every` = 0.
+    /// The CSV logs keep every `every`-th step.
     pub every: u32,
-    /// DSAC, if the scenario has `[dsac]`.
-    pub dsac: Option<Dsac<f64, TwoLinkArm<f64>>>,
-    /// DMSAC, if the scenario has `[dmsac]`.
-    pub dmsac: Option<Dmsac<f64, TwoLinkArm<f64>>>,
-    /// The fuzzy controller, if the scenario has `[fuzzy]`.
-    pub fuzzy: Option<Fuzzy<f64, TwoLinkArm<f64>>>,
-    /// The faults to inject, if the scenario has `[faults]`.
-    pub faults: Option<FaultPlan>,
-    /// The campaign's distributions, if the scenario has `[campaign]`.
+    /// `[dsac]`, if present.
+    pub dsac: Option<Dsac<f64, A, N, P>>,
+    /// `[dmsac]`, if present.
+    pub dmsac: Option<Dmsac<f64, A, N, P>>,
+    /// `[fuzzy]`, if present.
+    pub fuzzy: Option<Fuzzy<f64, A, N, P>>,
+    /// `[faults]`, if present.
+    pub faults: Option<A::Faults>,
+    /// `[campaign]`, if present.
     pub campaign: Option<CampaignSpec>,
 }
 
-impl Prepared {
+impl<A: SimArm<N, P>, const N: usize, const P: usize> Prepared<A, N, P> {
     /// Rows each CSV log will hold.
     pub fn logged_rows(&self) -> u64 {
         u64::from(self.steps).div_ceil(u64::from(self.every.max(1)))
@@ -206,7 +213,8 @@ impl LoadedScenario {
         let s = &self.scenario;
         let timing = s.sim.validate(src, s.output.as_ref())?;
         let (arm, elbow) = s.plant.validate(src)?;
-        let path = s.trajectory.validate(src, &arm)?;
+        let path = s.trajectory.validate(src, 2)?;
+        s.trajectory.check_reach(src, &path, &arm)?;
         let faults = s
             .faults
             .as_ref()
@@ -222,12 +230,13 @@ impl LoadedScenario {
             timing.dt,
             &s.reference_model,
             s.faults.as_ref(),
-            faults.as_ref(),
+            faults.as_ref().and_then(|f| f.torque_limit),
         )?;
         Ok(Prepared {
             arm,
-            elbow,
+            start: elbow,
             path,
+            layout: Layout::paper(),
             dt: timing.dt,
             steps: timing.steps,
             every: timing.every,
@@ -253,9 +262,9 @@ impl LoadedScenario {
 
     /// Refuses a run of `controllers` controllers whose CSV logs would exceed
     /// [`MAX_CSV_BYTES`], with the estimate and the `[output] every` that would fit.
-    pub fn check_output_size(
+    pub fn check_output_size<A: SimArm<N, P>, const N: usize, const P: usize>(
         &self,
-        prepared: &Prepared,
+        prepared: &Prepared<A, N, P>,
         controllers: usize,
     ) -> Result<(), ScenarioError> {
         let bytes = prepared

@@ -1,0 +1,200 @@
+//! The desired path of a scenario along its P task axes (P = 2 or 3): a square or a circle
+//! (`sac-scenario`'s [`SquarePath`] and [`CirclePath`]) drawn in a plane of the task space.
+//!
+//! For P = 2 the plane is the task space itself and the shape is used as it is, so the paper's
+//! commands are `SquarePath::sample`'s, bit for bit. For P = 3 the shape is drawn about the
+//! origin of its plane's coordinates (a, b) and placed at `center + a u + b v`, with u ("right")
+//! and v ("up") orthonormal.
+
+use nalgebra::{SVector, Vector2, Vector3};
+use sac_adapt::Channels;
+use sac_scenario::{CirclePath, Path, SquarePath};
+
+use crate::log::Axes;
+
+/// The shape of a path, in its plane's coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// A square tracked at constant speed (the paper's).
+    Square(SquarePath<f64>),
+    /// A circle tracked at constant speed.
+    Circle(CirclePath<f64>),
+}
+
+impl Shape {
+    fn sample(&self, t: f64) -> Channels<f64> {
+        match self {
+            Shape::Square(s) => s.sample(t),
+            Shape::Circle(c) => c.sample(t),
+        }
+    }
+}
+
+/// A plane of a three-axis task space: its origin and two orthonormal directions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// Where the shape's origin goes \[m\].
+    pub center: Vector3<f64>,
+    /// The plane's "right" \[unit\].
+    pub u: Vector3<f64>,
+    /// The plane's "up" \[unit, ⟂ u\].
+    pub v: Vector3<f64>,
+}
+
+/// A desired path along P task axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskPath {
+    shape: Shape,
+    /// `None` for P = 2 (the shape is in the task coordinates), the plane for P = 3.
+    plane: Option<Plane>,
+}
+
+/// The corners of a square path for the overshoot metric: in plane coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Corners<'a> {
+    square: &'a SquarePath<f64>,
+}
+
+impl Corners<'_> {
+    /// The time on each side \[s\].
+    pub fn side_time(&self) -> f64 {
+        self.square.side_time()
+    }
+
+    /// Corner k (plane coordinates).
+    pub fn corner(&self, k: usize) -> Vector2<f64> {
+        self.square.corner(k)
+    }
+
+    /// The direction of the side that arrives at corner k (unit, plane coordinates).
+    pub fn incoming(&self, k: usize) -> Vector2<f64> {
+        self.square.side_velocity(k + 3).normalize()
+    }
+}
+
+impl TaskPath {
+    /// A path in the two task axes themselves.
+    pub fn planar(shape: Shape) -> Self {
+        Self { shape, plane: None }
+    }
+
+    /// A path in `plane` of a three-axis task space (the shape drawn about (0, 0)).
+    pub fn in_plane(shape: Shape, plane: Plane) -> Self {
+        Self {
+            shape,
+            plane: Some(plane),
+        }
+    }
+
+    /// The number of task axes, P.
+    pub fn axes(&self) -> usize {
+        if self.plane.is_some() { 3 } else { 2 }
+    }
+
+    /// The shape.
+    pub fn shape(&self) -> &Shape {
+        &self.shape
+    }
+
+    /// The square, when the shape is one.
+    pub fn square(&self) -> Option<&SquarePath<f64>> {
+        match &self.shape {
+            Shape::Square(s) => Some(s),
+            Shape::Circle(_) => None,
+        }
+    }
+
+    /// The square's corners, when the shape is a square.
+    pub fn corners(&self) -> Option<Corners<'_>> {
+        match &self.shape {
+            Shape::Square(square) => Some(Corners { square }),
+            Shape::Circle(_) => None,
+        }
+    }
+
+    /// The command at `t`: positions and velocities along the task axes.
+    pub fn sample_axes(&self, t: f64) -> (Axes, Axes) {
+        let s = self.shape.sample(t);
+        match &self.plane {
+            None => (
+                Axes::from_slice(s.column(0).as_slice()),
+                Axes::from_slice(s.column(1).as_slice()),
+            ),
+            Some(plane) => {
+                let (p, v) = (
+                    plane.place(&s.column(0).into_owned()),
+                    plane.turn(&s.column(1).into_owned()),
+                );
+                (
+                    Axes::from_slice(p.as_slice()),
+                    Axes::from_slice(v.as_slice()),
+                )
+            }
+        }
+    }
+
+    /// The start point (the command at t = 0).
+    pub fn start(&self) -> Axes {
+        self.sample_axes(0.0).0
+    }
+
+    /// A task-space point in the plane's coordinates (a, b): for P = 2 the point itself.
+    pub fn to_plane(&self, p: &[f64]) -> Vector2<f64> {
+        let at = |i: usize| p.get(i).copied().unwrap_or(f64::NAN);
+        match &self.plane {
+            None => Vector2::new(at(0), at(1)),
+            Some(plane) => {
+                let d = Vector3::new(at(0), at(1), at(2)) - plane.center;
+                Vector2::new(d.dot(&plane.u), d.dot(&plane.v))
+            }
+        }
+    }
+
+    /// A task-space point's signed distance from the plane along u × v \[m\] (0 for P = 2).
+    pub fn out_of_plane(&self, p: &[f64]) -> f64 {
+        let at = |i: usize| p.get(i).copied().unwrap_or(f64::NAN);
+        match &self.plane {
+            None => 0.0,
+            Some(plane) => {
+                (Vector3::new(at(0), at(1), at(2)) - plane.center).dot(&plane.u.cross(&plane.v))
+            }
+        }
+    }
+
+    /// The desired shape as a closed polyline in plane coordinates.
+    pub fn outline(&self) -> Vec<(f64, f64)> {
+        match &self.shape {
+            Shape::Square(s) => (0..=4).map(|k| s.corner(k)).map(|c| (c.x, c.y)).collect(),
+            Shape::Circle(c) => (0..=360)
+                .map(|i| {
+                    let a = f64::from(i).to_radians();
+                    let p = c.center() + Vector2::new(a.cos(), a.sin()) * c.radius();
+                    (p.x, p.y)
+                })
+                .collect(),
+        }
+    }
+}
+
+impl Plane {
+    /// The task-space point of plane coordinates (a, b).
+    fn place(&self, ab: &Vector2<f64>) -> Vector3<f64> {
+        self.center + self.u * ab.x + self.v * ab.y
+    }
+
+    /// The task-space direction of a plane vector.
+    fn turn(&self, ab: &Vector2<f64>) -> Vector3<f64> {
+        self.u * ab.x + self.v * ab.y
+    }
+}
+
+impl<const P: usize> Path<f64, P> for TaskPath {
+    /// For P = 2 without a plane, the shape's own command (bit for bit); otherwise the command
+    /// placed in the plane. (A `TaskPath` is only ever built for its own P.)
+    #[inline]
+    fn sample(&self, t: f64) -> Channels<f64, P> {
+        let (p, v) = self.sample_axes(t);
+        let column = |a: &Axes| SVector::<f64, P>::from_fn(|i, _| a.at(i));
+        Channels::from_columns(&[column(&p), column(&v)])
+    }
+}
