@@ -34,6 +34,7 @@ pub mod output;
 pub mod plan;
 pub mod plot;
 pub mod report;
+pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod source;

@@ -1,0 +1,3 @@
+//! Robots described in files: serial chains loaded from URDF ([`urdf`]).
+
+pub mod urdf;
