@@ -1,5 +1,5 @@
-//! The URDF loader against hand calculations: rotated joints, fixed-joint merging, and every
-//! rejected URDF with its key and line.
+//! The URDF loader against hand calculations: rotated joints, fixed-joint merging, the shipped
+//! robots, and every rejected URDF with its key and line.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -7,10 +7,10 @@
     clippy::panic
 )]
 
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::{Matrix3, SVector, Vector3};
-use sac_sim::robot::urdf::{UrdfError, UrdfOptions, UrdfRobot};
+use sac_sim::robot::urdf::{SHIPPED, UrdfError, UrdfOptions, UrdfRobot, shipped};
 
 // ---------------------------------------------------------------------------------------------
 // Hand-written rotations (independent of the loader and of sac-plant).
@@ -302,6 +302,201 @@ fn fixed_joints_merge_into_the_same_dynamics_as_the_hand_merged_robot() {
             tip < 1e-12 && m < 1e-12 && g < 1e-12,
             "q = {q:?}: {tip:e} {m:e} {g:e}"
         );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The shipped robots.
+
+#[test]
+fn every_shipped_robot_builds_its_chain() {
+    let tips = [
+        ("planar3", "tool", 3),
+        ("puma560", "link6", 3),
+        ("panda", "panda_link8", 7),
+    ];
+    assert_eq!(SHIPPED.len(), tips.len());
+    for (name, tip, dof) in tips {
+        let text = shipped(name).unwrap();
+        let on_disk =
+            std::fs::read_to_string(format!("{}/robots/{name}.urdf", env!("CARGO_MANIFEST_DIR")))
+                .unwrap();
+        assert_eq!(text, on_disk);
+        let robot = UrdfRobot::parse(text, &UrdfOptions::new(tip)).unwrap();
+        assert_eq!(robot.name, name);
+        assert_eq!(robot.dof(), dof, "{name}");
+        let g = [0.0, 0.0, -9.81];
+        match dof {
+            3 => drop(robot.chain::<3>(g).unwrap()),
+            7 => drop(robot.chain::<7>(g).unwrap()),
+            _ => unreachable!(),
+        }
+    }
+    assert_eq!(shipped("nonesuch"), None);
+}
+
+#[test]
+fn planar3_is_the_closed_form_three_link_arm() {
+    let robot = UrdfRobot::parse(shipped("planar3").unwrap(), &UrdfOptions::new("tool")).unwrap();
+    assert_eq!(robot.joint_names, ["joint1", "joint2", "joint3"]);
+    assert_eq!(robot.merged_links[2], ["tool"]);
+    assert_eq!(robot.tip, [3.0, 0.0, 0.0]);
+    // Vertical joint axes: gravity along z loads no joint.
+    let chain = robot.chain::<3>([0.0, 0.0, -9.81]).unwrap();
+    let l = 3.0;
+    for q in [
+        [0.0, 0.0, 0.0],
+        [0.3, -0.8, 1.9],
+        [-2.2, 0.5, -3.0],
+        [PI, FRAC_PI_2, -FRAC_PI_2],
+    ] {
+        let (a1, a2, a3) = (q[0], q[0] + q[1], q[0] + q[1] + q[2]);
+        let x = l * (a1.cos() + a2.cos() + a3.cos());
+        let y = l * (a1.sin() + a2.sin() + a3.sin());
+        let q = SVector::<f64, 3>::from(q);
+        let tip = chain.tip_position(&q);
+        assert!((tip - Vector3::new(x, y, 0.0)).norm() < 1e-12, "{tip:?}");
+        assert!(chain.gravity_torque(&q).norm() < 1e-12);
+    }
+    // Stretched along x: each link a rod of m = 1.005 kg, I = m l²/12 = 0.75375 kg m² about its
+    // centre, the centres at 1.5, 4.5, 7.5 m from joint 1.
+    let m = 1.005;
+    let i = m * l * l / 12.0;
+    let mm = chain.mass_matrix(&SVector::zeros());
+    let m11 = 3.0 * i + m * (1.5f64.powi(2) + 4.5f64.powi(2) + 7.5f64.powi(2));
+    let m13 = i + m * 7.5 * 1.5;
+    let m33 = i + m * 1.5 * 1.5;
+    assert!((mm[(0, 0)] - m11).abs() < 1e-12 && (m11 - 81.405).abs() < 1e-12);
+    assert!((mm[(0, 2)] - m13).abs() < 1e-12 && (m13 - 12.06).abs() < 1e-12);
+    assert!((mm[(2, 2)] - m33).abs() < 1e-12 && (m33 - 3.015).abs() < 1e-12);
+}
+
+#[test]
+fn puma560_gravity_at_zero_is_the_hand_estimate() {
+    let robot = UrdfRobot::parse(shipped("puma560").unwrap(), &UrdfOptions::new("link6")).unwrap();
+    assert_eq!(robot.joint_names, ["joint1", "joint2", "joint3"]);
+    assert_eq!(robot.merged_links[2], ["link4", "link5", "link6"]);
+    let chain = robot.chain::<3>([0.0, 0.0, -9.81]).unwrap();
+    let q = SVector::<f64, 3>::zeros();
+    // q = 0, standard DH: upper arm along +x, forearm up. Joint axes 2 and 3 point along −y.
+    // Centres of mass in the base frame (x, the horizontal distance that matters):
+    //   link 2: (0.4318 − 0.3638, −0.2275, 0.006)           x = 0.068
+    //   link 3: (0.4318 + 0.0203 − 0.0203, −0.16415, 0.070)   x = 0.4318
+    //   wrist (links 4-6, 1.25 kg): on the forearm axis       x = 0.4318 + 0.0203 = 0.4521
+    // Holding torque about −y: τ = g Σ m_i (x_i − x_axis); joint 3's axis is at x = 0.4318.
+    let g = 9.81;
+    let wrist = 0.82 + 0.34 + 0.09;
+    let tau2 = g * (17.4 * 0.068 + 4.8 * 0.4318 + wrist * 0.4521);
+    let tau3 = g * (4.8 * 0.0 + wrist * 0.0203);
+    let got = chain.gravity_torque(&q);
+    assert!(got.x.abs() < 1e-12, "{got:?}");
+    assert!((got.y - tau2).abs() < 1e-9, "{} vs {tau2}", got.y);
+    assert!((got.z - tau3).abs() < 1e-9, "{} vs {tau3}", got.z);
+    assert!((tau2 - 37.4837).abs() < 1e-4 && (tau3 - 0.2489).abs() < 1e-4);
+    // The tip is the wrist centre: (a2 + a3, −d3, d4).
+    let tip = chain.tip_position(&q);
+    assert!(
+        (tip - Vector3::new(0.4521, -0.15005, 0.4318)).norm() < 1e-12,
+        "{tip:?}"
+    );
+    // Ready pose (q2 = π/2, q3 = −π/2): the upper arm and the forearm straight up. Link 2's
+    // centre of mass is then at x = −0.006 (its r_y along −x), link 3's at x = a3 − 0.0203 = 0,
+    // the wrist's at x = a3 = 0.0203; joint 3's axis is at x = 0.
+    let ready = SVector::<f64, 3>::new(0.0, FRAC_PI_2, -FRAC_PI_2);
+    let tip = chain.tip_position(&ready);
+    assert!(
+        (tip - Vector3::new(0.0203, -0.15005, 0.4318 + 0.4318)).norm() < 1e-12,
+        "{tip:?}"
+    );
+    let tau2 = g * (17.4 * -0.006 + 4.8 * 0.0 + wrist * 0.0203);
+    let tau3 = g * (wrist * 0.0203);
+    let got = chain.gravity_torque(&ready);
+    assert!((got.y - tau2).abs() < 1e-9, "{} vs {tau2}", got.y);
+    assert!((got.z - tau3).abs() < 1e-9, "{} vs {tau3}", got.z);
+}
+
+#[test]
+fn panda_flange_at_zero_is_where_franka_puts_it() {
+    let robot =
+        UrdfRobot::parse(shipped("panda").unwrap(), &UrdfOptions::new("panda_link8")).unwrap();
+    assert_eq!(robot.dof(), 7);
+    assert_eq!(robot.merged_links[6], ["panda_link8"]);
+    let chain = robot.chain::<7>([0.0, 0.0, -9.81]).unwrap();
+    // q = 0: the arm stands up; x = a4 + a5 + a7 = 0.0825 − 0.0825 + 0.088, z = d1 + d3 + d5 −
+    // d_flange (the flange points down after joint 7's two quarter turns about x).
+    let tip = chain.tip_position(&SVector::zeros());
+    let expected = Vector3::new(0.088, 0.0, 0.333 + 0.316 + 0.384 - 0.107);
+    assert!((tip - expected).norm() < 1e-12, "{tip:?}");
+    // Joint 1 turns about the vertical: no gravity torque on it, anywhere.
+    let q = SVector::<f64, 7>::from([0.1, -0.5, 0.3, -2.0, 0.4, 1.6, -0.7]);
+    assert!(chain.gravity_torque(&q)[0].abs() < 1e-12);
+
+    // g(0) by hand. At q = 0 every link frame is the base frame turned about x only, so a centre
+    // of mass's base x is the link origin's x plus its own c_x: origins at x = 0 except link 4
+    // (a4 = 0.0825) and link 7 (a4 + a5 + a7 = 0.088). Joint 2's axis is +y (holding torque
+    // −g Σ m x), joints 4 and 6 turn about −y through x = 0.0825 and x = 0 (+g Σ m (x − x_axis)).
+    let m = [
+        4.970684, 0.646926, 3.228604, 3.587895, 1.225946, 1.666555, 0.735522,
+    ];
+    let x = [
+        3.875e-3,
+        -3.141e-3,
+        2.7518e-2,
+        0.0825 - 5.317e-2,
+        -1.1953e-2,
+        6.0149e-2,
+        0.088 + 1.0517e-2,
+    ];
+    let g = 9.81;
+    let moment = |from: usize, axis_x: f64| (from..7).map(|i| m[i] * (x[i] - axis_x)).sum::<f64>();
+    let got = chain.gravity_torque(&SVector::zeros());
+    for (joint, expected) in [
+        (1, -g * moment(1, 0.0)),
+        (3, g * moment(3, 0.0825)),
+        (5, g * moment(5, 0.0)),
+    ] {
+        assert!(
+            (got[joint] - expected).abs() < 1e-9,
+            "joint {}: {} vs {expected}",
+            joint + 1,
+            got[joint]
+        );
+    }
+    for joint in [0, 2, 4, 6] {
+        assert!(
+            got[joint].abs() < 1e-12,
+            "joint {}: {}",
+            joint + 1,
+            got[joint]
+        );
+    }
+
+    // Gaz et al. also published their model as closed-form code; its g(q) at three poses
+    // [N·m] is below. Its constants are not exactly those the tables give (at q = 0 its joint 2
+    // holds 3.4819 N·m, the tables' parameters 3.4344 by hand above), so ours agree to 0.1 N·m,
+    // where a wrong axis, sign or frame would be off by newtons.
+    let published = [
+        (
+            [0.0; 7],
+            [0.0, -3.481913, 0.0, -3.206071, 0.0, 1.685878, 0.0],
+        ),
+        (
+            [0.1, -0.5, 0.3, -2.0, 0.4, 1.6, -0.7],
+            [
+                0.0, -8.145254, -4.150493, 18.090767, 0.902826, 1.660797, -0.007689,
+            ],
+        ),
+        (
+            [1.2, 0.7, -0.9, -1.1, 2.0, 0.3, 0.5],
+            [
+                0.0, -37.826115, -8.916691, 14.491004, 1.767968, -0.031656, -0.053176,
+            ],
+        ),
+    ];
+    for (q, tau) in published {
+        let got = chain.gravity_torque(&SVector::from(q));
+        let worst = (got - SVector::<f64, 7>::from(tau)).abs().max();
+        assert!(worst < 0.1, "q = {q:?}: {got:?} vs {tau:?}");
     }
 }
 

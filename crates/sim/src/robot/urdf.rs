@@ -92,6 +92,23 @@ use crate::limits::{MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG};
 /// The most moving joints a robot may have: the harness runs chains of 1 to 7 joints.
 pub const MAX_DOF: usize = 7;
 
+/// The robots shipped in the crate's `robots/` directory, by name: `planar3` (a redundant
+/// three-link planar arm), `puma560` (the first three joints of the PUMA 560) and `panda` (the
+/// 7-joint Franka Emika Panda). Each file cites its source at its top.
+pub const SHIPPED: [(&str, &str); 3] = [
+    ("planar3", include_str!("../../robots/planar3.urdf")),
+    ("puma560", include_str!("../../robots/puma560.urdf")),
+    ("panda", include_str!("../../robots/panda.urdf")),
+];
+
+/// The URDF text of the shipped robot `name` (see [`SHIPPED`]).
+pub fn shipped(name: &str) -> Option<&'static str> {
+    SHIPPED
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| *text)
+}
+
 /// Which chain of a URDF tree to load.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UrdfOptions {
