@@ -36,6 +36,7 @@ pub mod path;
 pub mod plan;
 pub mod plot;
 pub mod report;
+pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod source;
