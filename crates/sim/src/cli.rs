@@ -26,7 +26,7 @@ use crate::output::{CampaignFiles, CsvLog, write_fuzzy_curves, write_metrics};
 use crate::plot::{write_figures, write_membership_figure};
 use crate::report::{report, table};
 use crate::run::{ControllerName, Run, RunOptions, configured, simulate_named};
-use crate::scenario::{LoadedScenario, Prepared};
+use crate::scenario::{AnyPrepared, LoadedScenario, Prepared, Visit};
 
 /// The exit code of a command whose run diverged (its outputs are written).
 pub const EXIT_DIVERGED: i32 = 3;
@@ -184,13 +184,19 @@ fn select<A: SimArm<N, P>, const N: usize, const P: usize>(
     Ok(names)
 }
 
-/// Reads and validates a scenario (the built-in paper one when `path` is `None`).
-fn load(path: Option<&Path>) -> Result<(LoadedScenario, Prepared), String> {
-    let scenario = match path {
+/// Reads a scenario (the built-in paper one when `path` is `None`).
+fn read(path: Option<&Path>) -> Result<LoadedScenario, String> {
+    match path {
         Some(path) => LoadedScenario::read(path),
         None => Ok(LoadedScenario::paper()),
     }
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| e.to_string())
+}
+
+/// Reads and validates a scenario of the paper's arm (the built-in paper one when `path` is
+/// `None`).
+fn load(path: Option<&Path>) -> Result<(LoadedScenario, Prepared), String> {
+    let scenario = read(path)?;
     let prepared = scenario.prepare().map_err(|e| e.to_string())?;
     Ok((scenario, prepared))
 }
@@ -215,7 +221,22 @@ fn inputs(path: Option<&Path>) -> Vec<&Path> {
 }
 
 fn run(args: RunArgs) -> Result<i32, String> {
-    let (scenario, prepared) = load(args.scenario.as_deref())?;
+    let scenario = read(args.scenario.as_deref())?;
+    let prepared = match scenario.prepare_any().map_err(|e| e.to_string())? {
+        AnyPrepared::Paper(p) => p,
+        chain @ AnyPrepared::Chain(_) => {
+            if args.replay_seed.is_some() {
+                return Err(format!(
+                    "--replay-seed: scenario {} has no [campaign] (campaigns apply to the paper's two-link arm)",
+                    scenario.file()
+                ));
+            }
+            return chain.visit(RunChain {
+                args: &args,
+                scenario: &scenario,
+            });
+        }
+    };
     let (plan, stem) = match args.replay_seed {
         None => (prepared.faults.clone(), scenario.stem.clone()),
         Some(seed) => {
@@ -226,7 +247,29 @@ fn run(args: RunArgs) -> Result<i32, String> {
             )
         }
     };
-    run_prepared(&args, &scenario, &prepared, plan.as_ref(), &stem)
+    run_prepared(&args, &scenario, prepared.as_ref(), plan.as_ref(), &stem)
+}
+
+/// `run` for a URDF robot: no fault plan.
+struct RunChain<'a> {
+    args: &'a RunArgs,
+    scenario: &'a LoadedScenario,
+}
+
+impl Visit for RunChain<'_> {
+    type Output = Result<i32, String>;
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        prepared: &Prepared<A, N, P>,
+    ) -> Self::Output {
+        run_prepared(
+            self.args,
+            self.scenario,
+            prepared,
+            None,
+            &self.scenario.stem,
+        )
+    }
 }
 
 /// Runs the selected controllers of a prepared scenario under the fault plan `plan` and writes

@@ -27,6 +27,9 @@ pub const MAX_LENGTH_M: f64 = 1e3;
 /// Largest link inertia about its centre of mass \[kg m²\].
 pub const MAX_INERTIA: f64 = 1e9;
 
+/// Largest |gravity| component of a URDF robot's `[plant] gravity` \[m/s²\] (a hundred g).
+pub const MAX_GRAVITY: f64 = 1e3;
+
 /// Largest natural frequency ω_n of the reference model \[rad/s\].
 pub const MAX_OMEGA_N: f64 = 1e4;
 

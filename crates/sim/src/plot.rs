@@ -235,14 +235,18 @@ where
         None => (path.to_plane(path.start().as_slice()), "start"),
     };
     let o = run.metrics.overshoot_m.unwrap_or([0.0; 3]);
-    let half = (2.0 * o[0].max(o[1]).max(o[2])).clamp(0.05, 2.0);
+    // Zoom limits in proportion to the path: 5 cm to 2 m for the paper's 12.6 m square.
+    let size = (x1 - x0).max(y1 - y0);
+    let (lo, hi) = ((size / 250.0).min(0.05), (size / 6.0).min(2.0));
+    let half = (2.0 * o[0].max(o[1]).max(o[2])).clamp(lo, hi);
     let near: Vec<(f64, f64)> = run
         .rows
         .iter()
         .map(in_plane)
         .filter(|p| (p.0 - c.x).abs() < 1.5 * half && (p.1 - c.y).abs() < 1.5 * half)
         .collect();
-    let title = format!("{what} ({:.1}, {:.1}) magnified", c.x, c.y);
+    let digits = if size >= 10.0 { 1 } else { 3 };
+    let title = format!("{what} ({:.digits$}, {:.digits$}) magnified", c.x, c.y);
     draw_chart(
         &right,
         &Chart {
@@ -272,8 +276,8 @@ where
 }
 
 /// `<controller>-errors`: the position errors in the path's plane (x_d − x and y_d − y for two
-/// task axes; along u and v for three, and a third panel with the distance from the plane)
-/// against time.
+/// task axes; along u and v for three, and a third panel with the end-effector's distance from
+/// the plane) against time.
 fn errors_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     runs: &[&Run],
@@ -300,7 +304,7 @@ where
     let error = |r: &Row, panel: usize| match (path.axes(), panel) {
         (2, 0) => r.pd.at(0) - r.p.at(0),
         (2, _) => r.pd.at(1) - r.p.at(1),
-        (_, 2) => path.out_of_plane(r.pd.as_slice()) - path.out_of_plane(r.p.as_slice()),
+        (_, 2) => path.out_of_plane(r.p.as_slice()),
         (_, k) => {
             let (d, p) = (
                 path.to_plane(r.pd.as_slice()),
@@ -319,8 +323,8 @@ where
             format!("{title}: {b} position error"),
         ),
         (
-            "out of plane [m]".to_string(),
-            format!("{title}: distance from the path's plane"),
+            "distance [m]".to_string(),
+            format!("{title}: distance from the path's plane (along u × v)"),
         ),
     ];
     for (panel, (area, (desc, t))) in panels.iter().zip(&names).enumerate() {

@@ -195,10 +195,7 @@ impl<'a, const N: usize> TrackingContext<'a, N> {
             ));
         }
         let c = |i: usize| v.get(i).copied().unwrap_or(f64::NAN);
-        Ok([
-            core::array::from_fn(c),
-            core::array::from_fn(|i| c(P + i)),
-        ])
+        Ok([core::array::from_fn(c), core::array::from_fn(|i| c(P + i))])
     }
 }
 

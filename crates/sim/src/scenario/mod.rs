@@ -42,8 +42,9 @@ pub mod trajectory;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use nalgebra::SVector;
 use sac_adapt::{Dmsac, Dsac, Fuzzy};
-use sac_plant::{ParamError, TwoLinkArm};
+use sac_plant::{ChainTask, ParamError, TwoLinkArm};
 use serde::Deserialize;
 
 use crate::arm::SimArm;
@@ -60,7 +61,7 @@ use self::controllers::{
     DmsacSection, DsacSection, FuzzySection, ReferenceModelSection, TrackingContext,
 };
 use self::faults::FaultsSection;
-use self::plant::PlantSection;
+use self::plant::{PlantSection, UrdfPlant};
 use self::sim::{OutputSection, SimSection};
 use self::trajectory::TrajectorySection;
 
@@ -260,6 +261,84 @@ impl LoadedScenario {
         })
     }
 
+    /// Validates every value and prepares whichever arm `[plant]` describes: the paper's
+    /// two-link arm, or a URDF robot of 2 to 7 joints tracked along 2 or 3 task axes.
+    pub fn prepare_any(&self) -> Result<AnyPrepared, ScenarioError> {
+        if !self.scenario.plant.is_urdf() {
+            return self.prepare().map(|p| AnyPrepared::Paper(Box::new(p)));
+        }
+        let src = &self.source;
+        let s = &self.scenario;
+        for (section, present) in [
+            ("faults", s.faults.is_some()),
+            ("campaign", s.campaign.is_some()),
+        ] {
+            if present {
+                return Err(ScenarioError {
+                    file: src.file.clone(),
+                    line: locate_section(&src.text, section),
+                    message: format!(
+                        "[{section}] is not available for a URDF robot yet: it applies to the paper's two-link arm"
+                    ),
+                });
+            }
+        }
+        let plant = s.plant.validate_urdf(src, Path::new(&src.file))?;
+        let chain = chains::prepare(self, &plant)?;
+        Ok(AnyPrepared::Chain(chain))
+    }
+
+    /// Prepares a URDF robot of N joints tracked along P task axes.
+    fn prepare_chain<const N: usize, const P: usize>(
+        &self,
+        plant: &UrdfPlant,
+    ) -> Result<Prepared<ChainTask<f64, N, P>, N, P>, ScenarioError> {
+        let src = &self.source;
+        let s = &self.scenario;
+        let timing = s.sim.validate(src, s.output.as_ref())?;
+        let urdf = Source {
+            file: plant.file.display().to_string(),
+            text: String::new(),
+        };
+        let chain = plant
+            .robot
+            .chain::<N>(plant.gravity)
+            .map_err(|e| plant::urdf_error(src, &urdf, e))?;
+        let axes: [usize; P] = core::array::from_fn(|i| plant.axes.get(i).map_or(0, |a| a.index()));
+        let arm = ChainTask::new(chain, axes).map_err(|e| src.error("plant", "task_axes", e))?;
+        let path = s.trajectory.validate(src, P)?;
+        let context = TrackingContext::<N>::new(src, timing.dt, &s.reference_model, None, None)?;
+        Ok(Prepared {
+            arm,
+            start: SVector::from_fn(|i, _| plant.q0.get(i).copied().unwrap_or(0.0)),
+            path,
+            layout: Layout {
+                joints: N,
+                axes: plant.axes.iter().map(|a| a.name()).collect(),
+            },
+            dt: timing.dt,
+            steps: timing.steps,
+            every: timing.every,
+            dsac: s
+                .dsac
+                .as_ref()
+                .map(|d| d.build(&context, arm))
+                .transpose()?,
+            dmsac: s
+                .dmsac
+                .as_ref()
+                .map(|d| d.build(&context, arm))
+                .transpose()?,
+            fuzzy: s
+                .fuzzy
+                .as_ref()
+                .map(|d| d.build(&context, arm))
+                .transpose()?,
+            faults: None,
+            campaign: None,
+        })
+    }
+
     /// Refuses a run of `controllers` controllers whose CSV logs would exceed
     /// [`MAX_CSV_BYTES`], with the estimate and the `[output] every` that would fit.
     pub fn check_output_size<A: SimArm<N, P>, const N: usize, const P: usize>(
@@ -295,6 +374,105 @@ impl LoadedScenario {
         };
         Err(self.source.error(key.0, key.1, message))
     }
+}
+
+/// Something to do with a prepared scenario whatever its arm: the one place where the arm's N
+/// and P become type parameters again.
+pub trait Visit {
+    /// What it gives.
+    type Output;
+    /// Does it with `prepared`.
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        prepared: &Prepared<A, N, P>,
+    ) -> Self::Output;
+}
+
+/// A prepared scenario of any arm.
+#[derive(Debug)]
+pub enum AnyPrepared {
+    /// The paper's two-link arm.
+    Paper(Box<Prepared>),
+    /// A URDF robot.
+    Chain(chains::ChainPrepared),
+}
+
+impl AnyPrepared {
+    /// `v` done with the prepared scenario.
+    pub fn visit<V: Visit>(&self, v: V) -> V::Output {
+        match self {
+            AnyPrepared::Paper(p) => v.visit(p.as_ref()),
+            AnyPrepared::Chain(c) => c.visit(v),
+        }
+    }
+}
+
+/// The URDF robots the harness runs, one variant per (joints, task axes): 2 to 7 joints, 2 or 3
+/// axes.
+pub mod chains {
+    use sac_plant::ChainTask;
+
+    use super::{LoadedScenario, Prepared, ScenarioError, Visit};
+    use crate::scenario::plant::UrdfPlant;
+
+    macro_rules! chains {
+        ($($variant:ident = ($n:literal, $p:literal)),* $(,)?) => {
+            /// A prepared URDF robot of N joints and P task axes.
+            #[derive(Debug)]
+            #[allow(missing_docs)]
+            pub enum ChainPrepared {
+                $($variant(Box<Prepared<ChainTask<f64, $n, $p>, $n, $p>>)),*
+            }
+
+            impl ChainPrepared {
+                /// `v` done with the prepared scenario.
+                pub fn visit<V: Visit>(&self, v: V) -> V::Output {
+                    match self {
+                        $(ChainPrepared::$variant(p) => v.visit(p.as_ref())),*
+                    }
+                }
+            }
+
+            /// Prepares `plant` with the N and P it has.
+            pub(super) fn prepare(
+                scenario: &LoadedScenario,
+                plant: &UrdfPlant,
+            ) -> Result<ChainPrepared, ScenarioError> {
+                match (plant.robot.dof(), plant.axes.len()) {
+                    $(($n, $p) => Ok(ChainPrepared::$variant(Box::new(
+                        scenario.prepare_chain::<$n, $p>(plant)?,
+                    ))),)*
+                    (n, p) => Err(scenario.source.error(
+                        "plant",
+                        "urdf",
+                        format!("a robot of {n} moving joints tracked along {p} task axes is not supported: the harness runs 2 to 7 joints and 2 or 3 axes"),
+                    )),
+                }
+            }
+        };
+    }
+
+    chains!(
+        N2P2 = (2, 2),
+        N3P2 = (3, 2),
+        N4P2 = (4, 2),
+        N5P2 = (5, 2),
+        N6P2 = (6, 2),
+        N7P2 = (7, 2),
+        N2P3 = (2, 3),
+        N3P3 = (3, 3),
+        N4P3 = (4, 3),
+        N5P3 = (5, 3),
+        N6P3 = (6, 3),
+        N7P3 = (7, 3),
+    );
+}
+
+/// The line of the header `[section]`.
+fn locate_section(text: &str, section: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| l.split('#').next().unwrap_or_default().trim() == format!("[{section}]"))
+        .map(|i| i + 1)
 }
 
 /// A bound on a scenario value: `lo` to `hi` (each end open or closed) in `unit`.
