@@ -59,3 +59,89 @@ fn f32_and_f64_closed_loops_agree() {
         "dmsac: torque {rel:e} of peak, position {pos:e} m"
     );
 }
+
+/// The planar3 robot (three 3 m rods of 1.005 kg, the shipped `planar3.urdf`) as a chain of `T`.
+fn planar3<T: sac_adapt::Real>() -> sac_plant::ChainTask<T, 3, 2> {
+    use sac_plant::{ChainSpec, ChainTask, Inertia, Joint, Link, Origin, SerialChain};
+    let (l, m) = (T::of(3.0), T::of(1.005));
+    let izz = m * l * l / T::of(12.0);
+    let link = Link::new(
+        m,
+        [l / T::of(2.0), T::zero(), T::zero()],
+        Inertia::diagonal(izz / T::of(1000.0), izz, izz),
+    );
+    let z = [T::zero(), T::zero(), T::one()];
+    let joint = |x: T| Joint::revolute(Origin::translation([x, T::zero(), T::zero()]), z, link);
+    let spec = ChainSpec::new(
+        [joint(T::zero()), joint(l), joint(l)],
+        [l, T::zero(), T::zero()],
+    );
+    ChainTask::new(SerialChain::new(spec).unwrap(), [0, 1]).unwrap()
+}
+
+/// The same 2 s of a redundant three-link arm (N = 3) in both precisions, DSAC with null-space
+/// damping on the generic chain: the plant's f32 RK4 rounds q at ~1e-7 relative each step, so
+/// positions stay within 0.1 mm and torques within 0.2 % of their peak, as for the paper's arm.
+#[test]
+fn f32_and_f64_agree_for_three_joints() {
+    use nalgebra::SVector;
+    use sac_adapt::TrackingParams;
+    use sac_plant::Kinematics;
+    let p64 = DsacParams::<f64, 3, 2> {
+        tracking: TrackingParams {
+            nullspace_damping: 5.0,
+            ..TrackingParams::paper()
+        },
+        ..DsacParams::paper()
+    };
+    let p32 = DsacParams::<f32, 3, 2> {
+        tracking: TrackingParams {
+            nullspace_damping: 5.0,
+            ..TrackingParams::paper()
+        },
+        ..DsacParams::paper()
+    };
+    let (a32, a64) = (planar3::<f32>(), planar3::<f64>());
+    let (c32, c64) = (p32.build(a32).unwrap(), p64.build(a64).unwrap());
+    let (s32, s64) = (
+        SquarePath::<f32>::new(
+            [4.0, 1.0],
+            6.0,
+            60.0,
+            sac_scenario::Direction::Ccw,
+            sac_scenario::Corner::LowerRight,
+            1,
+        )
+        .unwrap(),
+        SquarePath::<f64>::new(
+            [4.0, 1.0],
+            6.0,
+            60.0,
+            sac_scenario::Direction::Ccw,
+            sac_scenario::Corner::LowerRight,
+            1,
+        )
+        .unwrap(),
+    );
+    let q0 = sac_plant::inverse_kinematics(&a64, &s64.corner(0), &SVector::from([-0.9, 1.2, 0.8]))
+        .unwrap();
+    let mut l32 = ClosedLoop::at_rest(&c32, &a32, &s32, 1e-3, q0.map(|v| v as f32));
+    let mut l64 = ClosedLoop::at_rest(&c64, &a64, &s64, 1e-3, q0);
+    let (mut dtau, mut peak, mut dpos) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for _ in 0..2000 {
+        let (o32, o64) = (l32.step(), l64.step());
+        for (a, b) in o32.out.tau.iter().zip(o64.out.tau.iter()) {
+            dtau = dtau.max((f64::from(*a) - b).abs());
+            peak = peak.max(b.abs());
+        }
+        let p32 = a32.position(&o32.arm.q).map(f64::from);
+        let p64 = a64.position(&o64.arm.q);
+        dpos = dpos.max((p32 - p64).amax());
+    }
+    let rel = dtau / peak;
+    println!("dsac n3: torque {rel:e} of peak, position {dpos:e} m");
+    assert!(
+        rel < 2e-3 && dpos < 1e-4,
+        "dsac n3: torque {rel:e} of peak, position {dpos:e} m"
+    );
+}

@@ -1,0 +1,290 @@
+//! URDF robots in the harness: the shipped scenarios run bounded and track within stated
+//! fractions of their paths, the CSV and metrics have one column per joint and task axis, the
+//! paper's law on a gravity-loaded arm needs its feed-forward, and every bad robot key is refused
+//! with its key and line, nothing written.
+#![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test fixtures
+
+use std::path::{Path, PathBuf};
+
+use sac_sim::cli::main_with;
+use sac_sim::run::{Run, run_all};
+use sac_sim::scenario::{LoadedScenario, Prepared, Visit};
+use sac_sim::{arm::SimArm, run::ControllerName};
+
+fn scenarios() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/sim/scenarios")
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sac-sim-robots-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Every controller of a prepared scenario, run.
+struct RunAll;
+
+impl Visit for RunAll {
+    type Output = (Vec<Run>, String, usize);
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        p: &Prepared<A, N, P>,
+    ) -> Self::Output {
+        (
+            run_all(p, &ControllerName::ALL).unwrap(),
+            p.layout.header(),
+            N,
+        )
+    }
+}
+
+fn run_file(path: &Path) -> (Vec<Run>, String, usize) {
+    LoadedScenario::read(path)
+        .unwrap()
+        .prepare_any()
+        .unwrap()
+        .visit(RunAll)
+}
+
+fn by_name(runs: &[Run], name: ControllerName) -> &Run {
+    runs.iter().find(|r| r.controller == name).unwrap()
+}
+
+/// Each controller's RMS error, as a fraction of the path's size, is below `limits` (DSAC,
+/// fuzzy, DMSAC); no run diverged.
+fn within(runs: &[Run], size: f64, limits: [f64; 3]) {
+    for (name, limit) in [
+        ControllerName::Dsac,
+        ControllerName::Fuzzy,
+        ControllerName::Dmsac,
+    ]
+    .into_iter()
+    .zip(limits)
+    {
+        let m = &by_name(runs, name).metrics;
+        assert!(m.diverged_at_s.is_none(), "{name}: {m:?}");
+        assert!(
+            m.rms_error_m < limit * size,
+            "{name}: RMS {} m, more than {limit} of {size} m",
+            m.rms_error_m
+        );
+    }
+}
+
+/// The redundant three-link planar arm tracks its 6 m square: DSAC and the fuzzy controller
+/// within 1 % of the side (RMS), DMSAC within 5 %; its rows name three joints and two axes.
+#[test]
+fn planar3_tracks_its_square() {
+    let (runs, header, joints) = run_file(&scenarios().join("planar3.toml"));
+    assert_eq!(joints, 3);
+    assert_eq!(
+        header,
+        "t,q1,q2,q3,q1_dot,q2_dot,q3_dot,x,y,x_dot,y_dot,xm,ym,xm_dot,ym_dot,xd,yd,xd_dot,yd_dot,tau1,tau2,tau3"
+    );
+    within(&runs, 6.0, [0.01, 0.01, 0.05]);
+    for r in &runs {
+        assert_eq!(r.metrics.peak_torque_nm.len(), 3);
+        assert!(r.metrics.overshoot_m.is_some());
+        assert_eq!(r.rows[0].q.len(), 3);
+        assert_eq!(r.rows[0].p.len(), 2);
+    }
+}
+
+/// The PUMA 560's wrist centre tracks a 0.3 m square in a tilted plane and a circle in it, and
+/// the Panda's flange a 0.2 m square, all with gravity fed forward: DSAC and the fuzzy
+/// controller within 2 % of the size (RMS), DMSAC within 5 %. A circle has no corners: its
+/// overshoot is `None` (`null` in metrics.json).
+#[test]
+fn the_spatial_robots_track_their_paths() {
+    for (file, size, joints) in [
+        ("puma560.toml", 0.3, 3),
+        ("puma560-circle.toml", 0.3, 3),
+        ("panda.toml", 0.2, 7),
+    ] {
+        let (runs, header, n) = run_file(&scenarios().join(file));
+        assert_eq!(n, joints, "{file}");
+        assert!(
+            header.contains(",x,y,z,x_dot,y_dot,z_dot,xm,ym,zm,"),
+            "{file}: {header}"
+        );
+        within(&runs, size, [0.02, 0.02, 0.05]);
+        let circle = file.contains("circle");
+        for r in &runs {
+            assert_eq!(r.metrics.overshoot_m.is_none(), circle, "{file}");
+            assert_eq!(r.metrics.peak_torque_nm.len(), joints);
+        }
+    }
+}
+
+/// What the paper's law does on a gravity-loaded arm without feed-forward: the adaptive gains
+/// must hold the arm up from the tracking error, and the σ-leakage keeps that error from
+/// vanishing. On the PUMA 560, DSAC's RMS error is then more than five times larger than with
+/// the feed-forward.
+#[test]
+fn without_gravity_feedforward_the_paper_law_sags() {
+    let text = std::fs::read_to_string(scenarios().join("puma560.toml")).unwrap();
+    assert!(text.contains("gravity_feedforward = true"));
+    let dir = temp_dir("sag");
+    let robots = scenarios().join("../robots");
+    let without = text
+        .replace("gravity_feedforward = true", "gravity_feedforward = false")
+        .replace("../robots/", &format!("{}/", robots.display()));
+    let file = dir.join("sag.toml");
+    std::fs::write(&file, without).unwrap();
+    let (with_ff, _, _) = run_file(&scenarios().join("puma560.toml"));
+    let (sagging, _, _) = run_file(&file);
+    let (a, b) = (
+        by_name(&with_ff, ControllerName::Dsac).metrics.rms_error_m,
+        by_name(&sagging, ControllerName::Dsac).metrics.rms_error_m,
+    );
+    assert!(b > 5.0 * a, "with {a} m, without {b} m");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The planar3 scenario with one line replaced (it must exist) and the URDF path made absolute.
+fn planar3_variant(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(scenarios().join("planar3.toml")).unwrap();
+    assert!(text.contains(from), "{from}");
+    let robots = scenarios().join("../robots");
+    text.replacen(from, to, 1)
+        .replace("../robots/", &format!("{}/", robots.display()))
+}
+
+/// Runs the CLI on `toml` (with `urdf`, if given, written beside it as `robot.urdf`): exit 2,
+/// nothing written; returns the library's message.
+fn rejected(tag: &str, toml: &str, urdf: Option<&str>) -> String {
+    let dir = temp_dir(tag);
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, toml).unwrap();
+    if let Some(u) = urdf {
+        std::fs::write(dir.join("robot.urdf"), u).unwrap();
+    }
+    let before = std::fs::read_dir(&dir).unwrap().count();
+    let out = dir.join("out");
+    let code = main_with([
+        "sac-sim",
+        "--scenario",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{tag}");
+    assert!(!out.exists(), "{tag}: no output directory");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), before, "{tag}");
+    let message = match LoadedScenario::read(&file).and_then(|s| s.prepare_any().map(|_| ())) {
+        Err(e) => e.to_string(),
+        Ok(()) => panic!("{tag}: the library accepted it"),
+    };
+    std::fs::remove_dir_all(&dir).unwrap();
+    message
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).unwrap() + 1
+}
+
+#[test]
+fn bad_robot_keys_are_refused_with_key_and_line() {
+    let cases = [
+        (
+            "q0 = [-0.9, 1.2, 0.8]",
+            "q0 = [-0.9, 1.2]",
+            "[plant] q0",
+            "has 2 values; robot `planar3` has 3 joints",
+        ),
+        (
+            "task_axes = [\"x\", \"y\"]",
+            "task_axes = [\"x\", \"x\"]",
+            "[plant] task_axes",
+            "\"x\" is repeated",
+        ),
+        (
+            "task_axes = [\"x\", \"y\"]",
+            "task_axes = [\"x\", \"y\", \"z\", \"x\"]",
+            "[plant] task_axes",
+            "has 4 axes",
+        ),
+        (
+            "tip_link = \"tool\"",
+            "tip_link = \"gripper\"",
+            "[plant] tip_link",
+            "gripper",
+        ),
+        (
+            "gamma_pe = [120.0, 120.0, 15.0, 15.0]",
+            "gamma_pe = [120.0, 120.0, 120.0, 15.0, 15.0, 15.0]",
+            "[dmsac] gamma_pe",
+            "has 6 values; with 2 task axes every channel array has 4",
+        ),
+        (
+            "center = [4.0, 1.0]",
+            "center = [4.0, 1.0, 0.0]",
+            "[trajectory] center",
+            "has 3 numbers; the task space has 2 axes",
+        ),
+        (
+            "nullspace_damping = 5.0",
+            "nullspace_damping = -5.0",
+            "[dsac] nullspace_damping",
+            "[0, 1e12]",
+        ),
+        (
+            "q0 = [-0.9, 1.2, 0.8]",
+            "q0 = [-0.9, 1.2, 0.8]\nmass = [1.0, 1.0]",
+            "[plant] mass",
+            "is a key of the paper's two-link arm",
+        ),
+    ];
+    for (k, (from, to, key, what)) in cases.into_iter().enumerate() {
+        let toml = planar3_variant(from, to);
+        let m = rejected(&format!("key{k}"), &toml, None);
+        assert!(m.contains(key) && m.contains(what), "{to}: {m}");
+        let needle = to.lines().last().unwrap();
+        assert!(
+            m.contains(&format!("line {}", line_of(&toml, needle))),
+            "{to}: {m}"
+        );
+    }
+    // A task axis that is no axis is a parse error at its line.
+    let toml = planar3_variant("task_axes = [\"x\", \"y\"]", "task_axes = [\"x\", \"w\"]");
+    let m = rejected("axis", &toml, None);
+    assert!(
+        m.contains("task_axes") && m.contains(&format!("line {}", line_of(&toml, "\"w\""))),
+        "{m}"
+    );
+    // [faults] and [campaign] apply to the paper's arm only (for now), and say so.
+    let toml = format!("{}\n[faults]\nseed = 1\n", planar3_variant("", ""));
+    let m = rejected("faults", &toml, None);
+    assert!(
+        m.contains("[faults] is not available for a URDF robot"),
+        "{m}"
+    );
+}
+
+/// A fault in the URDF file is named in that file, at its line.
+#[test]
+fn a_bad_urdf_is_refused_at_its_line() {
+    let urdf = sac_sim::robot::urdf::shipped("planar3").unwrap();
+    let needle = "<mass value=\"1.005\"/>";
+    assert!(urdf.contains(needle));
+    let bad = urdf.replacen(needle, "<mass value=\"-1.0\"/>", 1);
+    let toml = planar3_variant("", "").replace(
+        &format!("{}/planar3.urdf", scenarios().join("../robots").display()),
+        "robot.urdf",
+    );
+    assert!(toml.contains("urdf = \"robot.urdf\""));
+    let m = rejected("urdf", &toml, Some(&bad));
+    assert!(
+        m.contains("robot.urdf")
+            && m.contains("mass")
+            && m.contains(&format!("line {}", line_of(&bad, "<mass value=\"-1.0\""))),
+        "{m}"
+    );
+    // A missing file is named too.
+    let m = rejected("nofile", &toml, None);
+    assert!(
+        m.contains("robot.urdf") && m.contains("[plant] urdf"),
+        "{m}"
+    );
+}
