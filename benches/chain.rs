@@ -17,6 +17,7 @@ use nalgebra::SVector;
 use sac_plant::{
     ArmParams, ArmState, ChainSpec, Dynamics, Inertia, Joint, Link, Origin, SerialChain, TwoLinkArm,
 };
+use sac_sim::robot::urdf::{UrdfOptions, UrdfRobot, shipped};
 use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;
 
@@ -50,124 +51,14 @@ fn ring<const N: usize>(seed: u64, torque: f64) -> Vec<(ArmState<f64, N>, SVecto
         .collect()
 }
 
-/// The Franka Emika Panda (7 revolute joints, without the hand).
-///
-/// Kinematics: the joint origins of Franka's published URDF (`panda_arm.xacro` of
-/// franka_description, whose link frames are those of the modified Denavit–Hartenberg table in
-/// Franka's documentation): shoulder height 0.333 m, upper arm 0.316 m, elbow offsets ±0.0825 m,
-/// forearm 0.384 m, wrist offset 0.088 m, flange 0.107 m; every axis the local z.
-///
-/// Inertial parameters: C. Gaz, M. Cognetti, A. Oliva, P. Robuffo Giordano, A. De Luca, "Dynamic
-/// Identification of the Franka Emika Panda Robot With Retrieval of Feasible Parameters Using
-/// Penalty-Based Optimization", IEEE Robotics and Automation Letters 4(4):4147–4154, 2019,
-/// supplementary material tables VIII–IX: masses, centres of mass in the link frames, and
-/// inertia tensors about the centres of mass (ixx, ixy, ixz, iyy, iyz, izz) in axes parallel to
-/// the link frames. The paper's identification enforces physical feasibility, and
-/// `SerialChain::new` accepts them (positive definite, triangle inequality).
+/// The Franka Emika Panda (7 revolute joints, without the hand), as the harness loads it: the
+/// shipped `crates/sim/robots/panda.urdf` (its kinematic and inertial sources are cited there),
+/// flange as the tip, under gravity.
 fn panda() -> SerialChain<f64, 7> {
-    let (h, z) = (FRAC_PI_2, 0.0);
-    // (origin xyz, origin rpy) of joints 1..7 in the parent link's frame.
-    let origins: [([f64; 3], [f64; 3]); 7] = [
-        ([z, z, 0.333], [z, z, z]),
-        ([z, z, z], [-h, z, z]),
-        ([z, -0.316, z], [h, z, z]),
-        ([0.0825, z, z], [h, z, z]),
-        ([-0.0825, 0.384, z], [-h, z, z]),
-        ([z, z, z], [h, z, z]),
-        ([0.088, z, z], [h, z, z]),
-    ];
-    let mass = [
-        4.970684, 0.646926, 3.228604, 3.587895, 1.225946, 1.666555, 0.735522,
-    ];
-    let com: [[f64; 3]; 7] = [
-        [3.875e-03, 2.081e-03, 0.0],
-        [-3.141e-03, -2.872e-02, 3.495e-03],
-        [2.7518e-02, 3.9252e-02, -6.6502e-02],
-        [-5.317e-02, 1.04419e-01, 2.7454e-02],
-        [-1.1953e-02, 4.1065e-02, -3.8437e-02],
-        [6.0149e-02, -1.4117e-02, -1.0517e-02],
-        [1.0517e-02, -4.252e-03, 6.1597e-02],
-    ];
-    let inertia: [[f64; 6]; 7] = [
-        [
-            7.0337e-01,
-            -1.3900e-04,
-            6.7720e-03,
-            7.0661e-01,
-            1.9169e-02,
-            9.1170e-03,
-        ],
-        [
-            7.9620e-03,
-            -3.9250e-03,
-            1.0254e-02,
-            2.8110e-02,
-            7.0400e-04,
-            2.5995e-02,
-        ],
-        [
-            3.7242e-02,
-            -4.7610e-03,
-            -1.1396e-02,
-            3.6155e-02,
-            -1.2805e-02,
-            1.0830e-02,
-        ],
-        [
-            2.5853e-02,
-            7.7960e-03,
-            -1.3320e-03,
-            1.9552e-02,
-            8.6410e-03,
-            2.8323e-02,
-        ],
-        [
-            3.5549e-02,
-            -2.1170e-03,
-            -4.0370e-03,
-            2.9474e-02,
-            2.2900e-04,
-            8.6270e-03,
-        ],
-        [
-            1.9640e-03,
-            1.0900e-04,
-            -1.1580e-03,
-            4.3540e-03,
-            3.4100e-04,
-            5.4330e-03,
-        ],
-        [
-            1.2516e-02,
-            -4.2800e-04,
-            -1.1960e-03,
-            1.0027e-02,
-            -7.4100e-04,
-            4.8150e-03,
-        ],
-    ];
-    let joints = std::array::from_fn(|i| {
-        let [ixx, ixy, ixz, iyy, iyz, izz] = inertia[i];
-        Joint::revolute(
-            Origin::new(origins[i].0, origins[i].1),
-            [z, z, 1.0],
-            Link::new(
-                mass[i],
-                com[i],
-                Inertia {
-                    ixx,
-                    ixy,
-                    ixz,
-                    iyy,
-                    iyz,
-                    izz,
-                },
-            ),
-        )
-    });
-    let mut spec = ChainSpec::new(joints, [z, z, 0.107]);
-    spec.gravity = GRAVITY;
-    SerialChain::new(spec).expect("the published Panda parameters are valid")
+    let text = shipped("panda").expect("panda.urdf is shipped");
+    UrdfRobot::parse(text, &UrdfOptions::new("panda_link8"))
+        .and_then(|r| r.chain::<7>(GRAVITY))
+        .expect("the shipped Panda is valid")
 }
 
 /// A spatial 3-joint arm: base yaw, a shoulder rolled by π/2, an elbow, with products of

@@ -7,16 +7,24 @@
 //! step. The fuzzy controllers run on a ring from their own (table) run; `fuzzy_exact_f64` is the
 //! centroid by quadrature. What is kept of the output is τ (the C step returns only τ; the Rust
 //! step's other fields are copies of intermediate values a caller may read or ignore).
-#![allow(clippy::expect_used, clippy::indexing_slicing)] // benchmark set-up on known-good fixtures
+//!
+//! `dsac_n3_f64` and `dsac_n7_f64` are DSAC on URDF robots as the harness builds them (the
+//! generic chain's kinematics): the shipped `planar3.toml` (N = 3, P = 2, null-space damping)
+//! and `panda.toml` (N = 7, P = 3, gravity feed-forward and null-space damping).
+#![allow(clippy::expect_used, clippy::indexing_slicing, clippy::panic)] // benchmark set-up on known-good fixtures
 
 mod common;
 
 use common::{Input, RING, arm_f32, arm_f64, record};
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 use sac_adapt::{Channels, Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams};
 use sac_c_baseline::CDsac;
 use sac_plant::ArmState;
+use sac_scenario::{ClosedLoop, Path};
+use sac_sim::arm::SimArm;
+use sac_sim::scenario::chains::ChainPrepared;
+use sac_sim::scenario::{AnyPrepared, LoadedScenario, Prepared};
 use std::hint::black_box;
 
 /// The four channels `[x, y, ẋ, ẏ]` of a task signal, as the C baseline takes them.
@@ -44,14 +52,14 @@ fn to_f32(ring: &[Input]) -> Vec<Input32> {
 }
 
 /// Benchmarks `ctrl.step` over the ring, the state carried from step to step.
-fn bench_controller<T, C>(
+fn bench_controller<T, C, const N: usize, const P: usize>(
     c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     id: &str,
     ctrl: &C,
-    ring: &[(Vector2<T>, Vector2<T>, Channels<T>)],
+    ring: &[(SVector<T, N>, SVector<T, N>, Channels<T, P>)],
 ) where
     T: sac_adapt::Real,
-    C: Controller<T>,
+    C: Controller<T, N, P>,
 {
     let first = ring.first().expect("a non-empty ring");
     let mut state = ctrl.initial_state(&first.0);
@@ -171,7 +179,53 @@ fn step(c: &mut Criterion) {
             })
         });
     }
+    // URDF robots, as the harness runs them (chain kinematics): the redundant planar arm with
+    // null-space damping (N = 3, P = 2) and the Panda with gravity feed-forward and null-space
+    // damping (N = 7, P = 3), on inputs recorded from their shipped scenarios.
+    {
+        let AnyPrepared::Chain(ChainPrepared::N3P2(p3)) = shipped("planar3.toml") else {
+            panic!("planar3 is a three-joint, two-axis robot")
+        };
+        let dsac3 = p3.dsac.as_ref().expect("planar3.toml has [dsac]");
+        bench_controller(&mut g, "dsac_n3_f64", dsac3, &record_robot(dsac3, &p3));
+        let AnyPrepared::Chain(ChainPrepared::N7P3(p7)) = shipped("panda.toml") else {
+            panic!("the Panda is a seven-joint, three-axis robot")
+        };
+        let dsac7 = p7.dsac.as_ref().expect("panda.toml has [dsac]");
+        bench_controller(&mut g, "dsac_n7_f64", dsac7, &record_robot(dsac7, &p7));
+    }
     g.finish();
+}
+
+/// A shipped scenario of `crates/sim/scenarios`, prepared.
+fn shipped(file: &str) -> AnyPrepared {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("crates/sim/scenarios")
+        .join(file);
+    LoadedScenario::read(&path)
+        .and_then(|s| s.prepare_any())
+        .expect("the shipped scenarios are valid")
+}
+
+/// [`RING`] inputs spread over a whole run of `ctrl` on the prepared robot scenario `p`.
+fn record_robot<C, A, const N: usize, const P: usize>(
+    ctrl: &C,
+    p: &Prepared<A, N, P>,
+) -> Vec<(SVector<f64, N>, SVector<f64, N>, Channels<f64, P>)>
+where
+    C: Controller<f64, N, P>,
+    A: SimArm<N, P>,
+{
+    let start = Path::<f64, P>::sample(&p.path, 0.0).column(0).into_owned();
+    let q0 = p.arm.start(&start, &p.start).expect("the start is reachable");
+    let mut sim = ClosedLoop::at_rest(ctrl, &p.arm, &p.path, p.dt, q0);
+    let stride = (p.steps as usize / RING).max(1);
+    (0..p.steps as usize)
+        .map(|_| sim.step())
+        .step_by(stride)
+        .take(RING)
+        .map(|s| (s.arm.q, s.arm.q_dot, s.u_m))
+        .collect()
 }
 
 criterion_group!(benches, step);
