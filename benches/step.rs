@@ -217,7 +217,10 @@ where
     A: SimArm<N, P>,
 {
     let start = Path::<f64, P>::sample(&p.path, 0.0).column(0).into_owned();
-    let q0 = p.arm.start(&start, &p.start).expect("the start is reachable");
+    let q0 = p
+        .arm
+        .start(&start, &p.start)
+        .expect("the start is reachable");
     let mut sim = ClosedLoop::at_rest(ctrl, &p.arm, &p.path, p.dt, q0);
     let stride = (p.steps as usize / RING).max(1);
     (0..p.steps as usize)

@@ -14,11 +14,16 @@
 //! | `[sim] dt` | 1e-7 … 1 s, and ω_n · dt ≤ 100 |
 //! | `[sim] duration` | > 0 … 1e7 s, at most 1e8 steps of dt |
 //! | `[output] every` (optional, default 1) | 1 … steps: the CSV logs keep every k-th step; the logs of a run may take at most 2 GiB |
+//! | `[plant] urdf` … `q0` (a URDF robot instead of the two-link arm's keys) | 2 to 7 joints; `task_axes` 2 or 3 distinct of x, y, z; `tip_offset` within ±1e3 m; `gravity` within ±1e3 m/s²; `q0` one value per joint within ±1e3 |
 //! | `[plant] mass`, `[faults] payload_mass` | (0, 1e6] kg (payload from 0) |
 //! | `[plant] length`, `[trajectory] side` | (0, 1e3] m |
 //! | `[plant] com` | [0, length] |
 //! | `[plant] inertia` (optional) | [0, 1e9] kg m², M(q) positive definite |
-//! | `[trajectory] center` | each within ±1e3 m |
+//! | `[trajectory] center` | one per task axis, each within ±1e3 m |
+//! | `[trajectory] radius` (circle) | (0, 1e3] m |
+//! | `[trajectory] plane` (three task axes) | u, v orthonormal within 1e-9 |
+//! | every channel array (γ, σ, `input_range`, `output_scale`) | 2P values |
+//! | `nullspace_damping` (each controller, optional) | [0, 1e12] |
 //! | `[trajectory] period` | 1e-3 … 1e7 s |
 //! | `[reference_model] omega_n` | (0, 1e4] rad/s |
 //! | `[reference_model] zeta` | 1e-6 … 1e3 |
