@@ -160,14 +160,22 @@ pub(crate) fn results_finite<T: Real, const N: usize, const P: usize>(
 /// The sum of v − v over the elements: 0 when every element is finite, NaN when one is NaN or
 /// ±∞ (v − v is 0 or NaN, and a sum of zeros cannot overflow). So the finiteness checks above
 /// need no branch per value — the same answer as `all(finite)`, about half the instructions on a
-/// Cortex-M4F.
+/// Cortex-M4F. The common sizes are summed as trees, to keep the dependency chains short on the
+/// host (floating-point addition is not reassociated by the compiler).
 #[inline(always)]
 #[allow(
     clippy::eq_op,
     reason = "v - v is the point: 0 when finite, NaN otherwise"
 )]
 fn nan_sum<T: Real, const R: usize, const C: usize>(v: &SMatrix<T, R, C>) -> T {
-    v.iter().fold(T::zero(), |sum, &a| sum + (a - a))
+    let z = |a: T| a - a;
+    match v.as_slice() {
+        [a, b] => z(*a) + z(*b),
+        [a, b, c] => (z(*a) + z(*b)) + z(*c),
+        [a, b, c, d] => (z(*a) + z(*b)) + (z(*c) + z(*d)),
+        [a, b, c, d, e, f] => ((z(*a) + z(*b)) + (z(*c) + z(*d))) + (z(*e) + z(*f)),
+        other => other.iter().fold(T::zero(), |sum, &a| sum + z(a)),
+    }
 }
 
 /// Anti-windup: while the output saturates, an integral element keeps its previous value where

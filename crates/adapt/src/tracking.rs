@@ -285,7 +285,7 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
     /// signals v, the gains to report and the tentative adaptation state; forms F = W v,
     /// τ = Jᵀ F (+ g(q), − k × self-motion) and x_m\[n+1\]; checks the results; applies the
     /// torque limits. `x_m` and the adaptation advance only when the step goes through.
-    #[inline]
+    #[inline(always)]
     fn step(
         &self,
         state: &mut Self::State,

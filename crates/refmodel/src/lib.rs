@@ -116,12 +116,13 @@ impl<T: Real> ReferenceModel<T> {
         x_m: &Channels<T, P>,
         u_m: &Channels<T, P>,
     ) -> Channels<T, P> {
-        let mut next = Channels::<T, P>::zeros();
-        for ((mut out, x), u) in next.row_iter_mut().zip(x_m.row_iter()).zip(u_m.row_iter()) {
-            let axis = self.ad * x.transpose() + self.bd * u.transpose();
-            out.copy_from(&axis.transpose());
-        }
-        next
+        // Per axis [p'; v'] = A_d [p; v] + B_d [p_d; v_d]: every axis at once, column by column.
+        let (p, v) = (x_m.column(0), x_m.column(1));
+        let (pd, vd) = (u_m.column(0), u_m.column(1));
+        let (a, b) = (&self.ad, &self.bd);
+        let position = (p * a.m11 + v * a.m12) + (pd * b.m11 + vd * b.m12);
+        let velocity = (p * a.m21 + v * a.m22) + (pd * b.m21 + vd * b.m22);
+        Channels::from_columns(&[position, velocity])
     }
 
     /// The continuous-time derivative ẋ_m = A_m x_m + B_m u_m (eq. 11).
