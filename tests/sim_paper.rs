@@ -183,3 +183,52 @@ fn the_same_scenario_gives_byte_identical_csv() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The paper case is pinned to the bit: the CSV logs and `metrics.json` of the paper scenario
+/// hash (FNV-1a 64, `sac_scalar::fnv1a64`) to the digests of the files the harness wrote before
+/// the controllers were made generic over joints and task axes (commit 2ddf1f0, two-link types
+/// throughout). Generalising the core must not move a single bit of the paper's study; a change
+/// that does (an operation reordered in the reference model, the gains or the torque) fails here.
+#[test]
+fn the_paper_case_writes_the_bytes_it_wrote_before_the_generic_core() {
+    let dir = std::env::temp_dir().join(format!("sac-sim-pinned-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = LoadedScenario::paper().prepare().unwrap();
+    let options = RunOptions {
+        faults: None,
+        figure_rows: 0,
+    };
+    let pinned = [
+        (
+            ControllerName::Dsac,
+            0x926c_0994_baf0_60df_u64,
+            18_580_659_usize,
+        ),
+        (ControllerName::Dmsac, 0x257a_c5d2_bc96_6e3c, 18_577_251),
+        (ControllerName::Fuzzy, 0xafbf_1969_874a_d71d, 18_653_471),
+    ];
+    let mut runs = Vec::new();
+    for (name, digest, bytes) in pinned {
+        let path = dir.join(format!("{name}.csv"));
+        let mut log = CsvLog::create(&path, &p.layout).unwrap();
+        runs.push(
+            simulate_named(&p, name, options, Some(&mut log))
+                .unwrap()
+                .unwrap(),
+        );
+        log.finish().unwrap();
+        let text = std::fs::read(&path).unwrap();
+        assert_eq!(text.len(), bytes, "{name}.csv length");
+        assert_eq!(sac_scalar::fnv1a64(&text), digest, "{name}.csv digest");
+    }
+    let metrics = dir.join("metrics.json");
+    sac_sim::output::write_metrics(&metrics, &runs, false).unwrap();
+    let text = std::fs::read(&metrics).unwrap();
+    assert_eq!(
+        sac_scalar::fnv1a64(&text),
+        0xadc9_a27b_3f46_0890,
+        "metrics.json digest"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -2,10 +2,11 @@
 //! the benchmarks and the firmware all run the very same closed loop:
 //!
 //! * [`SquarePath`]: the desired end-effector path u_m(t) = [x_d; ẋ_d], a square tracked at constant
-//!   speed, lap after lap;
+//!   speed, lap after lap; [`CirclePath`], a circle; [`Path`], what any path gives;
 //! * [`ClosedLoop`]: controller and plant stepped together in the order of docs/model.md §8.2 —
 //!   read q, q̇, u_m(t); controller step; τ held over \[t, t + T\] while the plant takes one RK4
-//!   step.
+//!   step. It is generic over the plant (any `sac_plant::Dynamics`), the path and the arm's N
+//!   joints and P task axes; its defaults are the paper's two-link arm on a square.
 //!
 //! ```
 //! use sac_adapt::DsacParams;
