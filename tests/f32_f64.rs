@@ -79,50 +79,44 @@ fn planar3<T: sac_adapt::Real>() -> sac_plant::ChainTask<T, 3, 2> {
     ChainTask::new(SerialChain::new(spec).unwrap(), [0, 1]).unwrap()
 }
 
+/// DSAC with the paper's gains and null-space damping 5 N·m·s for three joints, two axes.
+fn damped<T: sac_adapt::Real>() -> DsacParams<T, 3, 2> {
+    DsacParams {
+        tracking: sac_adapt::TrackingParams {
+            nullspace_damping: T::of(5.0),
+            ..sac_adapt::TrackingParams::paper()
+        },
+        ..DsacParams::paper()
+    }
+}
+
+/// The planar3 scenario's square: 6 m about (4, 1) m, one lap of 60 s.
+fn square<T: sac_adapt::Real>() -> SquarePath<T> {
+    use sac_scenario::{Corner, Direction};
+    SquarePath::new(
+        [T::of(4.0), T::of(1.0)],
+        T::of(6.0),
+        T::of(60.0),
+        Direction::Ccw,
+        Corner::LowerRight,
+        1,
+    )
+    .unwrap()
+}
+
 /// The same 2 s of a redundant three-link arm (N = 3) in both precisions, DSAC with null-space
 /// damping on the generic chain: the plant's f32 RK4 rounds q at ~1e-7 relative each step, so
 /// positions stay within 0.1 mm and torques within 0.2 % of their peak, as for the paper's arm.
 #[test]
 fn f32_and_f64_agree_for_three_joints() {
     use nalgebra::SVector;
-    use sac_adapt::TrackingParams;
     use sac_plant::Kinematics;
-    let p64 = DsacParams::<f64, 3, 2> {
-        tracking: TrackingParams {
-            nullspace_damping: 5.0,
-            ..TrackingParams::paper()
-        },
-        ..DsacParams::paper()
-    };
-    let p32 = DsacParams::<f32, 3, 2> {
-        tracking: TrackingParams {
-            nullspace_damping: 5.0,
-            ..TrackingParams::paper()
-        },
-        ..DsacParams::paper()
-    };
     let (a32, a64) = (planar3::<f32>(), planar3::<f64>());
-    let (c32, c64) = (p32.build(a32).unwrap(), p64.build(a64).unwrap());
-    let (s32, s64) = (
-        SquarePath::<f32>::new(
-            [4.0, 1.0],
-            6.0,
-            60.0,
-            sac_scenario::Direction::Ccw,
-            sac_scenario::Corner::LowerRight,
-            1,
-        )
-        .unwrap(),
-        SquarePath::<f64>::new(
-            [4.0, 1.0],
-            6.0,
-            60.0,
-            sac_scenario::Direction::Ccw,
-            sac_scenario::Corner::LowerRight,
-            1,
-        )
-        .unwrap(),
+    let (c32, c64) = (
+        damped::<f32>().build(a32).unwrap(),
+        damped::<f64>().build(a64).unwrap(),
     );
+    let (s32, s64) = (square::<f32>(), square::<f64>());
     let q0 = sac_plant::inverse_kinematics(&a64, &s64.corner(0), &SVector::from([-0.9, 1.2, 0.8]))
         .unwrap();
     let mut l32 = ClosedLoop::at_rest(&c32, &a32, &s32, 1e-3, q0.map(|v| v as f32));

@@ -191,6 +191,65 @@ fn host_array(bytes: &[u8]) -> [f32; RECORD] {
     v
 }
 
+/// Chip values against the host's, bit for bit, record by record.
+#[derive(Default)]
+struct Comparison {
+    mismatches: u32,
+    max_diff: f32,
+    first_mismatch: Option<u32>,
+}
+
+impl Comparison {
+    /// Compares step `n`'s `chip` record with the `host` bytes.
+    fn record(&mut self, n: u32, chip: &[f32], host: &[u8]) {
+        let mut values = host_record(host);
+        for v in chip {
+            let h = values.next().unwrap_or(f32::NAN);
+            let d = (v - h).abs();
+            // NaN never compares greater: count it (and any bit difference) as a mismatch.
+            if v.to_bits() != h.to_bits() {
+                self.mismatches += 1;
+                self.first_mismatch.get_or_insert(n);
+                self.max_diff = if d > self.max_diff || d.is_nan() {
+                    d
+                } else {
+                    self.max_diff
+                };
+            }
+        }
+    }
+
+    /// Prints the largest difference and the final state's verdict, and fails on any mismatch.
+    fn report<S: core::fmt::Debug>(
+        &self,
+        name: &str,
+        state: &S,
+        host_fingerprint: u64,
+        verdict: &mut Verdict,
+    ) {
+        hprintln!("max_abs_diff_vs_host {} {}", name, self.max_diff);
+        if self.mismatches > 0 {
+            verdict.fail(format_args!(
+                "{name}: {} values differ from the host, the first at step {}",
+                self.mismatches,
+                self.first_mismatch.unwrap_or(0)
+            ));
+        }
+        let fingerprint = shared::fingerprint(state);
+        let same_state = fingerprint == host_fingerprint;
+        hprintln!(
+            "state_fingerprint_vs_host {} {}",
+            name,
+            if same_state { "ok" } else { "differs" }
+        );
+        if !same_state {
+            verdict.fail(format_args!(
+                "{name}: final state fingerprint {fingerprint:#018x}, host {host_fingerprint:#018x}"
+            ));
+        }
+    }
+}
+
 /// Runs the closed loop with `controller` (`ClosedLoop::step`, exactly as the host did), compares
 /// every step with the host's `reference` and the final state with `state_fingerprint`; then
 /// times the controller's steps on the same trajectory ([`time_controller`]). Prints the figures
@@ -207,29 +266,12 @@ fn check_controller<C: Controller<f32>>(
     C::State: core::fmt::Debug,
 {
     let mut records = reference.chunks_exact(RECORD * 4);
-    let (mut max_diff, mut mismatches, mut first_mismatch) = (0.0_f32, 0_u32, None);
+    let mut comparison = Comparison::default();
     let result = shared::run(
         controller,
         s,
         |sim: &mut ClosedLoop<'_, f32, C>| sim.step(),
-        |n, rec| {
-            let host = records.next().unwrap_or(&[]);
-            let mut values = host_record(host);
-            for v in rec {
-                let h = values.next().unwrap_or(f32::NAN);
-                let d = (v - h).abs();
-                // NaN never compares greater: count it (and any bit difference) as a mismatch.
-                if v.to_bits() != h.to_bits() {
-                    mismatches += 1;
-                    first_mismatch.get_or_insert(n);
-                    max_diff = if d > max_diff || d.is_nan() {
-                        d
-                    } else {
-                        max_diff
-                    };
-                }
-            }
-        },
+        |n, rec| comparison.record(n, rec, records.next().unwrap_or(&[])),
     );
     let state = match result {
         Ok(state) => state,
@@ -252,25 +294,7 @@ fn check_controller<C: Controller<f32>>(
         }
     };
     hprintln!("insns_per_step {} {}", name, insns);
-    hprintln!("max_abs_diff_vs_host {} {}", name, max_diff);
-    if mismatches > 0 {
-        verdict.fail(format_args!(
-            "{name}: {mismatches} values differ from the host, the first at step {}",
-            first_mismatch.unwrap_or(0)
-        ));
-    }
-    let fingerprint = shared::fingerprint(&state);
-    let same_state = fingerprint == state_fingerprint;
-    hprintln!(
-        "state_fingerprint_vs_host {} {}",
-        name,
-        if same_state { "ok" } else { "differs" }
-    );
-    if !same_state {
-        verdict.fail(format_args!(
-            "{name}: final state fingerprint {fingerprint:#018x}, host {state_fingerprint:#018x}"
-        ));
-    }
+    comparison.report(name, &state, state_fingerprint, verdict);
     check_budget(name, insns, budget, verdict);
 }
 
@@ -382,7 +406,7 @@ fn check_dsac_n3(verdict: &mut Verdict) {
         Err(e) => return verdict.fail(format_args!("{name}: does not build: {e}")),
     };
     let mut records = DSAC_N3_F32_REF.chunks_exact(shared::N3_RECORD * 4);
-    let (mut ticks, mut mismatches, mut max_diff) = (Ticks::default(), 0_u32, 0.0_f32);
+    let (mut ticks, mut comparison) = (Ticks::default(), Comparison::default());
     let state = shared::run_n3(
         &s,
         |st, q, qd, um| {
@@ -392,41 +416,11 @@ fn check_dsac_n3(verdict: &mut Verdict) {
             ticks = ticks + Ticks { gross, window };
             out
         },
-        |_, rec| {
-            let mut host = host_record(records.next().unwrap_or(&[]));
-            for v in rec {
-                let h = host.next().unwrap_or(f32::NAN);
-                if v.to_bits() != h.to_bits() {
-                    mismatches += 1;
-                    let d = (v - h).abs();
-                    max_diff = if d > max_diff || d.is_nan() {
-                        d
-                    } else {
-                        max_diff
-                    };
-                }
-            }
-        },
+        |n, rec| comparison.record(n, rec, records.next().unwrap_or(&[])),
     );
     let insns = ticks.per_call(u64::from(STEPS));
     hprintln!("insns_per_step {} {}", name, insns);
-    hprintln!("max_abs_diff_vs_host {} {}", name, max_diff);
-    if mismatches > 0 {
-        verdict.fail(format_args!(
-            "{name}: {mismatches} values differ from the host"
-        ));
-    }
-    let same = shared::fingerprint(&state) == host::DSAC_N3_F32_STATE;
-    hprintln!(
-        "state_fingerprint_vs_host {} {}",
-        name,
-        if same { "ok" } else { "differs" }
-    );
-    if !same {
-        verdict.fail(format_args!(
-            "{name}: the final state differs from the host's"
-        ));
-    }
+    comparison.report(name, &state, host::DSAC_N3_F32_STATE, verdict);
     check_budget(name, insns, DSAC_N3_BUDGET, verdict);
 }
 

@@ -238,32 +238,49 @@ impl LoadedScenario {
             s.faults.as_ref(),
             faults.as_ref().and_then(|f| f.torque_limit),
         )?;
-        Ok(Prepared {
-            arm,
-            start: elbow,
-            path,
-            layout: Layout::paper(),
-            dt: timing.dt,
-            steps: timing.steps,
-            every: timing.every,
-            dsac: s
-                .dsac
-                .as_ref()
-                .map(|d| d.build(&context, arm))
-                .transpose()?,
-            dmsac: s
-                .dmsac
-                .as_ref()
-                .map(|d| d.build(&context, arm))
-                .transpose()?,
-            fuzzy: s
-                .fuzzy
-                .as_ref()
-                .map(|d| d.build(&context, arm))
-                .transpose()?,
-            faults,
-            campaign,
-        })
+        self.with_controllers(
+            &context,
+            Prepared {
+                arm,
+                start: elbow,
+                path,
+                layout: Layout::paper(),
+                dt: timing.dt,
+                steps: timing.steps,
+                every: timing.every,
+                dsac: None,
+                dmsac: None,
+                fuzzy: None,
+                faults,
+                campaign,
+            },
+        )
+    }
+
+    /// `p` with the controllers of the scenario's sections, built for its arm on the shared
+    /// tracking frame `context`.
+    fn with_controllers<A: SimArm<N, P>, const N: usize, const P: usize>(
+        &self,
+        context: &TrackingContext<N>,
+        mut p: Prepared<A, N, P>,
+    ) -> Result<Prepared<A, N, P>, ScenarioError> {
+        let s = &self.scenario;
+        p.dsac = s
+            .dsac
+            .as_ref()
+            .map(|d| d.build(context, p.arm.clone()))
+            .transpose()?;
+        p.dmsac = s
+            .dmsac
+            .as_ref()
+            .map(|d| d.build(context, p.arm.clone()))
+            .transpose()?;
+        p.fuzzy = s
+            .fuzzy
+            .as_ref()
+            .map(|d| d.build(context, p.arm.clone()))
+            .transpose()?;
+        Ok(p)
     }
 
     /// Validates every value and prepares whichever arm `[plant]` describes: the paper's
@@ -313,35 +330,26 @@ impl LoadedScenario {
         let arm = ChainTask::new(chain, axes).map_err(|e| src.error("plant", "task_axes", e))?;
         let path = s.trajectory.validate(src, P)?;
         let context = TrackingContext::<N>::new(src, timing.dt, &s.reference_model, None, None)?;
-        Ok(Prepared {
-            arm,
-            start: SVector::from_fn(|i, _| plant.q0.get(i).copied().unwrap_or(0.0)),
-            path,
-            layout: Layout {
-                joints: N,
-                axes: plant.axes.iter().map(|a| a.name()).collect(),
+        self.with_controllers(
+            &context,
+            Prepared {
+                arm,
+                start: SVector::from_fn(|i, _| plant.q0.get(i).copied().unwrap_or(0.0)),
+                path,
+                layout: Layout {
+                    joints: N,
+                    axes: plant.axes.iter().map(|a| a.name()).collect(),
+                },
+                dt: timing.dt,
+                steps: timing.steps,
+                every: timing.every,
+                dsac: None,
+                dmsac: None,
+                fuzzy: None,
+                faults: None,
+                campaign: None,
             },
-            dt: timing.dt,
-            steps: timing.steps,
-            every: timing.every,
-            dsac: s
-                .dsac
-                .as_ref()
-                .map(|d| d.build(&context, arm))
-                .transpose()?,
-            dmsac: s
-                .dmsac
-                .as_ref()
-                .map(|d| d.build(&context, arm))
-                .transpose()?,
-            fuzzy: s
-                .fuzzy
-                .as_ref()
-                .map(|d| d.build(&context, arm))
-                .transpose()?,
-            faults: None,
-            campaign: None,
-        })
+        )
     }
 
     /// Refuses a run of `controllers` controllers whose CSV logs would exceed
