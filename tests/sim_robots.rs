@@ -142,6 +142,68 @@ fn without_gravity_feedforward_the_paper_law_sags() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `[faults]` on a URDF robot: the Panda under measurement noise, a dropout, a 1 kg payload
+/// picked up at 10 s, a sinusoidal disturbance and links 10 % heavier than the controllers'
+/// model. Each fault acts (each changes the run; the first two make the controller see other
+/// inputs, the others move the plant); together, and with Franka's torque limits, the run stays
+/// bounded within 5 % of the square's side, and the same plan and seed give the same run; a
+/// torque limit below what holds the arm up saturates and the arm sags.
+#[test]
+fn faults_apply_to_a_urdf_robot() {
+    let text = std::fs::read_to_string(scenarios().join("panda.toml")).unwrap();
+    let robots = scenarios().join("../robots");
+    let base = text.replace("../robots/", &format!("{}/", robots.display()));
+    let faults = [
+        "noise_std = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3]",
+        "dropouts = [[5.0, 5.05]]",
+        "payload_mass = 1.0\npayload_time = 10.0",
+        "disturbance_amplitude = [0.0, 2.0, 0.0, 1.0, 0.0, 0.0, 0.0]\ndisturbance_frequency = [0.0, 0.5, 0.0, 0.5, 0.0, 0.0, 0.0]",
+        "[faults.plant]\nmass_scale = [1.1, 1.1, 1.1, 1.1, 1.1, 1.1, 1.1]",
+    ];
+    let dir = temp_dir("panda-faults");
+    let run = |extra: &str, tag: &str| {
+        let file = dir.join(format!("{tag}.toml"));
+        std::fs::write(&file, format!("{base}\n[faults]\nseed = 3\n{extra}\n")).unwrap();
+        let (runs, _, _) = run_file(&file);
+        by_name(&runs, ControllerName::Dsac).clone()
+    };
+    let nominal = by_name(
+        &run_file(&scenarios().join("panda.toml")).0,
+        ControllerName::Dsac,
+    )
+    .clone();
+    for (k, f) in faults.iter().enumerate() {
+        let faulted = run(f, &format!("f{k}"));
+        assert!(faulted.metrics.diverged_at_s.is_none(), "{f}");
+        assert_ne!(
+            faulted.metrics.rms_error_m, nominal.metrics.rms_error_m,
+            "{f} did nothing"
+        );
+    }
+    // Franka's own torque limits do not bind on this path: with them, every fault together.
+    let all = format!(
+        "torque_limit = [87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0]\n{}",
+        faults.join("\n")
+    );
+    let (a, b) = (run(&all, "all-a"), run(&all, "all-b"));
+    assert_eq!(a.metrics, b.metrics);
+    assert!(
+        a.metrics.diverged_at_s.is_none() && a.metrics.rms_error_m < 0.05 * 0.2,
+        "{:?}",
+        a.metrics
+    );
+    // A 10 N·m limit on joint 2 (which holds the arm up with about 20 N·m) saturates, and the
+    // arm sags.
+    let weak = run(
+        "torque_limit = [87.0, 10.0, 87.0, 87.0, 12.0, 12.0, 12.0]",
+        "limit",
+    );
+    assert!(
+        weak.saturated_steps > 0 && weak.metrics.rms_error_m > 10.0 * nominal.metrics.rms_error_m
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// The planar3 scenario with one line replaced (it must exist) and the URDF path made absolute.
 fn planar3_variant(from: &str, to: &str) -> String {
     let text = std::fs::read_to_string(scenarios().join("planar3.toml")).unwrap();
@@ -253,13 +315,46 @@ fn bad_robot_keys_are_refused_with_key_and_line() {
         m.contains("task_axes") && m.contains(&format!("line {}", line_of(&toml, "\"w\""))),
         "{m}"
     );
-    // [faults] and [campaign] apply to the paper's arm only (for now), and say so.
-    let toml = format!("{}\n[faults]\nseed = 1\n", planar3_variant("", ""));
-    let m = rejected("faults", &toml, None);
+    // [campaign] draws the paper's arm only (for now), and says so.
+    let toml = format!("{}\n[campaign]\nbound_m = 1.0\n", planar3_variant("", ""));
+    let m = rejected("campaign", &toml, None);
     assert!(
-        m.contains("[faults] is not available for a URDF robot"),
+        m.contains("[campaign] is not available for a URDF robot"),
         "{m}"
     );
+    // [faults] has one number per joint (2N for the noise) and scales a URDF robot's links.
+    let base = planar3_variant("", "");
+    for (faults, key, what) in [
+        (
+            "noise_std = [1e-4, 1e-4, 1e-3, 1e-3]",
+            "[faults] noise_std",
+            "has 4 values; this arm needs 6",
+        ),
+        (
+            "torque_limit = [100.0, 100.0]",
+            "[faults] torque_limit",
+            "has 2 values; this arm needs 3",
+        ),
+        (
+            "[faults.plant]\nmass_scale = [1.0, 1.0]",
+            "[faults.plant] mass_scale",
+            "has 2 values; this robot has 3 links",
+        ),
+        (
+            "[faults.plant]\nmass = [1.0, 1.0]",
+            "[faults.plant] mass",
+            "a URDF robot takes `mass_scale`",
+        ),
+        (
+            "[faults.plant]\nmass_scale = [1.0, 0.0, 1.0]",
+            "[faults.plant] mass_scale",
+            "(0, 1e6]",
+        ),
+    ] {
+        let toml = format!("{base}\n[faults]\n{faults}\n");
+        let m = rejected("faults", &toml, None);
+        assert!(m.contains(key) && m.contains(what), "{faults}: {m}");
+    }
 }
 
 /// A fault in the URDF file is named in that file, at its line.

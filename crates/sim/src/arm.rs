@@ -3,91 +3,50 @@
 //!
 //! An arm is both the controllers' model (its [`Kinematics`]) and the simulated plant (its
 //! [`Dynamics`]); [`SimArm::start`] finds the joint angles that put its tip on the path's start,
-//! and [`SimArm::Faults`] is what `[faults]` can do to it.
+//! and a [`FaultPlan`] of it is what `[faults]` does to a run ([`hooks`]).
 
 use std::fmt::Debug;
 
 use nalgebra::SVector;
-use sac_plant::{ArmState, ChainTask, Dynamics, Elbow, IkError, Kinematics, TwoLinkArm};
+use sac_plant::{ChainTask, Dynamics, Elbow, IkError, Kinematics, TwoLinkArm};
 
 use crate::inject::{Actuator, Sensor};
-use crate::plan::FaultPlan;
+use crate::plan::{FaultPlan, Payload};
 
-/// A faulty sensor: what the controller measures.
-pub trait Measure<const N: usize> {
-    /// What the controller measures at `t` when the arm is at `arm`.
-    fn measure(&mut self, t: f64, arm: &ArmState<f64, N>) -> ArmState<f64, N>;
-}
-
-/// A faulty actuator: what the plant receives.
-pub trait Apply<const N: usize> {
-    /// The torque the plant receives at `t` when the controller commands `tau`.
-    fn apply(&mut self, t: f64, tau: &SVector<f64, N>) -> SVector<f64, N>;
-}
-
-/// The sensor and actuator of a fault plan.
-pub type Hooks<'a, const N: usize> = (Box<dyn Measure<N> + 'a>, Box<dyn Apply<N> + 'a>);
-
-/// An arm the harness can simulate for N joints and P task axes.
+/// An arm the harness can simulate for N joints and P task axes: the controllers' model (its
+/// kinematics), the simulated plant (its dynamics), and what `[faults]` does to it (a payload at
+/// its tip; [`FaultPlan`]).
 pub trait SimArm<const N: usize, const P: usize>:
-    Kinematics<f64, N, P> + Dynamics<f64, N> + Clone + Debug
+    Kinematics<f64, N, P> + Dynamics<f64, N> + Payload + Clone + Debug
 {
     /// How the start configuration is chosen (the paper's elbow, or a seed for the solver).
     type Start: Clone + Debug;
-    /// What `[faults]` can apply to this arm.
-    type Faults: Clone + Debug;
 
     /// Joint angles that put the tip at `target`.
     fn start(&self, target: &SVector<f64, P>, how: &Self::Start)
     -> Result<SVector<f64, N>, String>;
-
-    /// The step hooks of a fault plan: its sensor and its actuator.
-    fn hooks(faults: &Self::Faults) -> Hooks<'_, N>;
-
-    /// The simulated plant of a fault plan at time `t` \[s\] (a faulted plant may differ from
-    /// the model, and pick up a payload during the run).
-    fn plant_at(faults: &Self::Faults, t: f64) -> &Self;
 }
 
-impl Measure<2> for Sensor<'_> {
-    fn measure(&mut self, t: f64, arm: &ArmState<f64>) -> ArmState<f64> {
-        Sensor::measure(self, t, arm)
-    }
-}
-
-impl Apply<2> for Actuator<'_> {
-    fn apply(&mut self, t: f64, tau: &SVector<f64, 2>) -> SVector<f64, 2> {
-        Actuator::apply(self, t, tau)
-    }
+/// The sensor and actuator of a fault plan, to hook into a closed loop.
+pub fn hooks<A: SimArm<N, P>, const N: usize, const P: usize>(
+    plan: &FaultPlan<A, N>,
+) -> (Sensor<'_, A, N>, Actuator<'_, A, N>) {
+    (Sensor::new(plan), Actuator::new(plan))
 }
 
 impl SimArm<2, 2> for TwoLinkArm<f64> {
     type Start = Elbow;
-    type Faults = FaultPlan;
 
     /// The closed-form inverse kinematics with the elbow as configured.
     fn start(&self, target: &SVector<f64, 2>, elbow: &Elbow) -> Result<SVector<f64, 2>, String> {
         self.inverse_kinematics(target, *elbow)
             .map_err(|e| e.to_string())
     }
-
-    fn hooks(plan: &FaultPlan) -> Hooks<'_, 2> {
-        (Box::new(Sensor::new(plan)), Box::new(Actuator::new(plan)))
-    }
-
-    fn plant_at(plan: &FaultPlan, t: f64) -> &Self {
-        plan.plant_at(t)
-    }
 }
-
-/// No faults can be configured for this arm (yet): the type has no value.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum NoFaults {}
 
 impl<const N: usize, const P: usize> SimArm<N, P> for ChainTask<f64, N, P> {
     /// The seed of the damped least-squares solver (`[plant] q0`).
     type Start = SVector<f64, N>;
-    type Faults = NoFaults;
 
     /// Damped least squares from the seed until the tip is within 1e-10 m of the target; the
     /// seed itself when the tip is already within 1e-9 m.
@@ -103,13 +62,5 @@ impl<const N: usize, const P: usize> SimArm<N, P> for ChainTask<f64, N, P> {
             ),
             e => format!("the start cannot be solved for: {e}"),
         })
-    }
-
-    fn hooks(faults: &NoFaults) -> Hooks<'_, N> {
-        match *faults {}
-    }
-
-    fn plant_at(faults: &NoFaults, _: f64) -> &Self {
-        match *faults {}
     }
 }

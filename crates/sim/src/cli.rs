@@ -23,6 +23,7 @@ use crate::campaign::{CampaignOptions, CampaignSpec, Shard, draw_plan, meta, run
 use crate::limits::FIGURE_ROWS;
 use crate::output::dir::{OutputDir, default_root};
 use crate::output::{CampaignFiles, CsvLog, write_fuzzy_curves, write_metrics};
+use crate::plan::FaultPlan;
 use crate::plot::{write_figures, write_membership_figure};
 use crate::report::{report, table};
 use crate::run::{ControllerName, Run, RunOptions, configured, simulate_named};
@@ -250,7 +251,7 @@ fn run(args: RunArgs) -> Result<i32, String> {
     run_prepared(&args, &scenario, prepared.as_ref(), plan.as_ref(), &stem)
 }
 
-/// `run` for a URDF robot: no fault plan.
+/// `run` for a URDF robot, with its `[faults]`.
 struct RunChain<'a> {
     args: &'a RunArgs,
     scenario: &'a LoadedScenario,
@@ -266,7 +267,7 @@ impl Visit for RunChain<'_> {
             self.args,
             self.scenario,
             prepared,
-            None,
+            prepared.faults.as_ref(),
             &self.scenario.stem,
         )
     }
@@ -278,7 +279,7 @@ fn run_prepared<A: SimArm<N, P>, const N: usize, const P: usize>(
     args: &RunArgs,
     scenario: &LoadedScenario,
     prepared: &Prepared<A, N, P>,
-    plan: Option<&A::Faults>,
+    plan: Option<&FaultPlan<A, N>>,
     stem: &str,
 ) -> Result<i32, String> {
     let names = select(scenario, prepared, &args.controllers)?;

@@ -13,13 +13,13 @@
 
 use std::collections::VecDeque;
 
-use nalgebra::Vector2;
+use nalgebra::SVector;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use sac_plant::ArmState;
 
-use crate::plan::FaultPlan;
+use crate::plan::{FaultPlan, Payload};
 
 /// `t` in any of the `[start, end)` intervals.
 fn inside(intervals: &[[f64; 2]], t: f64) -> bool {
@@ -28,16 +28,16 @@ fn inside(intervals: &[[f64; 2]], t: f64) -> bool {
 
 /// The faulty sensor of a run: noise, dropouts and NaN bursts on the true joint state.
 #[derive(Debug)]
-pub struct Sensor<'a> {
-    plan: &'a FaultPlan,
+pub struct Sensor<'a, A, const N: usize = 2> {
+    plan: &'a FaultPlan<A, N>,
     rng: ChaCha8Rng,
     noisy: bool,
-    held: Option<ArmState<f64>>,
+    held: Option<ArmState<f64, N>>,
 }
 
-impl<'a> Sensor<'a> {
+impl<'a, A: Payload + Clone, const N: usize> Sensor<'a, A, N> {
     /// The sensor of `plan`, its noise seeded with `plan.seed`.
-    pub fn new(plan: &'a FaultPlan) -> Self {
+    pub fn new(plan: &'a FaultPlan<A, N>) -> Self {
         Self {
             plan,
             rng: ChaCha8Rng::seed_from_u64(plan.seed),
@@ -47,19 +47,24 @@ impl<'a> Sensor<'a> {
     }
 
     /// What the controller measures at time `t` when the arm is at `arm`. Noise is drawn at every
-    /// step (four normals), dropout or not, so the noise sequence does not depend on the intervals.
-    /// A dropout holds the last measurement taken before it (the current one if it starts at the
-    /// first step); a NaN burst replaces all four values with NaN.
-    pub fn measure(&mut self, t: f64, arm: &ArmState<f64>) -> ArmState<f64> {
+    /// step (2N normals: q, then q̇), dropout or not, so the noise sequence does not depend on the
+    /// intervals. A dropout holds the last measurement taken before it (the current one if it
+    /// starts at the first step); a NaN burst replaces every value with NaN.
+    pub fn measure(&mut self, t: f64, arm: &ArmState<f64, N>) -> ArmState<f64, N> {
         let mut m = *arm;
         if self.noisy {
-            let mut n = [0.0; 4];
-            for (v, s) in n.iter_mut().zip(self.plan.noise_std) {
+            let (q_std, q_dot_std) = self
+                .plan
+                .noise_std
+                .split_at(N.min(self.plan.noise_std.len()));
+            for (v, s) in
+                m.q.iter_mut()
+                    .zip(q_std)
+                    .chain(m.q_dot.iter_mut().zip(q_dot_std))
+            {
                 let z: f64 = StandardNormal.sample(&mut self.rng);
-                *v = z * s;
+                *v += z * s;
             }
-            m.q += Vector2::new(n[0], n[1]);
-            m.q_dot += Vector2::new(n[2], n[3]);
         }
         if inside(&self.plan.dropouts, t) {
             m = *self.held.get_or_insert(m);
@@ -68,8 +73,8 @@ impl<'a> Sensor<'a> {
         }
         if inside(&self.plan.nan_bursts, t) {
             m = ArmState {
-                q: Vector2::repeat(f64::NAN),
-                q_dot: Vector2::repeat(f64::NAN),
+                q: SVector::repeat(f64::NAN),
+                q_dot: SVector::repeat(f64::NAN),
             };
         }
         m
@@ -78,14 +83,14 @@ impl<'a> Sensor<'a> {
 
 /// The faulty actuator of a run: delay, saturation, disturbance.
 #[derive(Clone, Debug)]
-pub struct Actuator<'a> {
-    plan: &'a FaultPlan,
-    queue: VecDeque<Vector2<f64>>,
+pub struct Actuator<'a, A, const N: usize = 2> {
+    plan: &'a FaultPlan<A, N>,
+    queue: VecDeque<SVector<f64, N>>,
 }
 
-impl<'a> Actuator<'a> {
+impl<'a, A: Payload + Clone, const N: usize> Actuator<'a, A, N> {
     /// The actuator of `plan`.
-    pub fn new(plan: &'a FaultPlan) -> Self {
+    pub fn new(plan: &'a FaultPlan<A, N>) -> Self {
         Self {
             plan,
             queue: VecDeque::with_capacity(plan.delay_steps as usize + 1),
@@ -96,31 +101,32 @@ impl<'a> Actuator<'a> {
     /// the command of `delay_steps` samples ago (zero before the first one arrives), each joint
     /// clamped to ±limit (a NaN command stays NaN: the plant shows what it would do), plus the
     /// disturbance (not limited: it is an external torque).
-    pub fn apply(&mut self, t: f64, tau: &Vector2<f64>) -> Vector2<f64> {
+    pub fn apply(&mut self, t: f64, tau: &SVector<f64, N>) -> SVector<f64, N> {
         let delayed = if self.plan.delay_steps == 0 {
             *tau
         } else {
             self.queue.push_back(*tau);
             if self.queue.len() > self.plan.delay_steps as usize {
-                self.queue.pop_front().unwrap_or_else(Vector2::zeros)
+                self.queue.pop_front().unwrap_or_else(SVector::zeros)
             } else {
-                Vector2::zeros()
+                SVector::zeros()
             }
         };
         let limited = match self.plan.torque_limit {
             None => delayed,
-            Some(l) => {
-                let clamp = |v: f64, l: f64| {
-                    if v > l {
-                        l
-                    } else if v < -l {
-                        -l
-                    } else {
-                        v
-                    }
-                };
-                Vector2::new(clamp(delayed.x, l[0]), clamp(delayed.y, l[1]))
-            }
+            Some(l) => SVector::from_fn(|i, _| {
+                let (v, l) = (
+                    delayed.get(i).copied().unwrap_or(0.0),
+                    l.get(i).copied().unwrap_or(f64::INFINITY),
+                );
+                if v > l {
+                    l
+                } else if v < -l {
+                    -l
+                } else {
+                    v
+                }
+            }),
         };
         limited + self.plan.disturbance(t)
     }
@@ -129,6 +135,7 @@ impl<'a> Actuator<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector2;
     use sac_plant::{ArmParams, TwoLinkArm};
 
     fn paper_arm() -> TwoLinkArm<f64> {
@@ -138,7 +145,7 @@ mod tests {
     #[test]
     fn the_sensor_adds_seeded_noise_freezes_and_bursts() {
         let mut plan = FaultPlan::none(paper_arm());
-        plan.noise_std = [0.1, 0.0, 0.0, 0.2];
+        plan.noise_std = vec![0.1, 0.0, 0.0, 0.2];
         plan.dropouts = vec![[1.0, 2.0]];
         plan.nan_bursts = vec![[3.0, 3.5]];
         plan.seed = 9;

@@ -169,22 +169,22 @@ pub trait RowSink {
     fn push(&mut self, row: &Row) -> Result<(), String>;
 }
 
-/// How to run, for an arm whose fault plans are `F`.
+/// How to run, for an arm `A` of N joints.
 #[derive(Debug)]
-pub struct RunOptions<'a, F = FaultPlan> {
+pub struct RunOptions<'a, A = sac_plant::TwoLinkArm<f64>, const N: usize = 2> {
     /// The faults to inject (`None`: the plain closed loop of [`ClosedLoop::step`]).
-    pub faults: Option<&'a F>,
+    pub faults: Option<&'a FaultPlan<A, N>>,
     /// The most rows to keep in memory for figures (0: none).
     pub figure_rows: usize,
 }
 
-impl<F> Clone for RunOptions<'_, F> {
+impl<A, const N: usize> Clone for RunOptions<'_, A, N> {
     fn clone(&self) -> Self {
         *self
     }
 }
 
-impl<F> Copy for RunOptions<'_, F> {}
+impl<A, const N: usize> Copy for RunOptions<'_, A, N> {}
 
 /// Why a step counts as diverged: a value not finite or beyond the divergence bounds.
 fn diverged<G, const N: usize, const P: usize>(s: &Sample<f64, G, N, P>) -> bool {
@@ -206,7 +206,7 @@ pub fn simulate<C, A, const N: usize, const P: usize>(
     controller: &C,
     p: &Prepared<A, N, P>,
     name: ControllerName,
-    options: RunOptions<A::Faults>,
+    options: RunOptions<A, N>,
     mut log: Option<&mut dyn RowSink>,
 ) -> Result<Run, String>
 where
@@ -215,13 +215,13 @@ where
     A: SimArm<N, P>,
 {
     let faults = options.faults;
-    let plant = faults.map_or(&p.arm, |f| A::plant_at(f, 0.0));
+    let plant = faults.map_or(&p.arm, |f| f.plant_at(0.0));
     let start = Path::<f64, P>::sample(&p.path, 0.0).column(0).into_owned();
     let q0 = plant.start(&start, &p.start).map_err(|e| {
         format!("{name}: the path's start is out of the simulated arm's reach: {e}")
     })?;
     let mut sim = ClosedLoop::at_rest(controller, plant, &p.path, p.dt, q0);
-    let mut hooks = faults.map(|f| (f, A::hooks(f)));
+    let mut hooks = faults.map(|f| (f, crate::arm::hooks::<A, N, P>(f)));
     let figure_stride = if options.figure_rows == 0 {
         u32::MAX
     } else {
@@ -240,7 +240,7 @@ where
             None => sim.step(),
             Some((plan, (sensor, actuator))) => {
                 let t = f64::from(sim.n()) * p.dt;
-                sim.set_plant(A::plant_at(plan, t));
+                sim.set_plant(plan.plant_at(t));
                 sim.step_with(|a| sensor.measure(t, a), |tau| actuator.apply(t, tau))
             }
         };
@@ -305,7 +305,7 @@ pub fn configured<A: SimArm<N, P>, const N: usize, const P: usize>(
 pub fn simulate_named<A: SimArm<N, P>, const N: usize, const P: usize>(
     p: &Prepared<A, N, P>,
     name: ControllerName,
-    options: RunOptions<A::Faults>,
+    options: RunOptions<A, N>,
     log: Option<&mut dyn RowSink>,
 ) -> Option<Result<Run, String>> {
     match name {

@@ -79,7 +79,7 @@ impl CampaignSpec {
             inertia: Some([inertia[0] * inertia_f[0], inertia[1] * inertia_f[1]]),
         };
         let mut plan = base.clone().with_plant(plant, payload_mass, payload_time)?;
-        plan.noise_std = base.noise_std.map(|s| s * noise_f);
+        plan.noise_std = base.noise_std.iter().map(|s| s * noise_f).collect();
         plan.seed = noise_seed;
         Ok(plan)
     }

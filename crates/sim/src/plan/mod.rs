@@ -4,46 +4,66 @@
 
 pub mod draw;
 
-use nalgebra::Vector2;
-use sac_plant::{ArmParams, ParamError, TwoLinkArm};
+use nalgebra::SVector;
+use sac_plant::{ArmParams, ChainTask, ParamError, TwoLinkArm};
 
-/// Everything `[faults]` asks for, validated. Times are in seconds of simulated time.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FaultPlan {
-    /// Seed of the measurement noise.
-    pub seed: u64,
-    /// Standard deviations of the noise added to q1, q2 \[rad\], q̇1, q̇2 \[rad/s\].
-    pub noise_std: [f64; 4],
-    /// Intervals `[start, end)` in which the measurement is frozen at its last value.
-    pub dropouts: Vec<[f64; 2]>,
-    /// Intervals `[start, end)` in which every measured value is NaN.
-    pub nan_bursts: Vec<[f64; 2]>,
-    /// The simulated plant until `payload_time`.
-    pub plant: TwoLinkArm<f64>,
-    /// Point mass at the tip from `payload_time` on \[kg\] (0: none).
-    pub payload_mass: f64,
-    /// When the payload is picked up \[s\].
-    pub payload_time: f64,
-    /// The simulated plant from `payload_time` on (`plant` with the payload).
-    pub loaded_plant: TwoLinkArm<f64>,
-    /// Constant joint torque disturbance \[N·m\].
-    pub disturbance_constant: [f64; 2],
-    /// Amplitude of the sinusoidal joint torque disturbance \[N·m\].
-    pub disturbance_amplitude: [f64; 2],
-    /// Its frequency per joint \[Hz\].
-    pub disturbance_frequency: [f64; 2],
-    /// Actuator delay in samples.
-    pub delay_steps: u32,
-    /// Per-joint |τ| limit of the actuator \[N·m\] (also the controllers' `limits.torque`).
-    pub torque_limit: Option<[f64; 2]>,
+/// An arm that can carry a payload: a point mass at its tip.
+pub trait Payload: Sized {
+    /// The same arm with a point mass of `mass` kg at the tip (0: the arm itself).
+    fn with_payload(&self, mass: f64) -> Result<Self, String>;
 }
 
-/// The arm `params` carrying a point mass `mass` \[kg\] at the tip of link 2: link 2's mass, centre
-/// of mass and inertia about it change (parallel-axis theorem), link 1 is untouched.
-///
-/// With m₂' = m₂ + m_p, lc₂' = (m₂ lc₂ + m_p l₂) / m₂' and
-/// I₂' = I₂ + m₂ (lc₂ − lc₂')² + m_p (l₂ − lc₂')², the combined link has the same mass, first and
-/// second moments about joint 2 as the link and the point mass together.
+impl Payload for TwoLinkArm<f64> {
+    fn with_payload(&self, mass: f64) -> Result<Self, String> {
+        TwoLinkArm::new(with_payload(self.params(), mass)).map_err(|e| e.to_string())
+    }
+}
+
+impl<const N: usize, const P: usize> Payload for ChainTask<f64, N, P> {
+    fn with_payload(&self, mass: f64) -> Result<Self, String> {
+        let chain = self
+            .chain()
+            .with_tip_payload(mass)
+            .map_err(|e| e.to_string())?;
+        ChainTask::new(chain, self.axes()).map_err(|e| e.to_string())
+    }
+}
+
+/// Everything `[faults]` asks for, validated, for an arm `A` of N joints (by default the
+/// paper's). Times are in seconds of simulated time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaultPlan<A = TwoLinkArm<f64>, const N: usize = 2> {
+    /// Seed of the measurement noise.
+    pub seed: u64,
+    /// Standard deviations of the noise added to q \[rad\] (N values), then to q̇ \[rad/s\]
+    /// (N values).
+    pub noise_std: Vec<f64>,
+    /// `[start, end)` intervals in which the measurement is frozen at its last value.
+    pub dropouts: Vec<[f64; 2]>,
+    /// `[start, end)` intervals in which the measurement is NaN.
+    pub nan_bursts: Vec<[f64; 2]>,
+    /// The simulated arm (the controllers keep `[plant]`).
+    pub plant: A,
+    /// The point mass picked up at the tip \[kg\] (0: none).
+    pub payload_mass: f64,
+    /// When it is picked up.
+    pub payload_time: f64,
+    /// The simulated arm carrying the payload.
+    pub loaded_plant: A,
+    /// Constant joint torque disturbance \[N·m\], per joint.
+    pub disturbance_constant: [f64; N],
+    /// Sinusoidal joint torque disturbance amplitude \[N·m\], per joint.
+    pub disturbance_amplitude: [f64; N],
+    /// Its frequency \[Hz\], per joint.
+    pub disturbance_frequency: [f64; N],
+    /// Actuator delay in samples.
+    pub delay_steps: u32,
+    /// Per-joint torque limit \[N·m\], if any.
+    pub torque_limit: Option<[f64; N]>,
+}
+
+/// The two-link arm's parameters with a point mass `mass` at the tip of link 2: link 2's mass,
+/// centre of mass and inertia about it change (parallel-axis theorem).
 pub fn with_payload(params: &ArmParams<f64>, mass: f64) -> ArmParams<f64> {
     if mass == 0.0 {
         return *params;
@@ -63,42 +83,43 @@ pub fn with_payload(params: &ArmParams<f64>, mass: f64) -> ArmParams<f64> {
     }
 }
 
-impl FaultPlan {
-    /// A plan that injects nothing on the plant `plant`.
-    pub fn none(plant: TwoLinkArm<f64>) -> Self {
+impl<A: Payload + Clone, const N: usize> FaultPlan<A, N> {
+    /// No fault at all, on `plant`.
+    pub fn none(plant: A) -> Self {
         Self {
             seed: 0,
-            noise_std: [0.0; 4],
+            noise_std: vec![0.0; 2 * N],
             dropouts: Vec::new(),
             nan_bursts: Vec::new(),
+            loaded_plant: plant.clone(),
             plant,
             payload_mass: 0.0,
             payload_time: 0.0,
-            loaded_plant: plant,
-            disturbance_constant: [0.0; 2],
-            disturbance_amplitude: [0.0; 2],
-            disturbance_frequency: [0.0; 2],
+            disturbance_constant: [0.0; N],
+            disturbance_amplitude: [0.0; N],
+            disturbance_frequency: [0.0; N],
             delay_steps: 0,
             torque_limit: None,
         }
     }
 
-    /// Sets the simulated plant and the payload (validated: the loaded arm must be a valid arm).
-    pub fn with_plant(
+    /// Sets the simulated arm and the payload (the loaded arm must be valid: the error says why
+    /// it is not).
+    pub fn with_arm(
         mut self,
-        plant: ArmParams<f64>,
+        plant: A,
         payload_mass: f64,
         payload_time: f64,
-    ) -> Result<Self, ParamError> {
-        self.plant = TwoLinkArm::new(plant)?;
-        self.loaded_plant = TwoLinkArm::new(with_payload(&plant, payload_mass))?;
+    ) -> Result<Self, String> {
+        self.loaded_plant = plant.with_payload(payload_mass)?;
+        self.plant = plant;
         self.payload_mass = payload_mass;
         self.payload_time = payload_time;
         Ok(self)
     }
 
     /// The joint torque disturbance at time `t`.
-    pub fn disturbance(&self, t: f64) -> Vector2<f64> {
+    pub fn disturbance(&self, t: f64) -> SVector<f64, N> {
         let d = |c: f64, a: f64, f: f64| {
             if a == 0.0 {
                 c
@@ -106,14 +127,18 @@ impl FaultPlan {
                 c + a * (std::f64::consts::TAU * f * t).sin()
             }
         };
-        let [c0, c1] = self.disturbance_constant;
-        let [a0, a1] = self.disturbance_amplitude;
-        let [f0, f1] = self.disturbance_frequency;
-        Vector2::new(d(c0, a0, f0), d(c1, a1, f1))
+        SVector::from_fn(|i, _| {
+            let at = |v: &[f64; N]| v.get(i).copied().unwrap_or(0.0);
+            d(
+                at(&self.disturbance_constant),
+                at(&self.disturbance_amplitude),
+                at(&self.disturbance_frequency),
+            )
+        })
     }
 
-    /// The simulated plant in use at time `t`.
-    pub fn plant_at(&self, t: f64) -> &TwoLinkArm<f64> {
+    /// The simulated arm in use at time `t`.
+    pub fn plant_at(&self, t: f64) -> &A {
         if self.payload_mass > 0.0 && t >= self.payload_time {
             &self.loaded_plant
         } else {
@@ -122,9 +147,28 @@ impl FaultPlan {
     }
 }
 
+impl FaultPlan {
+    /// Sets the simulated two-link arm from its parameters and the payload (validated: the
+    /// loaded arm must be a valid arm).
+    pub fn with_plant(
+        self,
+        plant: ArmParams<f64>,
+        payload_mass: f64,
+        payload_time: f64,
+    ) -> Result<Self, ParamError> {
+        let mut plan = self;
+        plan.plant = TwoLinkArm::new(plant)?;
+        plan.loaded_plant = TwoLinkArm::new(with_payload(&plant, payload_mass))?;
+        plan.payload_mass = payload_mass;
+        plan.payload_time = payload_time;
+        Ok(plan)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector2;
     use sac_plant::Kinematics;
 
     fn paper_arm() -> TwoLinkArm<f64> {

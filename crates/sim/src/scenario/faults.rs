@@ -1,17 +1,19 @@
 //! `[faults]` and `[faults.plant]`, validated into a [`FaultPlan`].
 
-use sac_plant::{ArmParams, TwoLinkArm};
+use sac_plant::{ArmParams, ChainTask, TwoLinkArm};
 use serde::Deserialize;
 
 use super::plant::build_arm;
 use super::trajectory::out_of_reach;
 use super::{Bounds, ScenarioError, Source};
+use crate::arm::SimArm;
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_FREQUENCY_HZ, MAX_GAIN_LIMIT, MAX_MASS_KG, MAX_NOISE_STD, MAX_TORQUE_NM,
 };
+use crate::log::MAX_JOINTS;
 use crate::path::TaskPath;
 use crate::plan::FaultPlan;
-use crate::source::Fixed;
+use crate::source::{Fixed, Upto};
 
 /// `[faults]`: every key optional; absent means "no such fault". Documented key by key in
 /// `crates/sim/scenarios/faults.toml`.
@@ -20,8 +22,8 @@ use crate::source::Fixed;
 pub struct FaultsSection {
     /// Seed of the measurement noise (default 0).
     pub seed: Option<u64>,
-    /// Noise standard deviations of q1, q2 \[rad\], q̇1, q̇2 \[rad/s\].
-    pub noise_std: Option<Fixed<4>>,
+    /// Noise standard deviations of q1..qN \[rad\], then q̇1..q̇N \[rad/s\] (2N values).
+    pub noise_std: Option<Upto<{ 2 * MAX_JOINTS }>>,
     /// `[start, end)` intervals \[s\] in which the measurement is frozen.
     pub dropouts: Option<Vec<Fixed<2>>>,
     /// `[start, end)` intervals \[s\] in which the measurement is NaN.
@@ -30,16 +32,16 @@ pub struct FaultsSection {
     pub payload_mass: Option<f64>,
     /// When the payload is picked up \[s\] (default 0).
     pub payload_time: Option<f64>,
-    /// Constant joint torque disturbance \[N·m\].
-    pub disturbance_constant: Option<Fixed<2>>,
-    /// Sinusoidal joint torque disturbance amplitude \[N·m\].
-    pub disturbance_amplitude: Option<Fixed<2>>,
-    /// Its frequency \[Hz\].
-    pub disturbance_frequency: Option<Fixed<2>>,
+    /// Constant joint torque disturbance \[N·m\], one per joint.
+    pub disturbance_constant: Option<Upto<MAX_JOINTS>>,
+    /// Sinusoidal joint torque disturbance amplitude \[N·m\], one per joint.
+    pub disturbance_amplitude: Option<Upto<MAX_JOINTS>>,
+    /// Its frequency \[Hz\], one per joint.
+    pub disturbance_frequency: Option<Upto<MAX_JOINTS>>,
     /// Actuator delay in samples.
     pub delay_steps: Option<u32>,
     /// Per-joint torque limit \[N·m\]: the controllers' `limits.torque` and the actuator's clamp.
-    pub torque_limit: Option<Fixed<2>>,
+    pub torque_limit: Option<Upto<MAX_JOINTS>>,
     /// Bound on every adaptive gain element (P and I parts, and the fuzzy h_i φ_i): the
     /// controllers' `limits.gain` (> 0; default unbounded).
     pub gain_limit: Option<f64>,
@@ -48,10 +50,13 @@ pub struct FaultsSection {
 }
 
 /// `[faults.plant]`: overrides of `[plant]` for the simulated arm only (the controllers keep
-/// `[plant]`). Every key optional.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+/// `[plant]`). Every key optional: `mass`, `length`, `com`, `inertia` for the paper's arm,
+/// `mass_scale` for a URDF robot.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FaultsPlantSection {
+    /// A URDF robot's links' masses and inertias scaled, one factor per link (> 0).
+    pub mass_scale: Option<Upto<MAX_JOINTS>>,
     /// Link masses \[kg\].
     pub mass: Option<Fixed<2>>,
     /// Link lengths \[m\].
@@ -77,20 +82,21 @@ impl FaultsPlantSection {
 impl FaultsSection {
     /// The plan: every value finite and within bounds, the simulated plant a valid arm that
     /// reaches the path, with and without the payload.
-    pub fn validate(
+    pub fn validate<A: Faultable<N, P>, const N: usize, const P: usize>(
         &self,
         src: &Source,
-        arm: &TwoLinkArm<f64>,
+        arm: &A,
         path: &TaskPath,
         steps: u32,
-    ) -> Result<FaultPlan, ScenarioError> {
+    ) -> Result<FaultPlan<A, N>, ScenarioError> {
         let sec = "faults";
         let torque = Bounds::closed(-MAX_TORQUE_NM, MAX_TORQUE_NM, "N·m");
-        let mut plan = FaultPlan::none(*arm);
+        let mut plan = FaultPlan::none(arm.clone());
         plan.seed = self.seed.unwrap_or(0);
         if let Some(n) = self.noise_std {
-            Bounds::non_negative(MAX_NOISE_STD, "").check(src, sec, "noise_std", &n.0)?;
-            plan.noise_std = n.0;
+            let n = per_joint(src, "noise_std", n.as_slice(), 2 * N, "2N: q, then q̇")?;
+            Bounds::non_negative(MAX_NOISE_STD, "").check(src, sec, "noise_std", &n)?;
+            plan.noise_std = n;
         }
         let time = Bounds::non_negative(MAX_EVENT_TIME_S, "s");
         for (key, intervals) in [
@@ -120,22 +126,29 @@ impl FaultsSection {
         Bounds::non_negative(MAX_MASS_KG, "kg").check(src, sec, "payload_mass", &[payload_mass])?;
         let payload_time = self.payload_time.unwrap_or(0.0);
         time.check(src, sec, "payload_time", &[payload_time])?;
+        let joints = |key: &str, v: &Upto<MAX_JOINTS>| -> Result<[f64; N], ScenarioError> {
+            let v = per_joint(src, key, v.as_slice(), N, "one per joint")?;
+            Ok(core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0)))
+        };
         if let Some(d) = self.disturbance_constant {
-            torque.check(src, sec, "disturbance_constant", &d.0)?;
-            plan.disturbance_constant = d.0;
+            let d = joints("disturbance_constant", &d)?;
+            torque.check(src, sec, "disturbance_constant", &d)?;
+            plan.disturbance_constant = d;
         }
         if let Some(d) = self.disturbance_amplitude {
-            torque.check(src, sec, "disturbance_amplitude", &d.0)?;
-            plan.disturbance_amplitude = d.0;
+            let d = joints("disturbance_amplitude", &d)?;
+            torque.check(src, sec, "disturbance_amplitude", &d)?;
+            plan.disturbance_amplitude = d;
         }
         if let Some(d) = self.disturbance_frequency {
+            let d = joints("disturbance_frequency", &d)?;
             Bounds::non_negative(MAX_FREQUENCY_HZ, "Hz").check(
                 src,
                 sec,
                 "disturbance_frequency",
-                &d.0,
+                &d,
             )?;
-            plan.disturbance_frequency = d.0;
+            plan.disturbance_frequency = d;
         }
         if let Some(d) = self.delay_steps {
             if d > steps {
@@ -148,30 +161,18 @@ impl FaultsSection {
             plan.delay_steps = d;
         }
         if let Some(l) = self.torque_limit {
-            Bounds::positive(MAX_TORQUE_NM, "N·m").check(src, sec, "torque_limit", &l.0)?;
-            plan.torque_limit = Some(l.0);
+            let l = joints("torque_limit", &l)?;
+            Bounds::positive(MAX_TORQUE_NM, "N·m").check(src, sec, "torque_limit", &l)?;
+            plan.torque_limit = Some(l);
         }
         if let Some(g) = self.gain_limit {
             Bounds::positive(MAX_GAIN_LIMIT, "").check(src, sec, "gain_limit", &[g])?;
         }
-        let overrides = self.plant.unwrap_or(FaultsPlantSection {
-            mass: None,
-            length: None,
-            com: None,
-            inertia: None,
-        });
-        let simulated = overrides.apply(arm.params());
-        let plant = build_arm(src, "faults.plant", simulated)?;
-        if let Some((_, problem)) = out_of_reach(path, &plant) {
-            return Err(src.error(
-                "faults.plant",
-                "length",
-                format!("the simulated arm cannot follow the path: {problem}"),
-            ));
-        }
+        let overrides = self.plant.unwrap_or_default();
+        let simulated = arm.overridden(src, &overrides, path)?;
         // The payload keeps every parameter in range (its centre of mass stays on the link); a
         // failure here can only be the payload's own.
-        plan.with_plant(simulated, payload_mass, payload_time)
+        plan.with_arm(simulated, payload_mass, payload_time)
             .map_err(|e| {
                 src.error(
                     sec,
@@ -179,5 +180,111 @@ impl FaultsSection {
                     format!("the loaded arm is invalid: {e}"),
                 )
             })
+    }
+}
+
+/// `values` of `[faults] key` when there are `expected` of them (`what` says which).
+fn per_joint(
+    src: &Source,
+    key: &str,
+    values: &[f64],
+    expected: usize,
+    what: &str,
+) -> Result<Vec<f64>, ScenarioError> {
+    if values.len() == expected {
+        Ok(values.to_vec())
+    } else {
+        Err(src.error(
+            "faults",
+            key,
+            format!(
+                "has {} values; this arm needs {expected} ({what})",
+                values.len()
+            ),
+        ))
+    }
+}
+
+/// An arm `[faults.plant]` can change: the simulated arm differs from the controllers' model.
+pub trait Faultable<const N: usize, const P: usize>: SimArm<N, P> {
+    /// This arm with `overrides`, checked to still follow `path` where that can be told.
+    fn overridden(
+        &self,
+        src: &Source,
+        overrides: &FaultsPlantSection,
+        path: &TaskPath,
+    ) -> Result<Self, ScenarioError>;
+}
+
+impl Faultable<2, 2> for TwoLinkArm<f64> {
+    /// The two-link arm's `mass`, `length`, `com`, `inertia` replaced; every corner of the path
+    /// still within its reach.
+    fn overridden(
+        &self,
+        src: &Source,
+        overrides: &FaultsPlantSection,
+        path: &TaskPath,
+    ) -> Result<Self, ScenarioError> {
+        if overrides.mass_scale.is_some() {
+            return Err(src.error(
+                "faults.plant",
+                "mass_scale",
+                "is for a URDF robot; the two-link arm takes `mass`, `length`, `com`, `inertia`",
+            ));
+        }
+        let plant = build_arm(src, "faults.plant", overrides.apply(self.params()))?;
+        if let Some((_, problem)) = out_of_reach(path, &plant) {
+            return Err(src.error(
+                "faults.plant",
+                "length",
+                format!("the simulated arm cannot follow the path: {problem}"),
+            ));
+        }
+        Ok(plant)
+    }
+}
+
+impl<const N: usize, const P: usize> Faultable<N, P> for ChainTask<f64, N, P> {
+    /// A URDF robot's link masses and inertias scaled by `mass_scale`, one factor per link.
+    fn overridden(
+        &self,
+        src: &Source,
+        overrides: &FaultsPlantSection,
+        _: &TaskPath,
+    ) -> Result<Self, ScenarioError> {
+        let sec = "faults.plant";
+        for (key, present) in [
+            ("mass", overrides.mass.is_some()),
+            ("length", overrides.length.is_some()),
+            ("com", overrides.com.is_some()),
+            ("inertia", overrides.inertia.is_some()),
+        ] {
+            if present {
+                return Err(src.error(
+                    sec,
+                    key,
+                    "is for the paper's two-link arm; a URDF robot takes `mass_scale`, one factor per link",
+                ));
+            }
+        }
+        let Some(scale) = overrides.mass_scale else {
+            return Ok(*self);
+        };
+        let scale = scale.as_slice();
+        if scale.len() != N {
+            return Err(src.error(
+                sec,
+                "mass_scale",
+                format!("has {} values; this robot has {N} links", scale.len()),
+            ));
+        }
+        Bounds::positive(1e6, "").check(src, sec, "mass_scale", scale)?;
+        let mut chain = *self.chain();
+        for (link, &factor) in scale.iter().enumerate() {
+            chain = chain
+                .with_mass_scale(link, factor)
+                .map_err(|e| src.error(sec, "mass_scale", e))?;
+        }
+        ChainTask::new(chain, self.axes()).map_err(|e| src.error(sec, "mass_scale", e))
     }
 }

@@ -139,7 +139,7 @@ pub struct Prepared<A: SimArm<N, P> = TwoLinkArm<f64>, const N: usize = 2, const
     /// `[fuzzy]`, if present.
     pub fuzzy: Option<Fuzzy<f64, A, N, P>>,
     /// `[faults]`, if present.
-    pub faults: Option<A::Faults>,
+    pub faults: Option<FaultPlan<A, N>>,
     /// `[campaign]`, if present.
     pub campaign: Option<CampaignSpec>,
 }
@@ -291,19 +291,12 @@ impl LoadedScenario {
         }
         let src = &self.source;
         let s = &self.scenario;
-        for (section, present) in [
-            ("faults", s.faults.is_some()),
-            ("campaign", s.campaign.is_some()),
-        ] {
-            if present {
-                return Err(ScenarioError {
-                    file: src.file.clone(),
-                    line: locate_section(&src.text, section),
-                    message: format!(
-                        "[{section}] is not available for a URDF robot yet: it applies to the paper's two-link arm"
-                    ),
-                });
-            }
+        if s.campaign.is_some() {
+            return Err(ScenarioError {
+                file: src.file.clone(),
+                line: locate_section(&src.text, "campaign"),
+                message: "[campaign] is not available for a URDF robot yet: it draws the paper's two-link arm".into(),
+            });
         }
         let plant = s.plant.validate_urdf(src, Path::new(&src.file))?;
         let chain = chains::prepare(self, &plant)?;
@@ -329,7 +322,18 @@ impl LoadedScenario {
         let axes: [usize; P] = core::array::from_fn(|i| plant.axes.get(i).map_or(0, |a| a.index()));
         let arm = ChainTask::new(chain, axes).map_err(|e| src.error("plant", "task_axes", e))?;
         let path = s.trajectory.validate(src, P)?;
-        let context = TrackingContext::<N>::new(src, timing.dt, &s.reference_model, None, None)?;
+        let faults = s
+            .faults
+            .as_ref()
+            .map(|f| f.validate(src, &arm, &path, timing.steps))
+            .transpose()?;
+        let context = TrackingContext::<N>::new(
+            src,
+            timing.dt,
+            &s.reference_model,
+            s.faults.as_ref(),
+            faults.as_ref().and_then(|f| f.torque_limit),
+        )?;
         self.with_controllers(
             &context,
             Prepared {
@@ -346,7 +350,7 @@ impl LoadedScenario {
                 dsac: None,
                 dmsac: None,
                 fuzzy: None,
-                faults: None,
+                faults,
                 campaign: None,
             },
         )
