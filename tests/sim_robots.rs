@@ -308,6 +308,15 @@ fn bad_robot_keys_are_refused_with_key_and_line() {
             "{to}: {m}"
         );
     }
+    // A path the robot cannot reach: the start cannot be solved for from q0, named at q0.
+    let toml = planar3_variant("center = [4.0, 1.0]", "center = [40.0, 1.0]");
+    let m = rejected("reach", &toml, None);
+    assert!(
+        m.contains("[plant] q0")
+            && m.contains("the tip cannot reach the path's start")
+            && m.contains(&format!("line {}", line_of(&toml, "q0 ="))),
+        "{m}"
+    );
     // A task axis that is no axis is a parse error at its line.
     let toml = planar3_variant("task_axes = [\"x\", \"y\"]", "task_axes = [\"x\", \"w\"]");
     let m = rejected("axis", &toml, None);

@@ -50,6 +50,7 @@ use std::path::Path;
 use nalgebra::SVector;
 use sac_adapt::{Dmsac, Dsac, Fuzzy};
 use sac_plant::{ChainTask, ParamError, TwoLinkArm};
+use sac_scenario::Path as TaskCommand;
 use serde::Deserialize;
 
 use crate::arm::SimArm;
@@ -322,6 +323,15 @@ impl LoadedScenario {
         let axes: [usize; P] = core::array::from_fn(|i| plant.axes.get(i).map_or(0, |a| a.index()));
         let arm = ChainTask::new(chain, axes).map_err(|e| src.error("plant", "task_axes", e))?;
         let path = s.trajectory.validate(src, P)?;
+        // The start, solved now so that a path the robot cannot reach is a located error (the
+        // run solves it again from this solution, which it returns as it is).
+        let seed = SVector::from_fn(|i, _| plant.q0.get(i).copied().unwrap_or(0.0));
+        let start = TaskCommand::<f64, P>::sample(&path, 0.0)
+            .column(0)
+            .into_owned();
+        let q0 = arm
+            .start(&start, &seed)
+            .map_err(|e| src.error("plant", "q0", e))?;
         let faults = s
             .faults
             .as_ref()
@@ -338,7 +348,7 @@ impl LoadedScenario {
             &context,
             Prepared {
                 arm,
-                start: SVector::from_fn(|i, _| plant.q0.get(i).copied().unwrap_or(0.0)),
+                start: q0,
                 path,
                 layout: Layout {
                     joints: N,
