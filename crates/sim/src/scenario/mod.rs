@@ -68,7 +68,7 @@ use self::controllers::{
 };
 use self::faults::FaultsSection;
 use self::plant::{PlantSection, UrdfPlant};
-use self::sim::{OutputSection, SimSection};
+use self::sim::{OutputSection, SimSection, Timing};
 use self::trajectory::TrajectorySection;
 
 /// The paper's scenario, as shipped in `crates/sim/scenarios/paper.toml`.
@@ -232,56 +232,61 @@ impl LoadedScenario {
             .as_ref()
             .map(|c| c.validate(src, faults.as_ref().unwrap_or(&FaultPlan::none(arm))))
             .transpose()?;
-        let context = TrackingContext::new(
-            src,
-            timing.dt,
-            &s.reference_model,
-            s.faults.as_ref(),
-            faults.as_ref().and_then(|f| f.torque_limit),
-        )?;
-        self.with_controllers(
-            &context,
-            Prepared {
+        self.assemble(
+            timing,
+            Parts {
                 arm,
                 start: elbow,
                 path,
                 layout: Layout::paper(),
-                dt: timing.dt,
-                steps: timing.steps,
-                every: timing.every,
-                dsac: None,
-                dmsac: None,
-                fuzzy: None,
                 faults,
                 campaign,
             },
         )
     }
 
-    /// `p` with the controllers of the scenario's sections, built for its arm on the shared
-    /// tracking frame `context`.
-    fn with_controllers<A: SimArm<N, P>, const N: usize, const P: usize>(
+    /// The prepared scenario of `parts`: the controllers of the scenario's sections built for
+    /// its arm on the shared tracking frame (the reference model, and the limits of `[faults]`).
+    fn assemble<A: SimArm<N, P>, const N: usize, const P: usize>(
         &self,
-        context: &TrackingContext<N>,
-        mut p: Prepared<A, N, P>,
+        timing: Timing,
+        parts: Parts<A, N, P>,
     ) -> Result<Prepared<A, N, P>, ScenarioError> {
         let s = &self.scenario;
-        p.dsac = s
-            .dsac
-            .as_ref()
-            .map(|d| d.build(context, p.arm.clone()))
-            .transpose()?;
-        p.dmsac = s
-            .dmsac
-            .as_ref()
-            .map(|d| d.build(context, p.arm.clone()))
-            .transpose()?;
-        p.fuzzy = s
-            .fuzzy
-            .as_ref()
-            .map(|d| d.build(context, p.arm.clone()))
-            .transpose()?;
-        Ok(p)
+        let context = TrackingContext::<N>::new(
+            &self.source,
+            timing.dt,
+            &s.reference_model,
+            s.faults.as_ref(),
+            parts.faults.as_ref().and_then(|f| f.torque_limit),
+        )?;
+        let arm = parts.arm;
+        Ok(Prepared {
+            dsac: s
+                .dsac
+                .as_ref()
+                .map(|d| d.build(&context, arm.clone()))
+                .transpose()?,
+            dmsac: s
+                .dmsac
+                .as_ref()
+                .map(|d| d.build(&context, arm.clone()))
+                .transpose()?,
+            fuzzy: s
+                .fuzzy
+                .as_ref()
+                .map(|d| d.build(&context, arm.clone()))
+                .transpose()?,
+            arm,
+            start: parts.start,
+            path: parts.path,
+            layout: parts.layout,
+            dt: timing.dt,
+            steps: timing.steps,
+            every: timing.every,
+            faults: parts.faults,
+            campaign: parts.campaign,
+        })
     }
 
     /// Validates every value and prepares whichever arm `[plant]` describes: the paper's
@@ -337,16 +342,9 @@ impl LoadedScenario {
             .as_ref()
             .map(|f| f.validate(src, &arm, &path, timing.steps))
             .transpose()?;
-        let context = TrackingContext::<N>::new(
-            src,
-            timing.dt,
-            &s.reference_model,
-            s.faults.as_ref(),
-            faults.as_ref().and_then(|f| f.torque_limit),
-        )?;
-        self.with_controllers(
-            &context,
-            Prepared {
+        self.assemble(
+            timing,
+            Parts {
                 arm,
                 start: q0,
                 path,
@@ -354,12 +352,6 @@ impl LoadedScenario {
                     joints: N,
                     axes: plant.axes.iter().map(|a| a.name()).collect(),
                 },
-                dt: timing.dt,
-                steps: timing.steps,
-                every: timing.every,
-                dsac: None,
-                dmsac: None,
-                fuzzy: None,
                 faults,
                 campaign: None,
             },
@@ -401,6 +393,16 @@ impl LoadedScenario {
         };
         Err(self.source.error(key.0, key.1, message))
     }
+}
+
+/// What [`LoadedScenario::assemble`] puts together with the controllers.
+struct Parts<A: SimArm<N, P>, const N: usize, const P: usize> {
+    arm: A,
+    start: A::Start,
+    path: TaskPath,
+    layout: Layout,
+    faults: Option<FaultPlan<A, N>>,
+    campaign: Option<CampaignSpec>,
 }
 
 /// Something to do with a prepared scenario whatever its arm: the one place where the arm's N
