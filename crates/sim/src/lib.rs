@@ -4,9 +4,14 @@
 //!
 //! * [`limits`], [`source`] — every bound the harness enforces; scenario text, its errors and
 //!   their lines;
-//! * [`plan`] — the conditions of a run: injected faults, campaign draws;
-//! * [`scenario`] — the file schema, each section validated beside its type, into [`scenario::Prepared`];
-//! * [`log`], [`metrics`], [`inject`] — the rows of a run, its figures of merit, fault injection;
+//! * [`log`] — the rows of a run (N joints, P task axes) and their CSV header;
+//! * [`plan`], [`inject`] — the conditions of a run (injected faults, campaign draws) and their
+//!   sensor and actuator;
+//! * [`path`], [`arm`], [`robot`] — the desired path in its plane; the arms the harness simulates
+//!   (the paper's two-link arm, URDF chains); URDF files and the robots we ship;
+//! * [`scenario`] — the file schema, each section validated beside its type, into
+//!   [`scenario::Prepared`] (any arm: [`scenario::AnyPrepared`]);
+//! * [`metrics`] — a run's figures of merit;
 //! * [`run`] — closed-loop runs, streamed;
 //! * [`campaign`] — Monte Carlo campaigns, their shards and summaries;
 //! * [`plot`], [`report`], [`output`] — figures, the report, files and safe output directories;
