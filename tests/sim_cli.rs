@@ -2,17 +2,12 @@
 //! campaigns, shards and merges give the same results however they are split.
 #![allow(clippy::unwrap_used, clippy::panic)] // test helpers fail loudly on known-good fixtures
 
-use std::path::PathBuf;
+mod common;
+
+use common::{line_of, rejected, temp_dir};
 
 use sac_sim::cli::main_with;
-use sac_sim::scenario::{LoadedScenario, PAPER_TOML};
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sac-sim-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use sac_sim::scenario::PAPER_TOML;
 
 /// The paper file with one line replaced (the line must exist).
 fn variant(from: &str, to: &str) -> String {
@@ -20,43 +15,10 @@ fn variant(from: &str, to: &str) -> String {
     PAPER_TOML.replacen(from, to, 1)
 }
 
-fn line_of(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).unwrap() + 1
-}
-
-/// Runs the CLI on `toml`; asserts exit 2 and that no output directory appeared; returns the
-/// library's message for the same file.
-fn rejected(tag: &str, toml: &str) -> String {
-    let dir = temp_dir(tag);
-    let file = dir.join("bad.toml");
-    std::fs::write(&file, toml).unwrap();
-    let out = dir.join("out");
-    let code = main_with([
-        "sac-sim",
-        "--scenario",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 2, "{tag}");
-    assert!(!out.exists(), "{tag}: output directory must not exist");
-    assert_eq!(
-        std::fs::read_dir(&dir).unwrap().count(),
-        1,
-        "{tag}: nothing but the scenario"
-    );
-    let message = match LoadedScenario::read(&file).and_then(|s| s.prepare().map(|_| ())) {
-        Err(e) => e.to_string(),
-        Ok(()) => panic!("{tag}: the library accepted it"),
-    };
-    std::fs::remove_dir_all(&dir).unwrap();
-    message
-}
-
 #[test]
 fn a_bad_value_names_the_key_and_line() {
     let toml = variant("mass = [1.5075, 1.5075]", "mass = [-1.0, 1.5075]");
-    let m = rejected("value", &toml);
+    let m = rejected("value", &toml, &[]);
     assert!(
         m.contains("[plant] mass") && m.contains("(0, 1e6] kg") && m.contains("element 1 is -1"),
         "{m}"
@@ -70,7 +32,7 @@ fn a_bad_value_names_the_key_and_line() {
 #[test]
 fn an_unknown_key_names_the_key_and_line() {
     let toml = variant("gamma_pe = [120.0", "gama_pe = [120.0");
-    let m = rejected("unknown", &toml);
+    let m = rejected("unknown", &toml, &[]);
     assert!(m.contains("gama_pe"), "{m}");
     assert!(
         m.contains(&format!("line {}", line_of(&toml, "gama_pe"))),
@@ -81,7 +43,7 @@ fn an_unknown_key_names_the_key_and_line() {
 #[test]
 fn a_wrong_type_names_the_key() {
     let toml = variant("zeta = 0.9", "zeta = \"high\"");
-    let m = rejected("type", &toml);
+    let m = rejected("type", &toml, &[]);
     assert!(
         m.contains("[reference_model] zeta")
             && m.contains(&format!("line {}", line_of(&toml, "zeta = \"high\""))),
@@ -92,7 +54,7 @@ fn a_wrong_type_names_the_key() {
 #[test]
 fn an_unreachable_corner_is_reported() {
     let toml = variant("side = 12.6", "side = 14.0");
-    let m = rejected("reach", &toml);
+    let m = rejected("reach", &toml, &[]);
     assert!(
         m.contains("[trajectory] side") && m.contains("beyond the arm's reach"),
         "{m}"
@@ -107,7 +69,7 @@ fn an_unreachable_corner_is_reported() {
 fn a_non_positive_or_non_finite_dt_is_reported() {
     for bad in ["dt = 0.0", "dt = -0.001", "dt = nan", "dt = inf"] {
         let toml = variant("dt = 0.001", bad);
-        let m = rejected("dt", &toml);
+        let m = rejected("dt", &toml, &[]);
         let line = format!("line {}", line_of(&toml, bad));
         assert!(m.contains("[sim] dt") && m.contains(&line), "{bad}: {m}");
     }
@@ -121,6 +83,7 @@ fn non_finite_gains_and_unknown_controllers_are_reported() {
             "sigma_x = [0.5, 0.5, 0.5, 0.5]",
             "sigma_x = [0.5, nan, 0.5, 0.5]",
         ),
+        &[],
     );
     assert!(m.contains("[dsac] sigma_x") && m.contains("finite"), "{m}");
     let dir = temp_dir("controller");
@@ -347,12 +310,12 @@ fn bad_faults_and_campaign_values_name_the_key_and_line() {
     ];
     for (k, (from, to, key, needle)) in cases.into_iter().enumerate() {
         let toml = faults_variant(from, to);
-        let m = rejected(&format!("faults{k}"), &toml);
+        let m = rejected(&format!("faults{k}"), &toml, &[]);
         names_key_and_line(&m, key, &toml, needle);
     }
     // A simulated arm too short for the path.
     let toml = faults_variant("mass = [1.6, 1.4]", "length = [4.0, 4.0]");
-    let m = rejected("faults-reach", &toml);
+    let m = rejected("faults-reach", &toml, &[]);
     names_key_and_line(&m, "[faults.plant] length", &toml, "length = [4.0");
 }
 

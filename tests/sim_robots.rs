@@ -4,22 +4,18 @@
 //! with its key and line, nothing written.
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test fixtures
 
+mod common;
+
+use common::{line_of, rejected, temp_dir};
+
 use std::path::{Path, PathBuf};
 
-use sac_sim::cli::main_with;
 use sac_sim::run::{Run, run_all};
 use sac_sim::scenario::{LoadedScenario, Prepared, Visit};
 use sac_sim::{arm::SimArm, run::ControllerName};
 
 fn scenarios() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/sim/scenarios")
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sac-sim-robots-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// Every controller of a prepared scenario, run.
@@ -213,39 +209,6 @@ fn planar3_variant(from: &str, to: &str) -> String {
         .replace("../robots/", &format!("{}/", robots.display()))
 }
 
-/// Runs the CLI on `toml` (with `urdf`, if given, written beside it as `robot.urdf`): exit 2,
-/// nothing written; returns the library's message.
-fn rejected(tag: &str, toml: &str, urdf: Option<&str>) -> String {
-    let dir = temp_dir(tag);
-    let file = dir.join("bad.toml");
-    std::fs::write(&file, toml).unwrap();
-    if let Some(u) = urdf {
-        std::fs::write(dir.join("robot.urdf"), u).unwrap();
-    }
-    let before = std::fs::read_dir(&dir).unwrap().count();
-    let out = dir.join("out");
-    let code = main_with([
-        "sac-sim",
-        "--scenario",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 2, "{tag}");
-    assert!(!out.exists(), "{tag}: no output directory");
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), before, "{tag}");
-    let message = match LoadedScenario::read(&file).and_then(|s| s.prepare_any().map(|_| ())) {
-        Err(e) => e.to_string(),
-        Ok(()) => panic!("{tag}: the library accepted it"),
-    };
-    std::fs::remove_dir_all(&dir).unwrap();
-    message
-}
-
-fn line_of(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).unwrap() + 1
-}
-
 #[test]
 fn bad_robot_keys_are_refused_with_key_and_line() {
     let cases = [
@@ -300,7 +263,7 @@ fn bad_robot_keys_are_refused_with_key_and_line() {
     ];
     for (k, (from, to, key, what)) in cases.into_iter().enumerate() {
         let toml = planar3_variant(from, to);
-        let m = rejected(&format!("key{k}"), &toml, None);
+        let m = rejected(&format!("key{k}"), &toml, &[]);
         assert!(m.contains(key) && m.contains(what), "{to}: {m}");
         let needle = to.lines().last().unwrap();
         assert!(
@@ -310,7 +273,7 @@ fn bad_robot_keys_are_refused_with_key_and_line() {
     }
     // A path the robot cannot reach: the start cannot be solved for from q0, named at q0.
     let toml = planar3_variant("center = [4.0, 1.0]", "center = [40.0, 1.0]");
-    let m = rejected("reach", &toml, None);
+    let m = rejected("reach", &toml, &[]);
     assert!(
         m.contains("[plant] q0")
             && m.contains("the tip cannot reach the path's start")
@@ -319,14 +282,14 @@ fn bad_robot_keys_are_refused_with_key_and_line() {
     );
     // A task axis that is no axis is a parse error at its line.
     let toml = planar3_variant("task_axes = [\"x\", \"y\"]", "task_axes = [\"x\", \"w\"]");
-    let m = rejected("axis", &toml, None);
+    let m = rejected("axis", &toml, &[]);
     assert!(
         m.contains("task_axes") && m.contains(&format!("line {}", line_of(&toml, "\"w\""))),
         "{m}"
     );
     // [campaign] draws the paper's arm only (for now), and says so.
     let toml = format!("{}\n[campaign]\nbound_m = 1.0\n", planar3_variant("", ""));
-    let m = rejected("campaign", &toml, None);
+    let m = rejected("campaign", &toml, &[]);
     assert!(
         m.contains("[campaign] is not available for a URDF robot"),
         "{m}"
@@ -361,7 +324,7 @@ fn bad_robot_keys_are_refused_with_key_and_line() {
         ),
     ] {
         let toml = format!("{base}\n[faults]\n{faults}\n");
-        let m = rejected("faults", &toml, None);
+        let m = rejected("faults", &toml, &[]);
         assert!(m.contains(key) && m.contains(what), "{faults}: {m}");
     }
 }
@@ -378,7 +341,7 @@ fn a_bad_urdf_is_refused_at_its_line() {
         "robot.urdf",
     );
     assert!(toml.contains("urdf = \"robot.urdf\""));
-    let m = rejected("urdf", &toml, Some(&bad));
+    let m = rejected("urdf", &toml, &[("robot.urdf", &bad)]);
     assert!(
         m.contains("robot.urdf")
             && m.contains("mass")
@@ -386,7 +349,7 @@ fn a_bad_urdf_is_refused_at_its_line() {
         "{m}"
     );
     // A missing file is named too.
-    let m = rejected("nofile", &toml, None);
+    let m = rejected("nofile", &toml, &[]);
     assert!(
         m.contains("robot.urdf") && m.contains("[plant] urdf"),
         "{m}"

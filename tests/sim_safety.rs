@@ -3,92 +3,18 @@
 //! a diverged run says so and exits 3; edited shards are refused; runs stream their rows.
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test fixtures
 
-use std::collections::BTreeMap;
+mod common;
+
+use common::{cli, line_of, refused, rejected, snapshot, temp_dir};
+
 use std::fs;
 use std::path::{Path, PathBuf};
 
 use sac_sim::campaign::shard::ShardHeader;
-use sac_sim::cli::{EXIT_DIVERGED, main_with};
+use sac_sim::cli::EXIT_DIVERGED;
 use sac_sim::log::Row;
 use sac_sim::run::{ControllerName, RowSink, RunOptions, simulate_named};
 use sac_sim::scenario::{FAULTS_TOML, LoadedScenario, PAPER_TOML};
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sac-sim-safety-{tag}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn cli(args: &[&str]) -> i32 {
-    let mut all = vec!["sac-sim"];
-    all.extend_from_slice(args);
-    main_with(all)
-}
-
-/// Everything under `dir`: each path with its kind and contents (a link's target).
-fn snapshot(dir: &Path) -> BTreeMap<PathBuf, (String, Vec<u8>)> {
-    let mut all = BTreeMap::new();
-    let mut todo = vec![dir.to_path_buf()];
-    while let Some(d) = todo.pop() {
-        for e in fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            let m = fs::symlink_metadata(&p).unwrap();
-            let entry = if m.file_type().is_symlink() {
-                (
-                    "link".into(),
-                    fs::read_link(&p)
-                        .unwrap()
-                        .into_os_string()
-                        .into_encoded_bytes(),
-                )
-            } else if m.is_dir() {
-                todo.push(p.clone());
-                ("dir".into(), Vec::new())
-            } else if m.is_file() {
-                ("file".into(), fs::read(&p).unwrap())
-            } else {
-                ("other".into(), Vec::new())
-            };
-            all.insert(p, entry);
-        }
-    }
-    all
-}
-
-/// Runs `args` in `dir`: exit 2, nothing on disk changed.
-fn refused(dir: &Path, args: &[&str]) {
-    let before = snapshot(dir);
-    assert_eq!(cli(args), 2, "{args:?}");
-    assert_eq!(snapshot(dir), before, "{args:?} changed the disk");
-}
-
-fn line_of(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).unwrap() + 1
-}
-
-/// The library's message for `toml`, which must be refused by the CLI with nothing written.
-fn rejected(tag: &str, toml: &str) -> String {
-    let dir = temp_dir(tag);
-    let file = dir.join("bad.toml");
-    fs::write(&file, toml).unwrap();
-    let out = dir.join("out");
-    refused(
-        &dir,
-        &[
-            "--scenario",
-            file.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-    );
-    let message = match LoadedScenario::read(&file).and_then(|s| s.prepare().map(|_| ())) {
-        Err(e) => e.to_string(),
-        Ok(()) => panic!("{tag}: the library accepted it"),
-    };
-    fs::remove_dir_all(&dir).unwrap();
-    message
-}
 
 fn variant(base: &str, from: &str, to: &str) -> String {
     assert!(base.contains(from), "{from}");
@@ -402,7 +328,7 @@ fn exact_arrays_absurd_magnitudes_and_unreadable_files_are_refused_with_key_and_
     ];
     for (k, (from, to, key, what)) in cases.into_iter().enumerate() {
         let toml = variant(PAPER_TOML, from, to);
-        let m = rejected(&format!("paper{k}"), &toml);
+        let m = rejected(&format!("paper{k}"), &toml, &[]);
         assert!(m.contains(key) && m.contains(what), "{to}: {m}");
         let needle = if key == "[plant] com" { "com =" } else { to };
         assert!(
@@ -416,7 +342,7 @@ fn exact_arrays_absurd_magnitudes_and_unreadable_files_are_refused_with_key_and_
         "dt = 0.001",
         "dt = 0.5",
     );
-    let m = rejected("omega-dt", &toml);
+    let m = rejected("omega-dt", &toml, &[]);
     assert!(
         m.contains("[reference_model] omega_n") && m.contains("omega_n × [sim] dt"),
         "{m}"
@@ -452,7 +378,7 @@ fn exact_arrays_absurd_magnitudes_and_unreadable_files_are_refused_with_key_and_
             panic!("{from} not in faults.toml");
         }
         let toml = variant(FAULTS_TOML, from, to);
-        let m = rejected(&format!("faults{k}"), &toml);
+        let m = rejected(&format!("faults{k}"), &toml, &[]);
         assert!(m.contains(key), "{to}: {m}");
         assert!(
             m.contains(&format!("line {}", line_of(&toml, to))),
