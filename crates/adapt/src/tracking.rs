@@ -159,8 +159,8 @@ pub struct Tracker<T: Real, K, L, const N: usize = 2, const P: usize = 2> {
     kinematics: K,
     model: ReferenceModel<T>,
     limits: ActiveLimits<T, N>,
-    gravity_feedforward: bool,
-    nullspace_damping: Option<T>,
+    /// The options beyond the paper's law, `None` when neither is on (one test per step).
+    extras: Option<Extras<T>>,
     law: L,
 }
 
@@ -186,8 +186,10 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
             kinematics,
             model,
             limits,
-            gravity_feedforward: tracking.gravity_feedforward,
-            nullspace_damping: (damping > T::zero()).then_some(damping),
+            extras: (tracking.gravity_feedforward || damping > T::zero()).then_some(Extras {
+                gravity_feedforward: tracking.gravity_feedforward,
+                nullspace_damping: (damping > T::zero()).then_some(damping),
+            }),
             law: L::new(params)?,
         })
     }
@@ -211,6 +213,13 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
     pub fn reference_model(&self) -> &ReferenceModel<T> {
         &self.model
     }
+}
+
+/// The terms of [`TrackingParams`] beyond the paper's law, as a step applies them.
+#[derive(Clone, Copy, Debug)]
+struct Extras<T> {
+    gravity_feedforward: bool,
+    nullspace_damping: Option<T>,
 }
 
 /// The velocity of the self-motion, (I − Jᵀ(J Jᵀ)⁻¹ J) q̇ = q̇ − Jᵀ (J Jᵀ)⁻¹ (J q̇), given J and
@@ -308,11 +317,13 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
         // F = W v (W = [I_P I_P], eq. 24), τ = Jᵀ(q) F (eq. 18).
         let force = v.column(0) + v.column(1);
         let mut tau = jacobian.tr_mul(&force);
-        if self.gravity_feedforward {
-            tau += self.kinematics.gravity_torque(q);
-        }
-        if let Some(k) = self.nullspace_damping {
-            tau -= self_motion(&jacobian, q_dot, &tip_velocity) * k;
+        if let Some(extras) = &self.extras {
+            if extras.gravity_feedforward {
+                tau += self.kinematics.gravity_torque(q);
+            }
+            if let Some(k) = extras.nullspace_damping {
+                tau -= self_motion(&jacobian, q_dot, &tip_velocity) * k;
+            }
         }
         if !results_finite(&tau, &x_m_next) {
             return StepOutput::ignored(y_m, Fault::NonFiniteResult);
