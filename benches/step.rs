@@ -19,20 +19,13 @@ use common::{Input, RING, arm_f32, arm_f64, record};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{SVector, Vector2};
 use sac_adapt::{Channels, Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams};
-use sac_c_baseline::CDsac;
+use sac_c_baseline::{CDsac, channel_array};
 use sac_plant::ArmState;
-use sac_scenario::{ClosedLoop, Path};
+use sac_scenario::ClosedLoop;
 use sac_sim::arm::SimArm;
 use sac_sim::scenario::chains::ChainPrepared;
 use sac_sim::scenario::{AnyPrepared, LoadedScenario, Prepared};
 use std::hint::black_box;
-
-/// The four channels `[x, y, ẋ, ẏ]` of a task signal, as the C baseline takes them.
-fn flat(m: &Channels<f64>) -> [f64; 4] {
-    let mut out = [0.0; 4];
-    out.copy_from_slice(m.as_slice());
-    out
-}
 
 /// The ring in f32 (each value rounded once).
 struct Input32 {
@@ -143,7 +136,7 @@ fn step(c: &mut Criterion) {
         let cdsac = CDsac::from_rust(&dsac);
         let c_ring: Vec<([f64; 2], [f64; 2], [f64; 4])> = dsac_ring
             .iter()
-            .map(|i| (i.q.into(), i.q_dot.into(), flat(&i.u_m)))
+            .map(|i| (i.q.into(), i.q_dot.into(), channel_array(&i.u_m)))
             .collect();
         let mut state = cdsac.initial_state(&c_ring[0].0);
         let mut i = 0usize;
@@ -216,7 +209,7 @@ where
     C: Controller<f64, N, P>,
     A: SimArm<N, P>,
 {
-    let start = Path::<f64, P>::sample(&p.path, 0.0).column(0).into_owned();
+    let start = p.path.start_point::<P>();
     let q0 = p
         .arm
         .start(&start, &p.start)

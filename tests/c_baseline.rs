@@ -11,8 +11,8 @@
 #![allow(clippy::unwrap_used)] // test helpers unwrap known-good fixtures
 
 use nalgebra::Vector2;
-use sac_adapt::{Channels, Dsac, DsacParams, DsacState};
-use sac_c_baseline::{CArm, CClosedLoop, CDsac, CDsacState, CPath};
+use sac_adapt::{Dsac, DsacParams, DsacState};
+use sac_c_baseline::{CArm, CClosedLoop, CDsac, CDsacState, CPath, channel_array};
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
 use sac_scenario::{ClosedLoop, SquarePath};
 
@@ -68,16 +68,13 @@ impl Worst {
     }
 }
 
-/// The four channels `[x, y, ẋ, ẏ]` of a task signal, in the C code's layout.
-fn flat(m: &Channels<f64>) -> [f64; 4] {
-    let mut out = [0.0; 4];
-    out.copy_from_slice(m.as_slice());
-    out
-}
-
 fn k_of(s: &DsacState<f64>) -> [[f64; 4]; 3] {
     let a = &s.adaptation;
-    [flat(&a.k_ie.k), flat(&a.k_ix.k), flat(&a.k_iu.k)]
+    [
+        channel_array(&a.k_ie.k),
+        channel_array(&a.k_ix.k),
+        channel_array(&a.k_iu.k),
+    ]
 }
 
 /// Runs the Rust and the C closed loop side by side for `steps` steps, comparing arm state,
@@ -138,12 +135,12 @@ fn a_different_gain_is_detected() {
 /// A C controller state equal to the Rust one.
 fn c_state_of(c: &CDsac, r: &DsacState<f64>) -> CDsacState {
     c.state_from(
-        flat(&r.x_m),
+        channel_array(&r.x_m),
         k_of(r),
         [
-            flat(&r.adaptation.k_ie.u_prev),
-            flat(&r.adaptation.k_ix.u_prev),
-            flat(&r.adaptation.k_iu.u_prev),
+            channel_array(&r.adaptation.k_ie.u_prev),
+            channel_array(&r.adaptation.k_ix.u_prev),
+            channel_array(&r.adaptation.k_iu.u_prev),
         ],
     )
 }
@@ -170,7 +167,7 @@ fn each_step_agrees_on_the_rust_loops_inputs() {
         let mut c_state = c_state_of(&c_dsac, &rust.state);
         let s = rust.step();
         let (q, q_dot, u_m): ([f64; 2], [f64; 2], [f64; 4]) =
-            (s.arm.q.into(), s.arm.q_dot.into(), flat(&s.u_m));
+            (s.arm.q.into(), s.arm.q_dot.into(), channel_array(&s.u_m));
         sample.add("u_m", &c_path.sample(s.t), &u_m);
         let tau = c_dsac.step(&mut c_state, &q, &q_dot, &u_m);
         step.add("tau", &tau, s.out.tau.as_slice());
@@ -211,7 +208,7 @@ fn the_c_path_and_plant_agree_at_corners_and_ends() {
         1e9,
         f64::NAN,
     ] {
-        let u: [f64; 4] = flat(&path.sample(t));
+        let u: [f64; 4] = channel_array(&path.sample(t));
         assert_eq!(c_path.sample(t), u, "t = {t}");
     }
     let c_arm = CArm::from_rust(&plant);

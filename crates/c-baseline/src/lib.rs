@@ -34,6 +34,12 @@ use sac_adapt::{Channels, Dsac, DsacParams, channels};
 use sac_plant::{Elbow, TwoLinkArm, Unreachable};
 use sac_scenario::SquarePath;
 
+/// A task signal of the paper's arm as the C code takes it: `[x, y, ẋ, ẏ]`.
+pub fn channel_array(c: &Channels<f64>) -> [f64; 4] {
+    let [[x, y], [x_dot, y_dot]]: [[f64; 2]; 2] = (*c).into();
+    [x, y, x_dot, y_dot]
+}
+
 /// The C DSAC controller's configuration (`sac_c_dsac`).
 #[derive(Clone, Copy, Debug)]
 pub struct CDsac {
@@ -73,12 +79,8 @@ impl CDsac {
         let b_p = model.step(&zero, &channels([1.0, 0.0], [0.0, 0.0]));
         let b_v = model.step(&zero, &channels([0.0, 0.0], [1.0, 0.0]));
         // Row-major one-axis blocks: row 0 → position (x), row 1 → velocity (ẋ).
-        let x_axis = |m: Channels<f64>| {
-            let [[x, _], [x_dot, _]]: [[f64; 2]; 2] = m.into();
-            (x, x_dot)
-        };
-        let ((ap_x, ap_v), (av_x, av_v)) = (x_axis(a_p), x_axis(a_v));
-        let ((bp_x, bp_v), (bv_x, bv_v)) = (x_axis(b_p), x_axis(b_v));
+        let ([ap_x, _, ap_v, _], [av_x, _, av_v, _]) = (channel_array(&a_p), channel_array(&a_v));
+        let ([bp_x, _, bp_v, _], [bv_x, _, bv_v, _]) = (channel_array(&b_p), channel_array(&b_v));
         let ad = [ap_x, av_x, ap_v, av_v];
         let bd = [bp_x, bv_x, bp_v, bv_v];
         // Gain order K_e, K_x, K_u, each in channel order [x, y, ẋ, ẏ].

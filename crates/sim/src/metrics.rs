@@ -57,13 +57,9 @@ fn distance_squared(a: &Axes, b: &Axes) -> f64 {
     }
 }
 
-/// |a − b| over the task axes (2 or 3).
+/// |a − b| over the task axes (2 or 3): nalgebra's `norm`, the root of `norm_squared`.
 fn distance(a: &Axes, b: &Axes) -> f64 {
-    match a.len() {
-        2 => (Vector2::new(a.at(0), a.at(1)) - Vector2::new(b.at(0), b.at(1))).norm(),
-        _ => (Vector3::new(a.at(0), a.at(1), a.at(2)) - Vector3::new(b.at(0), b.at(1), b.at(2)))
-            .norm(),
-    }
+    distance_squared(a, b).sqrt()
 }
 
 /// Computes the metrics of `rows` on `path`.

@@ -138,6 +138,12 @@ impl TaskPath {
         self.sample_axes(0.0).0
     }
 
+    /// The start point as a vector of the P task axes, where the arm starts.
+    pub fn start_point<const P: usize>(&self) -> SVector<f64, P> {
+        let start = self.start();
+        SVector::from_fn(|i, _| start.at(i))
+    }
+
     /// A task-space point in the plane's coordinates (a, b): for P = 2 the point itself.
     pub fn to_plane(&self, p: &[f64]) -> Vector2<f64> {
         let at = |i: usize| p.get(i).copied().unwrap_or(f64::NAN);

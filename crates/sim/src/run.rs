@@ -10,7 +10,7 @@
 use std::fmt;
 
 use sac_adapt::{Channels, Controller, DsacGains, FuzzyGains, GainElements};
-use sac_scenario::{ClosedLoop, Path, Sample};
+use sac_scenario::{ClosedLoop, Sample};
 
 use crate::arm::SimArm;
 use crate::limits::{DIVERGED_Q_DOT_RAD_S, DIVERGED_Q_RAD, DIVERGED_TORQUE_NM};
@@ -216,7 +216,7 @@ where
 {
     let faults = options.faults;
     let plant = faults.map_or(&p.arm, |f| f.plant_at(0.0));
-    let start = Path::<f64, P>::sample(&p.path, 0.0).column(0).into_owned();
+    let start = p.path.start_point::<P>();
     let q0 = plant.start(&start, &p.start).map_err(|e| {
         format!("{name}: the path's start is out of the simulated arm's reach: {e}")
     })?;

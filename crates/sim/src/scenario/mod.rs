@@ -50,7 +50,6 @@ use std::path::Path;
 use nalgebra::SVector;
 use sac_adapt::{Dmsac, Dsac, Fuzzy};
 use sac_plant::{ChainTask, ParamError, TwoLinkArm};
-use sac_scenario::Path as TaskCommand;
 use serde::Deserialize;
 
 use crate::arm::SimArm;
@@ -317,23 +316,17 @@ impl LoadedScenario {
         let src = &self.source;
         let s = &self.scenario;
         let timing = s.sim.validate(src, s.output.as_ref())?;
-        let urdf = Source {
-            file: plant.file.display().to_string(),
-            text: String::new(),
-        };
         let chain = plant
             .robot
             .chain::<N>(plant.gravity)
-            .map_err(|e| plant::urdf_error(src, &urdf, e))?;
+            .map_err(|e| plant::urdf_error(src, &plant.file.display().to_string(), e))?;
         let axes: [usize; P] = core::array::from_fn(|i| plant.axes.get(i).map_or(0, |a| a.index()));
         let arm = ChainTask::new(chain, axes).map_err(|e| src.error("plant", "task_axes", e))?;
         let path = s.trajectory.validate(src, P)?;
         // The start, solved now so that a path the robot cannot reach is a located error (the
         // run solves it again from this solution, which it returns as it is).
         let seed = SVector::from_fn(|i, _| plant.q0.get(i).copied().unwrap_or(0.0));
-        let start = TaskCommand::<f64, P>::sample(&path, 0.0)
-            .column(0)
-            .into_owned();
+        let start = path.start_point::<P>();
         let q0 = arm
             .start(&start, &seed)
             .map_err(|e| src.error("plant", "q0", e))?;

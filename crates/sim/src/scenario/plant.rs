@@ -246,7 +246,7 @@ impl PlantSection {
             tip_offset,
         };
         let robot =
-            UrdfRobot::parse(&urdf.text, &options).map_err(|e| urdf_error(src, &urdf, e))?;
+            UrdfRobot::parse(&urdf.text, &options).map_err(|e| urdf_error(src, &urdf.file, e))?;
         let q0 = self
             .q0
             .map_or_else(|| vec![0.0; robot.dof()], |q| q.as_slice().to_vec());
@@ -275,12 +275,12 @@ impl PlantSection {
 
 /// A URDF fault: an option's is the scenario's `[plant]` key, anything else the URDF file's,
 /// at its line.
-pub fn urdf_error(src: &Source, urdf: &Source, e: UrdfError) -> ScenarioError {
+pub fn urdf_error(src: &Source, urdf_file: &str, e: UrdfError) -> ScenarioError {
     match e.key.as_str() {
         "base_link" | "tip_link" | "tip_offset" => src.error("plant", &e.key, e.message),
         "gravity" => src.error("plant", "gravity", e.message),
         _ => ScenarioError {
-            file: urdf.file.clone(),
+            file: urdf_file.to_string(),
             line: e.line,
             message: format!("`{}`: {}", e.key, e.message),
         },
