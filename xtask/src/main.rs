@@ -6,12 +6,13 @@
 //! * `fw [--no-run]` — the firmware on an emulated Cortex-M4F (see `fw.rs`).
 //! * `bench [--quick]` — the criterion benches and a table against the C baseline.
 //! * `campaign ARGS`, `campaign-merge DIR...` — Monte Carlo campaigns of the harness.
+//! * `tune ARGS` — tune a controller's gains (the scenario's `[tune]` section).
 //! * `fuzz --seconds N` — run each cargo-fuzz target for N seconds.
 
 mod bench;
-mod campaign;
 mod fuzz;
 mod fw;
+mod harness;
 
 use std::env;
 use std::process::{Command, ExitCode};
@@ -37,8 +38,9 @@ fn main() -> ExitCode {
         "ci" => ci(),
         "fw" => fw::run(rest),
         "bench" => bench::run(rest),
-        "campaign" => campaign::run(rest),
-        "campaign-merge" => campaign::merge(rest),
+        "campaign" => harness::campaign(rest),
+        "campaign-merge" => harness::merge(rest),
+        "tune" => harness::tune(rest),
         "fuzz" => fuzz::run(rest),
         "help" | "--help" | "-h" => {
             println!(
@@ -49,6 +51,8 @@ fn main() -> ExitCode {
                  \n  bench [--quick]                                         criterion benches vs the C baseline\
                  \n  campaign --scenario FILE --runs N --seed S [--jobs J] [--shard K/N] [--out DIR]\
                  \n  campaign-merge DIR...                                   combine campaign shards\
+                 \n  tune --scenario FILE [--controller NAME] [--budget N] [--seed S] [--jobs J] [--out DIR]\
+                 \n                                                          tune a controller's gains ([tune])\
                  \n  fuzz --seconds N                                        run the fuzz targets"
             );
             Ok(())

@@ -15,12 +15,12 @@ use crate::plan::{FaultPlan, Payload};
 
 /// An arm the harness can simulate for N joints and P task axes: the controllers' model (its
 /// kinematics), the simulated plant (its dynamics), and what `[faults]` does to it (a payload at
-/// its tip; [`FaultPlan`]).
+/// its tip; [`FaultPlan`]). Arms are plain data, shared by the threads of campaigns and tuning.
 pub trait SimArm<const N: usize, const P: usize>:
-    Kinematics<f64, N, P> + Dynamics<f64, N> + Payload + Clone + Debug
+    Kinematics<f64, N, P> + Dynamics<f64, N> + Payload + Clone + Debug + Send + Sync
 {
     /// How the start configuration is chosen (the paper's elbow, or a seed for the solver).
-    type Start: Clone + Debug;
+    type Start: Clone + Debug + Send + Sync;
 
     /// Joint angles that put the tip at `target`.
     fn start(&self, target: &SVector<f64, P>, how: &Self::Start)

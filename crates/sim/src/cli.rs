@@ -4,7 +4,9 @@
 //!   run of each controller, every output file (see the README);
 //! * `sac-sim campaign --scenario FILE --runs N --seed S [--jobs J] [--shard K/N] [--out DIR]`:
 //!   a Monte Carlo campaign ([`crate::campaign`]);
-//! * `sac-sim campaign-merge DIR... [--out DIR]`: combines shard outputs into `campaign.json`.
+//! * `sac-sim campaign-merge DIR... [--out DIR]`: combines shard outputs into `campaign.json`;
+//! * `sac-sim tune --scenario FILE [--controller NAME] [--budget N] [--seed S] [--jobs J]
+//!   [--out DIR]`: tunes a controller's gains ([`crate::tune`]).
 //!
 //! Exit codes: 0 success; 2 an error — one paragraph on stderr naming the problem, and nothing
 //! written or changed; [`EXIT_DIVERGED`] (3) a run that diverged — every output is written and
@@ -15,19 +17,28 @@ use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::arm::SimArm;
 use crate::campaign::shard::{ShardSet, ShardWriter, shard_file_name};
 use crate::campaign::summary::table as campaign_table;
-use crate::campaign::{CampaignOptions, CampaignSpec, Shard, draw_plan, meta, run_campaign};
-use crate::limits::FIGURE_ROWS;
+use crate::campaign::{
+    CampaignOptions, CampaignSpec, Shard, draw_plan, meta, run_campaign, run_seed,
+};
+use crate::limits::{FIGURE_ROWS, MAX_TUNE_BUDGET};
 use crate::output::dir::{OutputDir, default_root};
 use crate::output::{CampaignFiles, CsvLog, write_fuzzy_curves, write_metrics};
 use crate::plan::FaultPlan;
-use crate::plot::{write_figures, write_membership_figure};
+use crate::plot::{write_figures, write_membership_figure, write_tune_figures};
 use crate::report::{report, table};
 use crate::run::{ControllerName, Run, RunOptions, configured, simulate_named};
+use crate::scenario::tune::TuneSpec;
 use crate::scenario::{AnyPrepared, LoadedScenario, Prepared, Visit};
+use crate::tune::Tuning;
+use crate::tune::files::{
+    CandidateReport, ObjectiveReport, TuneReport, parameter_reports, tuned_toml,
+};
+use crate::tune::search::best;
 
 /// The exit code of a command whose run diverged (its outputs are written).
 pub const EXIT_DIVERGED: i32 = 3;
@@ -70,6 +81,31 @@ enum Command {
     Campaign(CampaignArgs),
     /// Merge the shard files in DIR... into the campaign.json of the whole campaign.
     CampaignMerge(MergeArgs),
+    /// Tune a controller's gains as the scenario's [tune] section says: tune.json, tuned.toml,
+    /// tune-convergence.png/.svg and tune-comparison.png/.svg.
+    Tune(TuneArgs),
+}
+
+#[derive(Debug, Args)]
+struct TuneArgs {
+    /// Scenario file (TOML); its optional [tune] section says what moves and the objective.
+    #[arg(long, value_name = "FILE")]
+    scenario: PathBuf,
+    /// The controller to tune (dsac, dmsac, fuzzy). Default: the scenario's only controller.
+    #[arg(long, value_name = "NAME")]
+    controller: Option<String>,
+    /// Candidates to evaluate, the file's own values first (replaces [tune] budget).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_TUNE_BUDGET)))]
+    budget: Option<u32>,
+    /// The seed of the search (and of the robust_runs draws): the same seed, the same tune.json.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
+    /// Worker threads. Default: the number of cores. The result does not depend on it.
+    #[arg(long, value_name = "J", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    jobs: Option<u64>,
+    /// Output directory. Default: target/sim/<stem>-tune/.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -135,6 +171,7 @@ where
         None => run(cli.run),
         Some(Command::Campaign(a)) => campaign(a),
         Some(Command::CampaignMerge(a)) => campaign_merge(a),
+        Some(Command::Tune(a)) => tune(a),
     };
     match result {
         Ok(code) => code,
@@ -422,6 +459,300 @@ fn campaign(args: CampaignArgs) -> Result<i32, String> {
         println!("wrote {}", out.path().display());
     }
     Ok(0)
+}
+
+/// The jobs of `--jobs`, or the number of cores.
+fn jobs_or_cores(jobs: Option<u64>) -> usize {
+    match jobs {
+        Some(j) => j as usize,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    }
+}
+
+fn tune(args: TuneArgs) -> Result<i32, String> {
+    let scenario = read(Some(&args.scenario))?;
+    let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
+    let name = match &args.controller {
+        Some(n) => prepared.visit(Select {
+            scenario: &scenario,
+            requested: std::slice::from_ref(n),
+        })?,
+        None => {
+            let all = prepared.visit(Select {
+                scenario: &scenario,
+                requested: &[],
+            })?;
+            match all.as_slice() {
+                [one] => vec![*one],
+                many => {
+                    let names: Vec<&str> = many.iter().map(|c| c.as_str()).collect();
+                    return Err(format!(
+                        "scenario {} has several controllers ({}): choose one with --controller NAME",
+                        scenario.file(),
+                        names.join(", ")
+                    ));
+                }
+            }
+        }
+    };
+    let name = name.first().copied().ok_or("no controller to tune")?;
+    let section = scenario
+        .section(name.as_str())
+        .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))?;
+    let (has_corners, has_campaign) = match &prepared {
+        AnyPrepared::Paper(p) => (p.path.corners().is_some(), p.campaign.is_some()),
+        AnyPrepared::Chain(c) => (c.visit(HasCorners), false),
+    };
+    let spec = scenario
+        .scenario
+        .tune
+        .clone()
+        .unwrap_or_default()
+        .validate(
+            &scenario.source,
+            &section,
+            has_corners,
+            has_campaign,
+            args.budget,
+        )
+        .map_err(|e| e.to_string())?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_root().join(format!("{}-tune", scenario.stem)));
+    // Refuse an output that must not be replaced before the search, not after.
+    let out = OutputDir::claim(&out, &[args.scenario.as_path()])?;
+    let job = TuneJob {
+        args: &args,
+        scenario: &scenario,
+        name,
+        spec,
+        out: &out,
+    };
+    match &prepared {
+        AnyPrepared::Paper(p) => {
+            let conditions = match (&p.campaign, job.spec.robust_runs) {
+                (Some(c), runs) if runs > 0 => (0..u64::from(runs))
+                    .map(|i| draw_plan(p, c, run_seed(args.seed, i)).map(Some))
+                    .collect::<Result<Vec<_>, String>>()?,
+                _ => vec![p.faults.clone()],
+            };
+            job.run(p, conditions)
+        }
+        AnyPrepared::Chain(c) => c.visit(job),
+    }
+}
+
+/// The controllers a scenario of any arm configures among `requested` (all when empty).
+struct Select<'a> {
+    scenario: &'a LoadedScenario,
+    requested: &'a [String],
+}
+
+impl Visit for Select<'_> {
+    type Output = Result<Vec<ControllerName>, String>;
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        prepared: &Prepared<A, N, P>,
+    ) -> Self::Output {
+        select(self.scenario, prepared, self.requested)
+    }
+}
+
+/// Whether a prepared scenario's path has corners (a square).
+struct HasCorners;
+
+impl Visit for HasCorners {
+    type Output = bool;
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        prepared: &Prepared<A, N, P>,
+    ) -> bool {
+        prepared.path.corners().is_some()
+    }
+}
+
+/// A tuning to run and write out, whatever the arm.
+struct TuneJob<'a> {
+    args: &'a TuneArgs,
+    scenario: &'a LoadedScenario,
+    name: ControllerName,
+    spec: TuneSpec,
+    out: &'a OutputDir,
+}
+
+impl Visit for TuneJob<'_> {
+    type Output = Result<i32, String>;
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        prepared: &Prepared<A, N, P>,
+    ) -> Self::Output {
+        let conditions = vec![prepared.faults.clone()];
+        self.run(prepared, conditions)
+    }
+}
+
+impl TuneJob<'_> {
+    /// Searches, runs the start and the best once more for their metrics and figures, and
+    /// writes every output.
+    fn run<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        prepared: &Prepared<A, N, P>,
+        conditions: Vec<Option<FaultPlan<A, N>>>,
+    ) -> Result<i32, String> {
+        let (scenario, name, seed) = (self.scenario, self.name, self.args.seed);
+        let jobs = jobs_or_cores(self.args.jobs);
+        let robust = self.spec.robust_runs > 0;
+        let tuning = Tuning::new(scenario, prepared, name, self.spec, conditions)?;
+        let staging = self.out.stage()?;
+        let started = std::time::Instant::now();
+        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+        if let Ok(style) = ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} candidates, {elapsed} elapsed, ETA {eta}",
+        ) {
+            bar.set_style(style);
+        }
+        let evaluations = tuning.search(seed, jobs, &bar)?;
+        bar.finish_and_clear();
+        let seconds = started.elapsed().as_secs_f64();
+        let best_index = best(&evaluations).ok_or_else(|| {
+            format!(
+                "every one of the {} candidates failed (diverged or could not run), the file's own values too: nothing to report",
+                evaluations.len()
+            )
+        })?;
+        let point = evaluations
+            .get(best_index)
+            .map(|e| e.point.clone())
+            .unwrap_or_default();
+        let start = *tuning.start();
+        let tuned = tuning.section_at(&point);
+        let plan = prepared.faults.as_ref();
+        let start_run = tuning.run(&start, plan, FIGURE_ROWS)?;
+        let best_run = tuning.run(&tuned, plan, FIGURE_ROWS)?;
+        let robust_p95 = |s| robust.then(|| tuning.assess(s).p95_rms_error_m());
+        let scores: Vec<f64> = evaluations.iter().map(|e| e.score).collect();
+        let finite = |s: f64| s.is_finite().then_some(s);
+        let spec = tuning.spec();
+        let swarm = tuning.swarm(seed);
+        let report = TuneReport {
+            scenario: scenario.stem.clone(),
+            scenario_hash: format!(
+                "{:016x}",
+                sac_scalar::fnv1a64(scenario.source.text.as_bytes())
+            ),
+            controller: name.as_str().into(),
+            seed,
+            search: TuneReport::search(&swarm, spec, evaluations.len()),
+            objective: ObjectiveReport::from(&spec.objective),
+            parameters: parameter_reports(spec, &point, &start, &tuned),
+            start: CandidateReport {
+                evaluation: 0,
+                score: scores.first().copied().and_then(finite),
+                metrics: start_run.metrics,
+                robust_p95_rms_error_m: robust_p95(&start),
+            },
+            best: CandidateReport {
+                evaluation: best_index,
+                score: scores.get(best_index).copied().and_then(finite),
+                metrics: best_run.metrics,
+                robust_p95_rms_error_m: robust_p95(&tuned),
+            },
+            scores: scores.iter().copied().map(finite).collect(),
+        };
+        let dir = staging.path();
+        let io =
+            |e: std::io::Error| format!("cannot write into {}: {e}", self.out.path().display());
+        std::fs::write(dir.join("tune.json"), report.to_json()?).map_err(io)?;
+        let keys: Vec<&str> = {
+            let mut keys: Vec<&str> = spec.parameters.iter().map(|p| p.key).collect();
+            keys.dedup();
+            keys
+        };
+        let note = format!(
+            "Tuned by `sac-sim tune --scenario {file} --controller {name} --seed {seed}`\n\
+             ({} candidates): the [{name}] keys {} hold the best found (see tune.json);\n\
+             everything else is {file} as written.\n",
+            evaluations.len(),
+            keys.join(", "),
+            file = scenario.file(),
+        );
+        let toml = tuned_toml(scenario, &tuned, &keys, &note)?;
+        std::fs::write(dir.join("tuned.toml"), toml).map_err(io)?;
+        write_tune_figures(dir, &scores, &start_run, &best_run, &prepared.path)?;
+        staging.commit()?;
+        println!("{}", tune_table(&report));
+        println!(
+            "{} candidates in {seconds:.1} s on {jobs} threads ({:.1} per second)",
+            evaluations.len(),
+            evaluations.len() as f64 / seconds.max(1e-9)
+        );
+        println!("wrote {}", self.out.path().display());
+        Ok(0)
+    }
+}
+
+/// The tuning's summary: each factor, then the start and the best side by side.
+fn tune_table(r: &TuneReport) -> String {
+    use std::fmt::Write as _;
+    let cell = |v: Option<f64>| v.map_or_else(|| "∞".to_string(), |v| format!("{v:.6}"));
+    let mut t = String::from("| parameter | factor | start | tuned |\n|---|---|---|---|\n");
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:.4e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for p in &r.parameters {
+        let _ = writeln!(
+            t,
+            "| {} | {:.4} | {} | {} |",
+            p.name,
+            p.factor,
+            list(&p.start),
+            list(&p.best)
+        );
+    }
+    let overshoot = |m: &crate::metrics::Metrics| {
+        m.overshoot_m.map_or_else(
+            || "-".to_string(),
+            |o| format!("{:.4} / {:.4} / {:.4}", o[0], o[1], o[2]),
+        )
+    };
+    let peak = |m: &crate::metrics::Metrics| {
+        m.peak_torque_nm
+            .as_slice()
+            .iter()
+            .fold(0.0_f64, |a, b| a.max(*b))
+    };
+    let _ = write!(
+        t,
+        "\n| | score | RMS error [m] | overshoot 1 / 2 / 3 [m] | peak torque [N·m] |\n|---|---|---|---|---|\n"
+    );
+    for (label, c) in [("start", &r.start), ("tuned", &r.best)] {
+        let _ = writeln!(
+            t,
+            "| {label} (evaluation {}) | {} | {:.6} | {} | {:.1} |",
+            c.evaluation,
+            cell(c.score),
+            c.metrics.rms_error_m,
+            overshoot(&c.metrics),
+            peak(&c.metrics)
+        );
+    }
+    if let (Some(a), Some(b)) = (
+        &r.start.robust_p95_rms_error_m,
+        &r.best.robust_p95_rms_error_m,
+    ) {
+        let _ = write!(
+            t,
+            "\nP95 RMS error over the {} draws: start {}, tuned {} m",
+            r.search.robust_runs,
+            cell(*a),
+            cell(*b)
+        );
+    }
+    t
 }
 
 /// `name` as one plain path component: not empty, no separator, not `.` or `..`, no leading

@@ -14,6 +14,7 @@
 //! * [`metrics`] — a run's figures of merit;
 //! * [`run`] — closed-loop runs, streamed;
 //! * [`campaign`] — Monte Carlo campaigns, their shards and summaries;
+//! * [`tune`] — gain tuning: a particle swarm over a controller's keys;
 //! * [`plot`], [`report`], [`output`] — figures, the report, files and safe output directories;
 //! * [`cli`] — the command line.
 //!
@@ -45,3 +46,4 @@ pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod source;
+pub mod tune;

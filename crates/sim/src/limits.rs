@@ -63,6 +63,15 @@ pub const MAX_NOISE_STD: f64 = 1e3;
 /// Largest time of an event (payload pick-up, dropout or burst bounds) \[s\].
 pub const MAX_EVENT_TIME_S: f64 = 1e9;
 
+/// Largest `[tune] budget` and `particles` (candidates evaluated; particles of the swarm).
+pub const MAX_TUNE_BUDGET: u32 = 1_000_000;
+
+/// Largest `[tune] robust_runs` (campaign draws each candidate is scored on).
+pub const MAX_ROBUST_RUNS: u32 = 10_000;
+
+/// The most extreme factor of `[tune] range`, 10⁻¹² to 10¹², and the largest objective weight.
+pub const MAX_FACTOR: f64 = 1e12;
+
 /// Largest campaign factor (mass, com, inertia, noise scales).
 pub const MAX_SCALE: f64 = 1e6;
 

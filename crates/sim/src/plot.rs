@@ -278,9 +278,30 @@ where
 /// `<controller>-errors`: the position errors in the path's plane (x_d − x and y_d − y for two
 /// task axes; along u and v for three, and a third panel with the end-effector's distance from
 /// the plane) against time.
+/// A run as a figure draws it: its legend entry and colour.
+#[derive(Clone, Copy)]
+struct Trace<'a> {
+    run: &'a Run,
+    label: &'a str,
+    color: RGBColor,
+    dashed: bool,
+}
+
+impl<'a> Trace<'a> {
+    /// The run in its controller's name and colour.
+    fn of(run: &'a Run) -> Self {
+        Self {
+            run,
+            label: run.controller.label(),
+            color: color(run.controller),
+            dashed: false,
+        }
+    }
+}
+
 fn errors_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    runs: &[&Run],
+    traces: &[Trace],
     title: &str,
     path: &TaskPath,
 ) -> DrawResult
@@ -295,9 +316,9 @@ where
     } else {
         root.split_evenly((3, 1))
     };
-    let t_end = runs
+    let t_end = traces
         .iter()
-        .filter_map(|r| r.rows.last())
+        .filter_map(|t| t.run.rows.last())
         .map(|r| r.t)
         .fold(0.0, f64::max);
     // Errors in plane coordinates; for two task axes exactly x_d − x and y_d − y.
@@ -328,13 +349,13 @@ where
         ),
     ];
     for (panel, (area, (desc, t))) in panels.iter().zip(&names).enumerate() {
-        let lines: Vec<Line> = runs
+        let lines: Vec<Line> = traces
             .iter()
-            .map(|run| Line {
-                label: run.controller.label(),
-                color: color(run.controller),
-                dashed: false,
-                points: decimate(&run.rows, 6000)
+            .map(|t| Line {
+                label: t.label,
+                color: t.color,
+                dashed: t.dashed,
+                points: decimate(&t.run.rows, 6000)
                     .map(|r| (r.t, error(r, panel)))
                     .collect(),
             })
@@ -386,15 +407,111 @@ pub fn write_figures(dir: &Path, runs: &[Run], path: &TaskPath) -> DrawResult {
             dir,
             format!("{c}-errors"),
             (1400, 900),
-            errors_figure(&[run], run.controller.label(), path)
+            errors_figure(&[Trace::of(run)], run.controller.label(), path)
         );
     }
-    let all: Vec<&Run> = runs.iter().collect();
+    let all: Vec<Trace> = runs.iter().map(Trace::of).collect();
     render!(
         dir,
         "comparison",
         (1400, 900),
         errors_figure(&all, "All controllers", path)
+    );
+    Ok(())
+}
+
+/// `tune-convergence`: the best score so far against the evaluations, and the start's score.
+fn convergence_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    scores: &[f64],
+    controller: ControllerName,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let mut best = f64::INFINITY;
+    let points: Vec<(f64, f64)> = scores
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &s)| {
+            best = best.min(s);
+            best.is_finite().then_some((i as f64, best))
+        })
+        .collect();
+    let n = scores.len().max(2) as f64 - 1.0;
+    let mut lines = vec![Line {
+        label: "best so far",
+        color: color(controller),
+        dashed: false,
+        points,
+    }];
+    if let Some(&start) = scores.first().filter(|s| s.is_finite()) {
+        lines.push(Line {
+            label: "start (the file's values)",
+            color: RGBColor(120, 120, 120),
+            dashed: true,
+            points: vec![(0.0, start), (n, start)],
+        });
+    }
+    let y = bounds(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
+    let title = format!(
+        "{}: tuning, best score against evaluations ({} evaluations)",
+        controller.label(),
+        scores.len()
+    );
+    draw_chart(
+        root,
+        &Chart {
+            title: &title,
+            x_desc: "evaluation",
+            y_desc: "score",
+            x: (0.0, n),
+            y: (y.0.min(0.0), y.1),
+            lines,
+            marks: vec![],
+            legend: SeriesLabelPosition::UpperRight,
+        },
+    )
+}
+
+/// Writes the tuner's figures into `dir`: `tune-convergence` (best score against evaluations)
+/// and `tune-comparison` (the position errors of the start and of the best).
+pub fn write_tune_figures(
+    dir: &Path,
+    scores: &[f64],
+    start: &Run,
+    best: &Run,
+    path: &TaskPath,
+) -> DrawResult {
+    register_font();
+    let c = start.controller;
+    render!(
+        dir,
+        "tune-convergence",
+        (1400, 700),
+        convergence_figure(scores, c)
+    );
+    let label = format!("{} tuned", c.label());
+    let start_label = format!("{} start", c.label());
+    let traces = [
+        Trace {
+            label: &start_label,
+            color: RGBColor(120, 120, 120),
+            dashed: true,
+            ..Trace::of(start)
+        },
+        Trace {
+            label: &label,
+            ..Trace::of(best)
+        },
+    ];
+    let title = format!("{}: before and after tuning", c.label());
+    render!(
+        dir,
+        "tune-comparison",
+        (1400, 900),
+        errors_figure(&traces, &title, path)
     );
     Ok(())
 }

@@ -273,6 +273,11 @@ impl<const CAP: usize> Upto<CAP> {
     pub fn as_slice(&self) -> &[f64] {
         self.values.get(..self.len).unwrap_or(&[])
     }
+
+    /// The numbers as written, to change in place.
+    pub fn as_mut_slice(&mut self) -> &mut [f64] {
+        self.values.get_mut(..self.len).unwrap_or(&mut [])
+    }
 }
 
 impl<'de, const CAP: usize> Deserialize<'de> for Upto<CAP> {

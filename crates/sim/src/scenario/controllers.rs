@@ -294,3 +294,103 @@ impl FuzzySection {
         .map_err(|e| ctx.error(sec, e))
     }
 }
+
+/// One controller's section, for code that treats the three alike: the tuner reads and scales
+/// the numbers of its keys by name.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)] // plain numbers, copied once per candidate: no box needed
+pub enum ControllerSection {
+    /// `[dsac]`
+    Dsac(DsacSection),
+    /// `[dmsac]`
+    Dmsac(DmsacSection),
+    /// `[fuzzy]`
+    Fuzzy(FuzzySection),
+}
+
+impl ControllerSection {
+    /// The section's name: `dsac`, `dmsac` or `fuzzy`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ControllerSection::Dsac(_) => "dsac",
+            ControllerSection::Dmsac(_) => "dmsac",
+            ControllerSection::Fuzzy(_) => "fuzzy",
+        }
+    }
+
+    /// The keys that hold numbers: the channel arrays in the section's order, then
+    /// `nullspace_damping` (one number).
+    pub fn numeric_keys(&self) -> &'static [&'static str] {
+        match self {
+            ControllerSection::Dsac(_) => &[
+                "gamma_pe",
+                "gamma_ie",
+                "sigma_e",
+                "gamma_px",
+                "gamma_ix",
+                "sigma_x",
+                "gamma_pu",
+                "gamma_iu",
+                "sigma_u",
+                "nullspace_damping",
+            ],
+            ControllerSection::Dmsac(_) => {
+                &["gamma_pe", "gamma_ie", "sigma_e", "nullspace_damping"]
+            }
+            ControllerSection::Fuzzy(_) => &["input_range", "output_scale", "nullspace_damping"],
+        }
+    }
+
+    /// The adaptation weights: what a tuner moves unless told otherwise.
+    pub fn weight_keys(&self) -> &'static [&'static str] {
+        match self {
+            ControllerSection::Dsac(_) => &[
+                "gamma_pe", "gamma_ie", "gamma_px", "gamma_ix", "gamma_pu", "gamma_iu",
+            ],
+            ControllerSection::Dmsac(_) => &["gamma_pe", "gamma_ie"],
+            ControllerSection::Fuzzy(_) => &["output_scale"],
+        }
+    }
+
+    /// The numbers of `key` (a scalar key absent from the file: its default, 0), to change in
+    /// place; `None` for a key the section does not have.
+    pub fn values_mut(&mut self, key: &str) -> Option<&mut [f64]> {
+        fn scalar(v: &mut Option<f64>) -> Option<&mut [f64]> {
+            Some(core::slice::from_mut(v.get_or_insert(0.0)))
+        }
+        match self {
+            ControllerSection::Dsac(s) => match key {
+                "gamma_pe" => Some(s.gamma_pe.as_mut_slice()),
+                "gamma_ie" => Some(s.gamma_ie.as_mut_slice()),
+                "sigma_e" => Some(s.sigma_e.as_mut_slice()),
+                "gamma_px" => Some(s.gamma_px.as_mut_slice()),
+                "gamma_ix" => Some(s.gamma_ix.as_mut_slice()),
+                "sigma_x" => Some(s.sigma_x.as_mut_slice()),
+                "gamma_pu" => Some(s.gamma_pu.as_mut_slice()),
+                "gamma_iu" => Some(s.gamma_iu.as_mut_slice()),
+                "sigma_u" => Some(s.sigma_u.as_mut_slice()),
+                "nullspace_damping" => scalar(&mut s.nullspace_damping),
+                _ => None,
+            },
+            ControllerSection::Dmsac(s) => match key {
+                "gamma_pe" => Some(s.gamma_pe.as_mut_slice()),
+                "gamma_ie" => Some(s.gamma_ie.as_mut_slice()),
+                "sigma_e" => Some(s.sigma_e.as_mut_slice()),
+                "nullspace_damping" => scalar(&mut s.nullspace_damping),
+                _ => None,
+            },
+            ControllerSection::Fuzzy(s) => match key {
+                "input_range" => Some(s.input_range.as_mut_slice()),
+                "output_scale" => Some(s.output_scale.as_mut_slice()),
+                "nullspace_damping" => scalar(&mut s.nullspace_damping),
+                _ => None,
+            },
+        }
+    }
+
+    /// The numbers of `key` as the file gives them (a scalar key absent from the file: 0).
+    pub fn values(&self, key: &str) -> Option<Vec<f64>> {
+        let mut copy = *self;
+        copy.values_mut(key).map(|v| v.to_vec())
+    }
+}

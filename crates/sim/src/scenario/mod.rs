@@ -43,6 +43,7 @@ pub mod faults;
 pub mod plant;
 pub mod sim;
 pub mod trajectory;
+pub mod tune;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -63,12 +64,14 @@ pub use crate::source::{ScenarioError, Source};
 
 use self::campaign::CampaignSection;
 use self::controllers::{
-    DmsacSection, DsacSection, FuzzySection, ReferenceModelSection, TrackingContext,
+    ControllerSection, DmsacSection, DsacSection, FuzzySection, ReferenceModelSection,
+    TrackingContext,
 };
 use self::faults::FaultsSection;
 use self::plant::{PlantSection, UrdfPlant};
 use self::sim::{OutputSection, SimSection, Timing};
 use self::trajectory::TrajectorySection;
+use self::tune::TuneSection;
 
 /// The paper's scenario, as shipped in `crates/sim/scenarios/paper.toml`.
 pub const PAPER_TOML: &str = include_str!("../../scenarios/paper.toml");
@@ -100,6 +103,8 @@ pub struct Scenario {
     pub faults: Option<FaultsSection>,
     /// `[campaign]`: optional Monte Carlo distributions for `sac-sim campaign`.
     pub campaign: Option<CampaignSection>,
+    /// `[tune]`: optional, what `sac-sim tune` searches; a run ignores it.
+    pub tune: Option<TuneSection>,
 }
 
 /// A parsed scenario with its source text (kept for error locations and the report).
@@ -197,6 +202,17 @@ impl LoadedScenario {
         &self.source.file
     }
 
+    /// The section of the controller named `name` (`dsac`, `dmsac`, `fuzzy`), if the file has it.
+    pub fn section(&self, name: &str) -> Option<ControllerSection> {
+        let s = &self.scenario;
+        match name {
+            "dsac" => s.dsac.map(ControllerSection::Dsac),
+            "dmsac" => s.dmsac.map(ControllerSection::Dmsac),
+            "fuzzy" => s.fuzzy.map(ControllerSection::Fuzzy),
+            _ => None,
+        }
+    }
+
     /// `true` when the physics, path and timing are the paper's (controllers may be a subset),
     /// so the paper's reported numbers apply.
     pub fn is_paper(&self) -> bool {
@@ -252,11 +268,8 @@ impl LoadedScenario {
         parts: Parts<A, N, P>,
     ) -> Result<Prepared<A, N, P>, ScenarioError> {
         let s = &self.scenario;
-        let context = TrackingContext::<N>::new(
-            &self.source,
+        let context = self.tracking_context(
             timing.dt,
-            &s.reference_model,
-            s.faults.as_ref(),
             parts.faults.as_ref().and_then(|f| f.torque_limit),
         )?;
         let arm = parts.arm;
@@ -286,6 +299,23 @@ impl LoadedScenario {
             faults: parts.faults,
             campaign: parts.campaign,
         })
+    }
+
+    /// What every controller of the scenario shares: the sample time `dt`, the reference model
+    /// and the limits of `[faults]` (`torque_limit` is the fault plan's, per joint).
+    pub fn tracking_context<const N: usize>(
+        &self,
+        dt: f64,
+        torque_limit: Option<[f64; N]>,
+    ) -> Result<TrackingContext<'_, N>, ScenarioError> {
+        let s = &self.scenario;
+        TrackingContext::new(
+            &self.source,
+            dt,
+            &s.reference_model,
+            s.faults.as_ref(),
+            torque_limit,
+        )
     }
 
     /// Validates every value and prepares whichever arm `[plant]` describes: the paper's

@@ -1,0 +1,228 @@
+//! What `sac-sim tune` writes: `tune.json` (the search and its result), `tuned.toml` (the
+//! scenario with the tuned values written in) and, through [`crate::plot`], its two figures.
+
+use std::path::Path;
+
+use serde::Serialize;
+use toml_edit::{DocumentMut, Item, Value};
+
+use crate::metrics::Metrics;
+use crate::scenario::LoadedScenario;
+use crate::scenario::controllers::ControllerSection;
+use crate::scenario::tune::{Objective, TuneSpec};
+
+use super::search::Swarm;
+
+/// `tune.json`. It holds no timing or thread count: the same scenario and seed give the same
+/// file, byte for byte.
+#[derive(Clone, Debug, Serialize)]
+pub struct TuneReport {
+    /// The scenario's file stem.
+    pub scenario: String,
+    /// FNV-1a 64 of the scenario file's text, as 16 hex digits.
+    pub scenario_hash: String,
+    /// The tuned controller.
+    pub controller: String,
+    /// The tuning seed.
+    pub seed: u64,
+    /// How the search ran.
+    pub search: SearchReport,
+    /// The weights of the score.
+    pub objective: ObjectiveReport,
+    /// Each searched factor, its values at the start and at the best.
+    pub parameters: Vec<ParameterReport>,
+    /// The file's own values (evaluation 0).
+    pub start: CandidateReport,
+    /// The lowest score found.
+    pub best: CandidateReport,
+    /// Every evaluation's score in order (`null`: +∞, a failed candidate).
+    pub scores: Vec<Option<f64>>,
+}
+
+/// How the search ran.
+#[derive(Clone, Debug, Serialize)]
+pub struct SearchReport {
+    /// The optimiser.
+    pub method: &'static str,
+    /// Particles of the swarm.
+    pub particles: usize,
+    /// Generations of the swarm (the first holds the start).
+    pub generations: usize,
+    /// The most evaluations left for the Nelder–Mead polish (0: none).
+    pub polish: usize,
+    /// Candidates evaluated, at most the budget (the polish stops early on a flat simplex).
+    pub evaluations: usize,
+    /// The budget asked for.
+    pub budget: usize,
+    /// The factors `[low, high]` searched around the file's values.
+    pub range: [f64; 2],
+    /// Campaign draws each candidate ran on (0: the scenario's own run).
+    pub robust_runs: u32,
+}
+
+/// The objective's weights, as `[tune] objective` names them.
+#[derive(Clone, Debug, Serialize)]
+pub struct ObjectiveReport {
+    /// RMS |p − p_d|.
+    pub rms_error: f64,
+    /// max |p − p_d|.
+    pub max_error: f64,
+    /// RMS |p − p_m|.
+    pub rms_model_error: f64,
+    /// RMS over corners of (overshoot − target).
+    pub overshoot: f64,
+    /// The target overshoot per corner \[m\].
+    pub overshoot_target: [f64; 3],
+    /// Largest |τ_i|.
+    pub peak_torque: f64,
+}
+
+impl From<&Objective> for ObjectiveReport {
+    fn from(o: &Objective) -> Self {
+        Self {
+            rms_error: o.rms_error,
+            max_error: o.max_error,
+            rms_model_error: o.rms_model_error,
+            overshoot: o.overshoot,
+            overshoot_target: o.overshoot_target,
+            peak_torque: o.peak_torque,
+        }
+    }
+}
+
+/// One searched factor.
+#[derive(Clone, Debug, Serialize)]
+pub struct ParameterReport {
+    /// `key`, `key.positions`, `key.velocities` or `key[i]`.
+    pub name: String,
+    /// The factor on the file's values at the best.
+    pub factor: f64,
+    /// The values it scales, as the file has them.
+    pub start: Vec<f64>,
+    /// The same values at the best.
+    pub best: Vec<f64>,
+}
+
+/// A candidate's result.
+#[derive(Clone, Debug, Serialize)]
+pub struct CandidateReport {
+    /// Its evaluation index.
+    pub evaluation: usize,
+    /// Its score (`null`: +∞).
+    pub score: Option<f64>,
+    /// Its metrics in the scenario's own run: what `sac-sim --scenario tuned.toml` writes in
+    /// `metrics.json`.
+    pub metrics: Metrics,
+    /// With `robust_runs`: the P95 of the RMS error over the draws (`null`: a draw failed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust_p95_rms_error_m: Option<Option<f64>>,
+}
+
+impl TuneReport {
+    /// The search part of the report, for a search that made `evaluations`.
+    pub fn search(swarm: &Swarm, spec: &TuneSpec, evaluations: usize) -> SearchReport {
+        SearchReport {
+            method: "particle swarm, then Nelder-Mead from its best (argmin 0.11), in log10 of the factors",
+            particles: swarm.particles,
+            generations: swarm.generations(),
+            polish: swarm.polish(),
+            evaluations,
+            budget: swarm.budget,
+            range: spec.range,
+            robust_runs: spec.robust_runs,
+        }
+    }
+
+    /// The JSON text, ending in a newline.
+    pub fn to_json(&self) -> Result<String, String> {
+        let mut text = serde_json::to_string_pretty(self).map_err(|e| e.to_string())?;
+        text.push('\n');
+        Ok(text)
+    }
+}
+
+/// The parameters' reports: each factor with the values it scales in `start` and in `best`.
+pub fn parameter_reports(
+    spec: &TuneSpec,
+    point: &[f64],
+    start: &ControllerSection,
+    best: &ControllerSection,
+) -> Vec<ParameterReport> {
+    spec.parameters
+        .iter()
+        .zip(point)
+        .map(|(p, x)| {
+            let pick = |s: &ControllerSection| {
+                let v = s.values(p.key).unwrap_or_default();
+                v.get(p.indices(v.len())).unwrap_or(&[]).to_vec()
+            };
+            ParameterReport {
+                name: p.label(),
+                factor: 10f64.powf(*x),
+                start: pick(start),
+                best: pick(best),
+            }
+        })
+        .collect()
+}
+
+/// The scenario's text with `section`'s `keys` set to its values — comments, order and layout
+/// kept, each value's trailing comment too — a relative `[plant] urdf` made absolute (the file
+/// is written elsewhere), and `note` as comment lines on top.
+pub fn tuned_toml(
+    scenario: &LoadedScenario,
+    section: &ControllerSection,
+    keys: &[&str],
+    note: &str,
+) -> Result<String, String> {
+    let file = scenario.file();
+    let mut doc: DocumentMut = scenario
+        .source
+        .text
+        .parse()
+        .map_err(|e| format!("cannot edit {file}: {e}"))?;
+    let name = section.name();
+    let table = doc
+        .get_mut(name)
+        .and_then(Item::as_table_like_mut)
+        .ok_or_else(|| format!("{file} has no [{name}] table to write the tuned values into"))?;
+    for key in keys {
+        let values = section.values(key).unwrap_or_default();
+        let mut new = match values.as_slice() {
+            [one] if *key == "nullspace_damping" => Value::from(*one),
+            many => {
+                let mut array: toml_edit::Array = many.iter().copied().collect();
+                array.fmt();
+                Value::Array(array)
+            }
+        };
+        match table.get_mut(key).and_then(Item::as_value_mut) {
+            Some(old) => {
+                *new.decor_mut() = old.decor().clone();
+                *old = new;
+            }
+            None => {
+                table.insert(key, Item::Value(new));
+            }
+        }
+    }
+    let urdf = doc
+        .get_mut("plant")
+        .and_then(|p| p.get_mut("urdf"))
+        .and_then(Item::as_value_mut);
+    let relative = |u: &Value| {
+        u.as_str()
+            .filter(|p| Path::new(p).is_relative())
+            .map(String::from)
+    };
+    if let Some((urdf, path)) = urdf.and_then(|u| relative(u).map(|p| (u, p))) {
+        let beside = Path::new(file).parent().unwrap_or(Path::new("")).join(path);
+        let absolute = std::path::absolute(&beside)
+            .map_err(|e| format!("cannot resolve {}: {e}", beside.display()))?;
+        let mut new = Value::from(absolute.display().to_string());
+        *new.decor_mut() = urdf.decor().clone();
+        *urdf = new;
+    }
+    let header: String = note.lines().map(|l| format!("# {l}\n")).collect();
+    Ok(format!("{header}{doc}"))
+}
