@@ -2,6 +2,9 @@
 //! square path and RK4 plant), no output; `sim/paper_dsac_c` is the same loop in plain C.
 //! Group `scaling`: the DSAC loop over 1,000 to 60,001 steps, to show the cost per step does not
 //! grow with the length of the run (the cost is linear in the number of steps).
+//! Group `tune`: the tuner's evaluations per second on 1 and 2 threads — one evaluation is one
+//! 60 s closed loop of the paper scenario's DSAC without file output, at a candidate's gains;
+//! a batch of 8 candidates per iteration, as one generation of the swarm.
 #![allow(clippy::expect_used, clippy::indexing_slicing)] // benchmark set-up on known-good fixtures
 
 #[allow(dead_code)] // the ring recorder is for the step benches
@@ -78,5 +81,43 @@ fn sim(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, sim);
+fn tune(c: &mut Criterion) {
+    use criterion::Throughput;
+    use sac_sim::run::ControllerName;
+    use sac_sim::scenario::LoadedScenario;
+    use sac_sim::tune::{Tuning, thread_pool};
+
+    let scenario = LoadedScenario::paper();
+    let prepared = scenario.prepare().expect("the paper scenario is valid");
+    let section = scenario.section("dsac").expect("the paper has [dsac]");
+    let spec = sac_sim::scenario::tune::TuneSection::default()
+        .validate(&scenario.source, &section, true, false, None)
+        .expect("the default [tune] is valid");
+    let tuning = Tuning::new(&scenario, &prepared, ControllerName::Dsac, spec, vec![None])
+        .expect("the paper's DSAC tunes");
+    // Eight candidates within a factor of 2 of the paper's gains (all stable).
+    let points: Vec<Vec<f64>> = (0..8)
+        .map(|i| {
+            (0..12)
+                .map(|d| 0.3 * (((i * 7 + d * 3) % 5) as f64 / 4.0 - 0.5))
+                .collect()
+        })
+        .collect();
+    let bar = indicatif::ProgressBar::hidden();
+    let mut g = c.benchmark_group("tune");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(10))
+        .throughput(Throughput::Elements(points.len() as u64));
+    for jobs in [1usize, 2] {
+        let pool = thread_pool(jobs).expect("threads start");
+        g.bench_with_input(
+            BenchmarkId::new("paper_dsac_evaluations", jobs),
+            &jobs,
+            |b, _| b.iter(|| tuning.evaluate(black_box(&points), &pool, &bar)),
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, sim, tune);
 criterion_main!(benches);

@@ -184,7 +184,11 @@ fn tuned_toml_runs_to_the_best_metrics_and_keeps_the_comments() {
     let urdf = fs::read_to_string(scenarios().join("../robots/planar3.urdf")).unwrap();
     fs::create_dir_all(dir.join("robots")).unwrap();
     fs::write(dir.join("robots/planar3.urdf"), urdf).unwrap();
-    let text = fs::read_to_string(scenarios().join("planar3.toml"))
+    let shipped = fs::read_to_string(scenarios().join("planar3.toml")).unwrap();
+    // Its own [tune] replaced by the one below.
+    let text = shipped
+        .split("\n[tune]")
+        .next()
         .unwrap()
         .replace("duration = 60.0", "duration = 8.0")
         .replace("../robots/planar3.urdf", "robots/planar3.urdf");
@@ -435,4 +439,29 @@ fn bad_tune_values_name_the_key_and_line_and_write_nothing() {
     let file = write(&dir, "two.toml", &paper(2.0, ""));
     refused(&dir, &["tune", "--scenario", file.to_str().unwrap()]);
     fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_shipped_tune_sections_validate_for_their_controllers() {
+    for (file, controller) in [
+        ("tune-fuzzy.toml", "fuzzy"),
+        ("tune-dmsac.toml", "dmsac"),
+        ("planar3.toml", "dsac"),
+        ("faults.toml", "dsac"),
+    ] {
+        let s = LoadedScenario::read(&scenarios().join(file)).unwrap();
+        let section = s.section(controller).unwrap();
+        let tune = s.scenario.tune.clone().unwrap();
+        let spec = tune
+            .validate(
+                &s.source,
+                &section,
+                true,
+                s.scenario.campaign.is_some(),
+                None,
+            )
+            .unwrap();
+        assert!(spec.budget >= 240, "{file}");
+        assert!(s.prepare_any().is_ok(), "{file} runs");
+    }
 }

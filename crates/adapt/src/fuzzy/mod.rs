@@ -57,11 +57,11 @@ impl<T: Real, const N: usize, const P: usize> FuzzyParams<T, N, P> {
     ///
     /// The paper does not give h_i; h = 12800 on positions and 380 on velocities were tuned on
     /// the paper scenario (`SquarePath::paper()`, T = 1 ms, 60 s, positive elbow,
-    /// `ArmParams::paper()`) with `cargo run --release --example fuzzy_sweep`. With
-    /// h₁ = h₂ = h_p and h₃ = h₄ = h_v (the task's x/y symmetry), a corner overshoot of 0.100 m
-    /// holds along a whole curve of (h_p, h_v); the sweep traces that curve (for each h_p on a √2
-    /// grid, bisection on h_v until the mean overshoot of the three corners is 0.100 m) and takes
-    /// its point of lowest RMS position error, rounded: the strongest fuzzy controller consistent
+    /// `ArmParams::paper()`). With h₁ = h₂ = h_p and h₃ = h₄ = h_v (the task's x/y symmetry), a
+    /// corner overshoot of 0.100 m holds along a whole curve of (h_p, h_v); a sweep traced that
+    /// curve (for each h_p on a √2 grid, bisection on h_v until the mean overshoot of the three
+    /// corners is 0.100 m; the harness's tuner, `cargo xtask tune`, now repeats the search) and
+    /// took its point of lowest RMS position error, rounded: the strongest fuzzy controller consistent
     /// with the paper. Result (overshoot as docs/model.md §8.4 defines it): overshoots 0.100,
     /// 0.100, 0.100 m at corners 1–3, RMS error 0.012 m against the desired path — between DSAC
     /// (0.066 m, 0.0067 m) and DMSAC (0.29 m, 0.078 m), the paper's ranking.

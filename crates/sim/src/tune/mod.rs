@@ -233,6 +233,29 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
         }
     }
 
+    /// The scores of `points`, evaluated in parallel on `pool`, in order; each evaluation counts
+    /// one on `bar`.
+    pub fn evaluate(
+        &self,
+        points: &[Vec<f64>],
+        pool: &rayon::ThreadPool,
+        bar: &ProgressBar,
+    ) -> Vec<f64>
+    where
+        Self: Sync,
+    {
+        pool.install(|| {
+            points
+                .par_iter()
+                .map(|x| {
+                    let s = self.assess(&self.section_at(x)).score;
+                    bar.inc(1);
+                    s
+                })
+                .collect()
+        })
+    }
+
     /// Searches with `seed` on `jobs` threads, counting evaluations on `bar`: every evaluation
     /// in order (the first is the start).
     pub fn search(
@@ -244,25 +267,21 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
     where
         Self: Sync,
     {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs.max(1))
-            .build()
-            .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))?;
+        let pool = thread_pool(jobs)?;
         let swarm = self.swarm(seed);
         bar.set_length(swarm.evaluations() as u64);
-        search::minimise(&swarm, &mut |points: &[Vec<f64>]| {
-            pool.install(|| {
-                points
-                    .par_iter()
-                    .map(|x| {
-                        let s = self.assess(&self.section_at(x)).score;
-                        bar.inc(1);
-                        s
-                    })
-                    .collect()
-            })
+        search::minimise(&swarm, |points: &[Vec<f64>]| {
+            self.evaluate(points, &pool, bar)
         })
     }
+}
+
+/// A pool of `jobs` worker threads (at least one).
+pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, String> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))
 }
 
 #[cfg(test)]
