@@ -12,7 +12,8 @@ use std::path::{Path, PathBuf};
 use common::{cli, line_of, refused, temp_dir};
 use indicatif::ProgressBar;
 use sac_sim::run::ControllerName;
-use sac_sim::scenario::{LoadedScenario, PAPER_TOML};
+use sac_sim::scenario::tune::TuneSpec;
+use sac_sim::scenario::{LoadedScenario, PAPER_TOML, Prepared};
 use sac_sim::tune::Tuning;
 use sac_sim::tune::search::best;
 use serde_json::Value;
@@ -36,6 +37,21 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 
 fn json(path: &Path) -> Value {
     serde_json::from_str(&fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The paper-arm scenario `text`, prepared, and its `[tune]` for `name`, validated.
+fn problem(text: &str, name: ControllerName) -> (LoadedScenario, Prepared, TuneSpec) {
+    let scenario = LoadedScenario::parse("t.toml", "t", text).unwrap();
+    let prepared = scenario.prepare().unwrap();
+    let section = scenario.section(name.as_str()).unwrap();
+    let spec = scenario
+        .scenario
+        .tune
+        .clone()
+        .unwrap()
+        .validate(&scenario.source, &section, true, false, None)
+        .unwrap();
+    (scenario, prepared, spec)
 }
 
 fn tune(scenario: &Path, out: &Path, extra: &[&str]) {
@@ -65,16 +81,7 @@ objective = { rms_error = 1.0, peak_torque = 2e-5 }
 budget = 300
 "#,
     );
-    let scenario = LoadedScenario::parse("grid.toml", "grid", &text).unwrap();
-    let prepared = scenario.prepare().unwrap();
-    let section = scenario.section("fuzzy").unwrap();
-    let spec = scenario
-        .scenario
-        .tune
-        .clone()
-        .unwrap()
-        .validate(&scenario.source, &section, true, false, None)
-        .unwrap();
+    let (scenario, prepared, spec) = problem(&text, ControllerName::Fuzzy);
     let tuning = Tuning::new(
         &scenario,
         &prepared,
@@ -240,16 +247,7 @@ fn a_diverging_candidate_scores_infinity_and_the_search_goes_on() {
         5.0,
         "[tune]\nparameters = [\"gamma_pe\", \"gamma_ie\"]\nrange = [1e-3, 1e8]\nbudget = 48\n",
     );
-    let scenario = LoadedScenario::parse("div.toml", "div", &text).unwrap();
-    let prepared = scenario.prepare().unwrap();
-    let section = scenario.section("dsac").unwrap();
-    let spec = scenario
-        .scenario
-        .tune
-        .clone()
-        .unwrap()
-        .validate(&scenario.source, &section, true, false, None)
-        .unwrap();
+    let (scenario, prepared, spec) = problem(&text, ControllerName::Dsac);
     let tuning = Tuning::new(&scenario, &prepared, ControllerName::Dsac, spec, vec![None]).unwrap();
     // Every γ_Pe and γ_Ie eight decades up: the closed loop blows up.
     let huge = tuning.section_at(&[8.0; 4]);

@@ -17,13 +17,12 @@ use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::arm::SimArm;
 use crate::campaign::shard::{ShardSet, ShardWriter, shard_file_name};
 use crate::campaign::summary::table as campaign_table;
 use crate::campaign::{
-    CampaignOptions, CampaignSpec, Shard, draw_plan, meta, run_campaign, run_seed,
+    CampaignOptions, CampaignSpec, Shard, draw_plan, meta, progress_bar, run_campaign, run_seed,
 };
 use crate::limits::{FIGURE_ROWS, MAX_TUNE_BUDGET};
 use crate::output::dir::{OutputDir, default_root};
@@ -35,9 +34,7 @@ use crate::run::{ControllerName, Run, RunOptions, configured, simulate_named};
 use crate::scenario::tune::TuneSpec;
 use crate::scenario::{AnyPrepared, LoadedScenario, Prepared, Visit};
 use crate::tune::Tuning;
-use crate::tune::files::{
-    CandidateReport, ObjectiveReport, TuneReport, parameter_reports, tuned_toml,
-};
+use crate::tune::files::{CandidateReport, TuneReport, parameter_reports, tuned_toml};
 use crate::tune::search::best;
 
 /// The exit code of a command whose run diverged (its outputs are written).
@@ -606,12 +603,7 @@ impl TuneJob<'_> {
         let tuning = Tuning::new(scenario, prepared, name, self.spec, conditions)?;
         let staging = self.out.stage()?;
         let started = std::time::Instant::now();
-        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-        if let Ok(style) = ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} candidates, {elapsed} elapsed, ETA {eta}",
-        ) {
-            bar.set_style(style);
-        }
+        let bar = progress_bar(0, "candidates");
         let evaluations = tuning.search(seed, jobs, &bar)?;
         bar.finish_and_clear();
         let seconds = started.elapsed().as_secs_f64();
@@ -644,7 +636,7 @@ impl TuneJob<'_> {
             controller: name.as_str().into(),
             seed,
             search: TuneReport::search(&swarm, spec, evaluations.len()),
-            objective: ObjectiveReport::from(&spec.objective),
+            objective: spec.objective,
             parameters: parameter_reports(spec, &point, &start, &tuned),
             start: CandidateReport {
                 evaluation: 0,

@@ -216,6 +216,16 @@ pub fn meta(
     }
 }
 
+/// A progress bar on stderr of `len` `unit`s (hidden when stderr is not a terminal).
+pub fn progress_bar(len: u64, unit: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    let template = format!("{{bar:40}} {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ETA {{eta}}");
+    if let Ok(style) = ProgressStyle::with_template(&template) {
+        bar.set_style(style);
+    }
+    bar
+}
+
 /// Runs the shard `options.shard` of the campaign on `options.jobs` threads and hands every
 /// record to `sink` in index order, chunk by chunk.
 pub fn run_campaign(
@@ -227,15 +237,10 @@ pub fn run_campaign(
 ) -> Result<(), String> {
     let total = options.shard.indices(options.runs).count() as u64;
     let bar = if options.progress {
-        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
+        progress_bar(total, "runs")
     } else {
         ProgressBar::hidden()
     };
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, ETA {eta}")
-    {
-        bar.set_style(style);
-    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
         .build()

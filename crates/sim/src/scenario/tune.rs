@@ -10,7 +10,7 @@
 //! a key and one every velocity channel, keeping the file's ratios between axes; without it each
 //! of the 2P channels has its own factor.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::controllers::ControllerSection;
 use super::{Bounds, ScenarioError, Source};
@@ -72,8 +72,9 @@ pub enum Target {
     Each(Fixed<3>),
 }
 
-/// The validated objective: score = Σ weight · term (docs/model.md §7–8 define the metrics).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The validated objective: score = Σ weight · term (docs/model.md §7–8 define the metrics);
+/// `tune.json` writes it with the keys of `[tune] objective`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Objective {
     /// Weight of the RMS position error.
     pub rms_error: f64,

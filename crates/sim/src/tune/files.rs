@@ -28,7 +28,7 @@ pub struct TuneReport {
     /// How the search ran.
     pub search: SearchReport,
     /// The weights of the score.
-    pub objective: ObjectiveReport,
+    pub objective: Objective,
     /// Each searched factor, its values at the start and at the best.
     pub parameters: Vec<ParameterReport>,
     /// The file's own values (evaluation 0).
@@ -58,36 +58,6 @@ pub struct SearchReport {
     pub range: [f64; 2],
     /// Campaign draws each candidate ran on (0: the scenario's own run).
     pub robust_runs: u32,
-}
-
-/// The objective's weights, as `[tune] objective` names them.
-#[derive(Clone, Debug, Serialize)]
-pub struct ObjectiveReport {
-    /// RMS |p − p_d|.
-    pub rms_error: f64,
-    /// max |p − p_d|.
-    pub max_error: f64,
-    /// RMS |p − p_m|.
-    pub rms_model_error: f64,
-    /// RMS over corners of (overshoot − target).
-    pub overshoot: f64,
-    /// The target overshoot per corner \[m\].
-    pub overshoot_target: [f64; 3],
-    /// Largest |τ_i|.
-    pub peak_torque: f64,
-}
-
-impl From<&Objective> for ObjectiveReport {
-    fn from(o: &Objective) -> Self {
-        Self {
-            rms_error: o.rms_error,
-            max_error: o.max_error,
-            rms_model_error: o.rms_model_error,
-            overshoot: o.overshoot,
-            overshoot_target: o.overshoot_target,
-            peak_torque: o.peak_torque,
-        }
-    }
 }
 
 /// One searched factor.
