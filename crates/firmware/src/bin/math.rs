@@ -1,0 +1,213 @@
+//! Elementary functions on the chip: our `sac_scalar::sincos_f32`, libm (what nalgebra's
+//! `libm-force` uses) and micromath, for each function the step or the fuzzy table could use.
+//! Run by `cargo xtask fw`; the README's "On a microcontroller" section has the table.
+//!
+//! For each function and implementation it prints, one fact a line:
+//!
+//! ```text
+//! math_insns sin/micromath N       instructions per call (SysTick under -icount shift=0), the
+//!                                  call through a function pointer included
+//! math_max_err sin/micromath E     worst error over a dense grid against libm's f64 on the chip:
+//!                                  absolute for sin, cos, atan2; relative for sqrt, exp
+//! ```
+//!
+//! The grid is `GRID` evenly spaced points of each function's range (±2π for sin and cos, the
+//! unit circle for atan2, 0–100 for sqrt, ±10 for exp); the count uses every 8th of them.
+#![no_std]
+#![no_main]
+
+use core::f64::consts::PI;
+use core::hint::black_box;
+
+use cortex_m::peripheral::Peripherals;
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hprintln};
+use micromath::F32Ext;
+use panic_semihosting as _;
+use sac_firmware::timing::{self, Ticks, empty_window, timed};
+
+/// Points of each grid.
+const GRID: u32 = 20_001;
+/// Every how many grid points one is timed.
+const TIME_EVERY: u32 = 8;
+
+/// One implementation of one function.
+struct Candidate {
+    /// `function/implementation`.
+    name: &'static str,
+    f: fn(f32) -> f32,
+}
+
+/// A function of one argument: its range, its exact value (f64) and how its error is measured.
+struct Function {
+    lo: f64,
+    hi: f64,
+    exact: fn(f64) -> f64,
+    relative: bool,
+    candidates: &'static [Candidate],
+}
+
+/// atan2 on the unit circle, as a function of the angle.
+fn circle(theta: f32) -> (f32, f32) {
+    sac_scalar::sincos_f32(theta)
+}
+
+const FUNCTIONS: [Function; 5] = [
+    Function {
+        lo: -2.0 * PI,
+        hi: 2.0 * PI,
+        exact: libm::sin,
+        relative: false,
+        candidates: &[
+            Candidate {
+                name: "sin/sincos_f32",
+                f: |x| sac_scalar::sincos_f32(x).0,
+            },
+            Candidate {
+                name: "sin/libm",
+                f: libm::sinf,
+            },
+            Candidate {
+                name: "sin/micromath",
+                f: F32Ext::sin,
+            },
+        ],
+    },
+    Function {
+        lo: -2.0 * PI,
+        hi: 2.0 * PI,
+        exact: libm::cos,
+        relative: false,
+        candidates: &[
+            Candidate {
+                name: "cos/sincos_f32",
+                f: |x| sac_scalar::sincos_f32(x).1,
+            },
+            Candidate {
+                name: "cos/libm",
+                f: libm::cosf,
+            },
+            Candidate {
+                name: "cos/micromath",
+                f: F32Ext::cos,
+            },
+        ],
+    },
+    Function {
+        // The angle of the point (cos θ, sin θ): θ itself, on (−π, π).
+        lo: -PI * 0.999,
+        hi: PI * 0.999,
+        exact: |theta| {
+            let (s, c) = circle(theta as f32);
+            libm::atan2(f64::from(s), f64::from(c))
+        },
+        relative: false,
+        candidates: &[
+            Candidate {
+                name: "atan2/libm",
+                f: |theta| {
+                    let (s, c) = circle(theta);
+                    libm::atan2f(s, c)
+                },
+            },
+            Candidate {
+                name: "atan2/micromath",
+                f: |theta| {
+                    let (s, c) = circle(theta);
+                    F32Ext::atan2(s, c)
+                },
+            },
+        ],
+    },
+    Function {
+        lo: 0.0,
+        hi: 100.0,
+        exact: libm::sqrt,
+        relative: true,
+        candidates: &[
+            Candidate {
+                name: "sqrt/libm",
+                f: libm::sqrtf,
+            },
+            Candidate {
+                name: "sqrt/micromath",
+                f: F32Ext::sqrt,
+            },
+        ],
+    },
+    Function {
+        lo: -10.0,
+        hi: 10.0,
+        exact: libm::exp,
+        relative: true,
+        candidates: &[
+            Candidate {
+                name: "exp/libm",
+                f: libm::expf,
+            },
+            Candidate {
+                name: "exp/micromath",
+                f: F32Ext::exp,
+            },
+        ],
+    },
+];
+
+/// Grid point `i` of `[lo, hi]`, rounded to f32 (the argument every implementation gets).
+fn point(f: &Function, i: u32) -> f32 {
+    (f.lo + (f.hi - f.lo) * f64::from(i) / f64::from(GRID - 1)) as f32
+}
+
+/// Worst error of `c` over the grid, and its instructions per call.
+fn measure(f: &Function, c: &Candidate) -> (f64, u64) {
+    let mut worst = 0.0_f64;
+    let mut ticks = Ticks::default();
+    let mut timed_calls = 0_u64;
+    let call = black_box(c.f);
+    for i in 0..GRID {
+        let x = point(f, i);
+        let exact = (f.exact)(f64::from(x));
+        let got = f64::from(call(x));
+        let err = libm::fabs(got - exact);
+        let err = if f.relative && exact != 0.0 {
+            err / libm::fabs(exact)
+        } else {
+            err
+        };
+        // NaN is the worst error.
+        if err > worst || err.is_nan() {
+            worst = err;
+        }
+        if i % TIME_EVERY == 0 {
+            let window = empty_window(x);
+            let (_, gross) = timed(x, call);
+            ticks = ticks + Ticks { gross, window };
+            timed_calls += 1;
+        }
+    }
+    (worst, ticks.per_call(timed_calls))
+}
+
+#[entry]
+fn main() -> ! {
+    let Some(mut p) = Peripherals::take() else {
+        hprintln!("result FAIL: the core peripherals are already taken");
+        debug::exit(debug::EXIT_FAILURE);
+        loop {
+            cortex_m::asm::wfi();
+        }
+    };
+    timing::start(&mut p.SYST);
+    for f in &FUNCTIONS {
+        for c in f.candidates {
+            let (err, insns) = measure(f, c);
+            hprintln!("math_insns {} {}", c.name, insns);
+            hprintln!("math_max_err {} {:e}", c.name, err);
+        }
+    }
+    hprintln!("result pass");
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
