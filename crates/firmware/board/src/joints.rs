@@ -1,0 +1,119 @@
+//! The arm's two joints as the controller sees them: encoder counts in, torque out.
+
+use nalgebra::Vector2;
+use stm32f4xx_hal::gpio::{Output, PB0, PB1};
+use stm32f4xx_hal::pac::{TIM1, TIM2, TIM3};
+use stm32f4xx_hal::prelude::*;
+use stm32f4xx_hal::qei::Qei;
+use stm32f4xx_hal::timer::PwmChannel;
+
+use crate::{COUNTS_PER_REV, RATE_HZ, TAU_FULL_SCALE};
+
+/// Radians per encoder count.
+const RAD_PER_COUNT: f32 = core::f32::consts::TAU / COUNTS_PER_REV;
+
+/// The two quadrature encoders (timers in encoder mode) and what is needed to turn their
+/// counters into q and q̇.
+pub struct Encoders {
+    joint1: Qei<TIM2>,
+    joint2: Qei<TIM3>,
+    /// The counters at the last read (TIM2 is 32-bit, TIM3 16-bit: both wrap).
+    last: [u32; 2],
+    /// Counts since power-up, unwrapped.
+    counts: [i32; 2],
+    /// The joint angles at power-up \[rad\].
+    q0: Vector2<f32>,
+    /// q at the last read, for the velocity.
+    q_prev: Vector2<f32>,
+}
+
+impl Encoders {
+    /// Starts counting from `q0`, the pose the arm is in now.
+    pub fn new(joint1: Qei<TIM2>, joint2: Qei<TIM3>, q0: Vector2<f32>) -> Self {
+        let last = [joint1.count(), u32::from(joint2.count())];
+        Self {
+            joint1,
+            joint2,
+            last,
+            counts: [0; 2],
+            q0,
+            q_prev: q0,
+        }
+    }
+
+    /// q \[rad\] and q̇ \[rad/s\] (the backward difference over one period; a product would
+    /// filter it or time-stamp the edges).
+    pub fn read(&mut self) -> (Vector2<f32>, Vector2<f32>) {
+        let now = [self.joint1.count(), u32::from(self.joint2.count())];
+        // Signed change since the last read, at each counter's width.
+        let d1 = now[0].wrapping_sub(self.last[0]) as i32;
+        let d2 = i32::from(now[1].wrapping_sub(self.last[1]) as u16 as i16);
+        self.last = now;
+        self.counts = [
+            self.counts[0].wrapping_add(d1),
+            self.counts[1].wrapping_add(d2),
+        ];
+        let q =
+            self.q0 + Vector2::new(self.counts[0] as f32, self.counts[1] as f32) * RAD_PER_COUNT;
+        let q_dot = (q - self.q_prev) * RATE_HZ as f32;
+        self.q_prev = q;
+        (q, q_dot)
+    }
+}
+
+/// The two sign–magnitude motor drivers: a PWM duty and a direction pin each.
+pub struct Drives {
+    pwm1: PwmChannel<TIM1, 0>,
+    pwm2: PwmChannel<TIM1, 1>,
+    dir1: PB0<Output>,
+    dir2: PB1<Output>,
+}
+
+impl Drives {
+    /// Enables both channels at zero duty.
+    pub fn new(
+        mut pwm1: PwmChannel<TIM1, 0>,
+        mut pwm2: PwmChannel<TIM1, 1>,
+        dir1: PB0<Output>,
+        dir2: PB1<Output>,
+    ) -> Self {
+        pwm1.set_duty(0);
+        pwm2.set_duty(0);
+        pwm1.enable();
+        pwm2.enable();
+        Self {
+            pwm1,
+            pwm2,
+            dir1,
+            dir2,
+        }
+    }
+
+    /// Applies τ \[N·m\], clipped to the drivers' full scale; a NaN gives zero duty.
+    pub fn write(&mut self, tau: &Vector2<f32>) {
+        let max = self.pwm1.get_max_duty();
+        let (d1, fwd1) = duty(tau.x, TAU_FULL_SCALE[0], max);
+        let (d2, fwd2) = duty(tau.y, TAU_FULL_SCALE[1], max);
+        self.dir1.set_state(fwd1.into());
+        self.dir2.set_state(fwd2.into());
+        self.pwm1.set_duty(d1);
+        self.pwm2.set_duty(d2);
+    }
+}
+
+/// The duty for torque `tau` with `full_scale` at `max` duty, and the direction (`true`:
+/// positive).
+fn duty(tau: f32, full_scale: f32, max: u16) -> (u16, bool) {
+    let share = tau.abs() / full_scale;
+    // `as` saturates and maps NaN to 0: no panic, no wrap.
+    let d = (share.min(1.0) * f32::from(max)) as u16;
+    (d, tau >= 0.0)
+}
+
+/// Zero torque, then parks the core: what init does when the controller cannot be built.
+pub fn halt(drives: &mut Drives) -> ! {
+    drives.write(&Vector2::zeros());
+    loop {
+        cortex_m::asm::nop();
+    }
+}
