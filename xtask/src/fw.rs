@@ -1,12 +1,18 @@
-//! `cargo xtask fw`: build the firmware (crates/firmware, its own workspace), prove its step
-//! functions panic-free, run it in QEMU (installed with apt when missing) and check what it prints.
+//! `cargo xtask fw`: build the firmware (crates/firmware, its own workspace: the bench, the
+//! maths measurements, the RTIC application and the board example), prove its step functions and
+//! the RTIC control task panic-free, run them in QEMU (installed with apt when missing) and check
+//! what they print.
 //!
-//! Checks, each failing the command with a message that says what went wrong:
+//! Checks, each failing the command with a message that says what went wrong (the RTIC and
+//! maths checks are in `fw/rtic.rs`):
 //! * the no-panic bin's optimised ELF holds no panic machinery symbol, and the same bin built
 //!   with `panic-canary` (one bounds-checked index added) does: the check can fail;
 //! * QEMU exits 0 (the firmware exits 1 on a mismatch, an over-budget count or a panic);
 //! * every controller prints `max_abs_diff_vs_host <name> 0`, `state_fingerprint_vs_host <name> ok`,
-//!   `insns_per_step <name> N` and `within_budget <name> ok`; `size_of DsacState<f32>` ≤ 256 bytes.
+//!   `insns_per_step <name> N` and `within_budget <name> ok`; `size_of DsacState<f32>` ≤ 256 bytes;
+//! * the board example (`sac-board-f407`) builds;
+//! * the maths measurements print every row, and our sin/cos stay accurate;
+//! * the RTIC application, per controller and overloaded (see `fw/rtic.rs`).
 //!
 //! The instruction budgets are the firmware's (`crates/firmware/src/main.rs`, the only place they
 //! are written): the firmware compares its counts with them and prints the verdict, which is all
@@ -22,6 +28,8 @@ use std::time::{Duration, Instant};
 use std::{env, fs, thread};
 
 use super::{EMBEDDED_TARGET, cargo, ensure_target};
+
+mod rtic;
 
 /// Controllers the firmware must report. Every controller it reports (these or more) must also
 /// report its budget verdict `within_budget <name> ok`: a controller without a budget fails.
@@ -55,14 +63,16 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let target_dir = dir.join("target");
 
     // The firmware is its own workspace: the host workspace's fmt and clippy do not see it.
+    // Clippy does not link, so one run sees every member (each member's own features unify
+    // harmlessly here); the builds below are per package.
     let mut fmt = cargo();
-    fmt.current_dir(&dir).args(["fmt", "--check"]);
+    fmt.current_dir(&dir).args(["fmt", "--all", "--check"]);
     super::run(fmt)?;
     build(
         &dir,
         &target_dir,
         "clippy",
-        &["--bins", "--", "-D", "warnings"],
+        &["--workspace", "--lib", "--bins", "--", "-D", "warnings"],
     )?;
 
     // The canary first (its own target dir, so the real build below stays cached): the check
@@ -72,7 +82,14 @@ pub fn run(args: &[String]) -> Result<(), String> {
         &dir,
         &canary_dir,
         "build",
-        &["--bin", NOPANIC_BIN, "--features", "panic-canary"],
+        &[
+            "-p",
+            FIRMWARE_PACKAGE,
+            "--bin",
+            NOPANIC_BIN,
+            "--features",
+            "panic-canary",
+        ],
     )?;
     let canary = Elf::read(&elf_path(&canary_dir, NOPANIC_BIN))?;
     if panic_symbols(&canary).is_empty() {
@@ -81,7 +98,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
         );
     }
 
-    build(&dir, &target_dir, "build", &["--bins"])?;
+    build(
+        &dir,
+        &target_dir,
+        "build",
+        &["-p", FIRMWARE_PACKAGE, "--bins"],
+    )?;
     let nopanic = Elf::read(&elf_path(&target_dir, NOPANIC_BIN))?;
     let found = panic_symbols(&nopanic);
     if !found.is_empty() {
@@ -97,18 +119,28 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let firmware_elf = elf_path(&target_dir, FIRMWARE_BIN);
     report_flash(&nopanic, &Elf::read(&firmware_elf)?)?;
 
+    // The board example: compile-only (no hardware here).
+    build(&dir, &target_dir, "build", &["-p", rtic::BOARD_BIN])?;
+    let board = Elf::read(&elf_path(&target_dir, rtic::BOARD_BIN))?;
+    report_sections(rtic::BOARD_BIN, &board);
+
     if !run_qemu {
         return Ok(());
     }
     let qemu = ensure_qemu()?;
     let output = run_firmware(&qemu, &firmware_elf)?;
     check_output(&output)?;
+    let math = run_firmware(&qemu, &elf_path(&target_dir, MATH_BIN))?;
+    rtic::check_math(&math)?;
+    rtic::run(&qemu, &dir, &target_dir)?;
     eprintln!("xtask fw: all checks passed");
     Ok(())
 }
 
+const FIRMWARE_PACKAGE: &str = "sac-firmware";
 const FIRMWARE_BIN: &str = "sac-firmware";
 const NOPANIC_BIN: &str = "sac-firmware-steps";
+const MATH_BIN: &str = "sac-firmware-math";
 
 fn firmware_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -182,13 +214,18 @@ fn report_flash(nopanic: &Elf, firmware: &Elf) -> Result<(), String> {
         ));
     }
     for (bin, elf) in [(NOPANIC_BIN, nopanic), (FIRMWARE_BIN, firmware)] {
-        for sec in [".vector_table", ".text", ".rodata", ".data", ".bss"] {
-            if let Some(s) = elf.sections.iter().find(|s| s.name == sec) {
-                println!("section_bytes {bin} {sec} {}", s.size);
-            }
-        }
+        report_sections(bin, elf);
     }
     Ok(())
+}
+
+/// Prints the sizes of `elf`'s sections.
+fn report_sections(bin: &str, elf: &Elf) {
+    for sec in [".vector_table", ".text", ".rodata", ".data", ".bss"] {
+        if let Some(s) = elf.sections.iter().find(|s| s.name == sec) {
+            println!("section_bytes {bin} {sec} {}", s.size);
+        }
+    }
 }
 
 /// Finds `qemu-system-arm` with the mps2-an386 machine, installing it with apt when missing.
@@ -300,7 +337,10 @@ fn run_firmware(qemu: &str, elf: &Path) -> Result<String, String> {
     let reader = thread::spawn(move || {
         let mut all = String::new();
         for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            println!("{line}");
+            // The RTIC application's telemetry records are counted, not echoed.
+            if !line.starts_with(rtic::TELEMETRY_PREFIX) {
+                println!("{line}");
+            }
             all.push_str(&line);
             all.push('\n');
         }
