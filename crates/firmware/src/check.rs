@@ -1,11 +1,12 @@
 //! Checks against the host: every step's record bit for bit, the final state's fingerprint, and
 //! the verdict that makes QEMU's exit code.
 
-use cortex_m_semihosting::hprintln;
+use cortex_m_semihosting::{debug, hprintln};
 
 use crate::shared::{self, RECORD};
 
 /// The running verdict: every failed check is printed at once and makes the exit code 1.
+#[derive(Debug, Default)]
 pub struct Verdict {
     /// Checks failed so far.
     pub failures: u32,
@@ -16,6 +17,38 @@ impl Verdict {
     pub fn fail(&mut self, what: core::fmt::Arguments) {
         hprintln!("FAIL {}", what);
         self.failures += 1;
+    }
+
+    /// Prints the verdict line `<key> <name> <yes|no>` (`words`: what to print for either) that
+    /// `cargo xtask fw` reads, and fails with `why` when `ok` is false.
+    pub fn check(
+        &mut self,
+        ok: bool,
+        key: &str,
+        name: &str,
+        words: [&str; 2],
+        why: core::fmt::Arguments,
+    ) {
+        let [yes, no] = words;
+        hprintln!("{} {} {}", key, name, if ok { yes } else { no });
+        if !ok {
+            self.fail(why);
+        }
+    }
+
+    /// Prints `result pass` (no failure) or `result FAIL: …` and ends QEMU with exit code 0 or 1.
+    pub fn exit(&self) -> ! {
+        if self.failures == 0 {
+            hprintln!("result pass");
+            debug::exit(debug::EXIT_SUCCESS);
+        } else {
+            hprintln!("result FAIL: {} check(s) failed", self.failures);
+            debug::exit(debug::EXIT_FAILURE);
+        }
+        // Only without a debugger to exit to.
+        loop {
+            cortex_m::asm::wfi();
+        }
     }
 }
 
@@ -84,16 +117,14 @@ impl Comparison {
             ));
         }
         let fingerprint = shared::fingerprint(state);
-        let same_state = fingerprint == host_fingerprint;
-        hprintln!(
-            "state_fingerprint_vs_host {} {}",
+        verdict.check(
+            fingerprint == host_fingerprint,
+            "state_fingerprint_vs_host",
             name,
-            if same_state { "ok" } else { "differs" }
-        );
-        if !same_state {
-            verdict.fail(format_args!(
+            ["ok", "differs"],
+            format_args!(
                 "{name}: final state fingerprint {fingerprint:#018x}, host {host_fingerprint:#018x}"
-            ));
-        }
+            ),
+        );
     }
 }

@@ -26,7 +26,7 @@ use core::mem::size_of;
 
 use cortex_m::peripheral::Peripherals;
 use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hprintln};
+use cortex_m_semihosting::hprintln;
 use nalgebra::Vector2;
 use nalgebra::Vector3;
 use panic_semihosting as _;
@@ -132,18 +132,14 @@ fn check_controller<C: Controller<f32>>(
 /// it. Not inlined, so that this reporting leaves the code around the timed calls as it was.
 #[inline(never)]
 fn check_budget(name: &str, insns: u64, budget: u32, verdict: &mut Verdict) {
-    let within = insns <= u64::from(budget);
     hprintln!("insns_budget {} {}", name, budget);
-    hprintln!(
-        "within_budget {} {}",
+    verdict.check(
+        insns <= u64::from(budget),
+        "within_budget",
         name,
-        if within { "ok" } else { "over" }
+        ["ok", "over"],
+        format_args!("{name}: {insns} instructions per step, over the budget of {budget}"),
     );
-    if !within {
-        verdict.fail(format_args!(
-            "{name}: {insns} instructions per step, over the budget of {budget}"
-        ));
-    }
 }
 
 /// Replays `controller`'s steps along the host's trajectory in `reference` — step n sees the arm
@@ -306,7 +302,7 @@ fn print_sizes() {
 
 #[entry]
 fn main() -> ! {
-    let mut verdict = Verdict { failures: 0 };
+    let mut verdict = Verdict::default();
     match Peripherals::take() {
         Some(mut p) => sac_firmware::timing::start(&mut p.SYST),
         None => verdict.fail(format_args!("the core peripherals are already taken")),
@@ -354,14 +350,5 @@ fn main() -> ! {
     }
     check_sincos();
     print_sizes();
-    if verdict.failures == 0 {
-        hprintln!("result pass");
-        debug::exit(debug::EXIT_SUCCESS);
-    } else {
-        hprintln!("result FAIL: {} check(s) failed", verdict.failures);
-        debug::exit(debug::EXIT_FAILURE);
-    }
-    loop {
-        cortex_m::asm::wfi();
-    }
+    verdict.exit()
 }

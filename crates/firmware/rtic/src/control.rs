@@ -27,49 +27,52 @@ mod chosen {
     use sac_firmware::host;
     use sac_firmware::shared::{REFERENCE_BYTES, Setup};
 
+    /// Declares the chosen controller: its type, its `Setup` field, its name and reference.
+    macro_rules! chosen {
+        ($doc:literal, $law:ident, $field:ident, $name:literal, $reference:ident, $state:ident) => {
+            #[doc = $doc]
+            pub type Law = sac_adapt::$law<f32, sac_firmware::shared::Arm>;
+            /// Its name in the output.
+            pub const NAME: &str = $name;
+            /// The host's per-step records for it.
+            pub static REFERENCE: &[u8; REFERENCE_BYTES] = host::$reference;
+            /// The host's final-state fingerprint for it.
+            pub const STATE_FINGERPRINT: u64 = host::$state;
+            /// It, in the scenario.
+            pub fn law(s: &Setup) -> &Law {
+                &s.$field
+            }
+        };
+    }
+
     #[cfg(not(any(feature = "dmsac", feature = "fuzzy")))]
-    pub use self::dsac::*;
-    #[cfg(not(any(feature = "dmsac", feature = "fuzzy")))]
-    mod dsac {
-        /// Case 3 of the paper, DSAC.
-        pub type Law = sac_adapt::Dsac<f32, sac_firmware::shared::Arm>;
-        pub const NAME: &str = "dsac_f32";
-        pub static REFERENCE: &super::ReferenceBytes = super::host::DSAC_F32_REF;
-        pub const STATE_FINGERPRINT: u64 = super::host::DSAC_F32_STATE;
-        pub fn law(s: &super::Setup) -> &Law {
-            &s.dsac
-        }
-    }
-
+    chosen!(
+        "Case 3 of the paper, DSAC.",
+        Dsac,
+        dsac,
+        "dsac_f32",
+        DSAC_F32_REF,
+        DSAC_F32_STATE
+    );
     #[cfg(feature = "dmsac")]
-    pub use self::dmsac::*;
-    #[cfg(feature = "dmsac")]
-    mod dmsac {
-        /// Case 1 of the paper, DMSAC.
-        pub type Law = sac_adapt::Dmsac<f32, sac_firmware::shared::Arm>;
-        pub const NAME: &str = "dmsac_f32";
-        pub static REFERENCE: &super::ReferenceBytes = super::host::DMSAC_F32_REF;
-        pub const STATE_FINGERPRINT: u64 = super::host::DMSAC_F32_STATE;
-        pub fn law(s: &super::Setup) -> &Law {
-            &s.dmsac
-        }
-    }
-
+    chosen!(
+        "Case 1 of the paper, DMSAC.",
+        Dmsac,
+        dmsac,
+        "dmsac_f32",
+        DMSAC_F32_REF,
+        DMSAC_F32_STATE
+    );
     #[cfg(all(feature = "fuzzy", not(feature = "dmsac")))]
-    pub use self::fuzzy::*;
-    #[cfg(all(feature = "fuzzy", not(feature = "dmsac")))]
-    mod fuzzy {
-        /// Case 2 of the paper, the fuzzy controller (table evaluation).
-        pub type Law = sac_adapt::Fuzzy<f32, sac_firmware::shared::Arm>;
-        pub const NAME: &str = "fuzzy_f32";
-        pub static REFERENCE: &super::ReferenceBytes = super::host::FUZZY_F32_REF;
-        pub const STATE_FINGERPRINT: u64 = super::host::FUZZY_F32_STATE;
-        pub fn law(s: &super::Setup) -> &Law {
-            &s.fuzzy
-        }
-    }
+    chosen!(
+        "Case 2 of the paper, the fuzzy controller (table evaluation).",
+        Fuzzy,
+        fuzzy,
+        "fuzzy_f32",
+        FUZZY_F32_REF,
+        FUZZY_F32_STATE
+    );
 
-    type ReferenceBytes = [u8; REFERENCE_BYTES];
     /// The chosen controller's state.
     pub type State = <Law as Controller<f32>>::State;
 }

@@ -32,7 +32,7 @@
 mod control;
 mod telemetry;
 
-use cortex_m_semihosting::{debug, hprintln};
+use cortex_m_semihosting::hprintln;
 use panic_semihosting as _;
 use sac_firmware::check::Verdict;
 use sac_firmware::shared::STEPS;
@@ -43,7 +43,7 @@ use telemetry::Printer;
 /// Prints the summary and ends QEMU: exit code 0 when every sample matched the host's.
 fn finish(summary: &Summary, printer: &Printer) -> ! {
     let s = &summary.stats;
-    let mut verdict = Verdict { failures: 0 };
+    let mut verdict = Verdict::default();
     hprintln!("rtic_controller {}", NAME);
     hprintln!("rtic_samples {}", s.samples);
     hprintln!("rtic_board_clock_hz {}", BOARD_HZ);
@@ -75,25 +75,14 @@ fn finish(summary: &Summary, printer: &Printer) -> ! {
     summary
         .comparison
         .report(NAME, &summary.state, STATE_FINGERPRINT, &mut verdict);
-    if verdict.failures == 0 {
-        hprintln!("result pass");
-        debug::exit(debug::EXIT_SUCCESS);
-    } else {
-        hprintln!("result FAIL: {} check(s) failed", verdict.failures);
-        debug::exit(debug::EXIT_FAILURE);
-    }
-    loop {
-        cortex_m::asm::wfi();
-    }
+    verdict.exit()
 }
 
 /// Prints why the application cannot start and ends QEMU with exit code 1.
 fn abort(why: core::fmt::Arguments) -> ! {
-    hprintln!("result FAIL: {}", why);
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
+    let mut verdict = Verdict::default();
+    verdict.fail(why);
+    verdict.exit()
 }
 
 /// The RTIC glue: resources and the three contexts, each a call into the modules above.

@@ -21,9 +21,10 @@ use core::hint::black_box;
 
 use cortex_m::peripheral::Peripherals;
 use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hprintln};
+use cortex_m_semihosting::hprintln;
 use micromath::F32Ext;
 use panic_semihosting as _;
+use sac_firmware::check::Verdict;
 use sac_firmware::timing::{self, Ticks, empty_window, timed};
 
 /// Points of each grid.
@@ -190,12 +191,10 @@ fn measure(f: &Function, c: &Candidate) -> (f64, u64) {
 
 #[entry]
 fn main() -> ! {
+    let mut verdict = Verdict::default();
     let Some(mut p) = Peripherals::take() else {
-        hprintln!("result FAIL: the core peripherals are already taken");
-        debug::exit(debug::EXIT_FAILURE);
-        loop {
-            cortex_m::asm::wfi();
-        }
+        verdict.fail(format_args!("the core peripherals are already taken"));
+        verdict.exit()
     };
     timing::start(&mut p.SYST);
     for f in &FUNCTIONS {
@@ -205,9 +204,5 @@ fn main() -> ! {
             hprintln!("math_max_err {} {:e}", c.name, err);
         }
     }
-    hprintln!("result pass");
-    debug::exit(debug::EXIT_SUCCESS);
-    loop {
-        cortex_m::asm::wfi();
-    }
+    verdict.exit()
 }
