@@ -12,7 +12,8 @@
 //! ```
 //!
 //! The grid is `GRID` evenly spaced points of each function's range (±2π for sin and cos, the
-//! unit circle for atan2, 0–100 for sqrt, ±10 for exp); the count uses every 8th of them.
+//! unit circle for atan2, by the angle, 0–100 for sqrt, ±10 for exp); the count uses every 8th
+//! of them. The arguments are made before the timed call.
 #![no_std]
 #![no_main]
 
@@ -36,127 +37,132 @@ const TIME_EVERY: u32 = 8;
 struct Candidate {
     /// `function/implementation`.
     name: &'static str,
-    f: fn(f32) -> f32,
+    /// The call, on the point's arguments (the second is unused but by atan2).
+    f: fn([f32; 2]) -> f32,
 }
 
-/// A function of one argument: its range, its exact value (f64) and how its error is measured.
+/// A function: its grid, its arguments at a grid point, its exact value (f64) and how its error
+/// is measured.
 struct Function {
     lo: f64,
     hi: f64,
-    exact: fn(f64) -> f64,
+    /// The arguments at grid value `x`, made before the timed call.
+    args: fn(f32) -> [f32; 2],
+    exact: fn([f64; 2]) -> f64,
     relative: bool,
     candidates: &'static [Candidate],
 }
 
-/// atan2 on the unit circle, as a function of the angle.
-fn circle(theta: f32) -> (f32, f32) {
-    sac_scalar::sincos_f32(theta)
+/// A function of one argument: `x` itself.
+fn one(x: f32) -> [f32; 2] {
+    [x, 0.0]
+}
+
+/// atan2's arguments (y, x) = (sin θ, cos θ): the unit circle, by the angle.
+fn circle(theta: f32) -> [f32; 2] {
+    let (s, c) = sac_scalar::sincos_f32(theta);
+    [s, c]
 }
 
 const FUNCTIONS: [Function; 5] = [
     Function {
         lo: -2.0 * PI,
         hi: 2.0 * PI,
-        exact: libm::sin,
+        args: one,
+        exact: |[x, _]| libm::sin(x),
         relative: false,
         candidates: &[
             Candidate {
                 name: "sin/sincos_f32",
-                f: |x| sac_scalar::sincos_f32(x).0,
+                f: |[x, _]| sac_scalar::sincos_f32(x).0,
             },
             Candidate {
                 name: "sin/libm",
-                f: libm::sinf,
+                f: |[x, _]| libm::sinf(x),
             },
             Candidate {
                 name: "sin/micromath",
-                f: F32Ext::sin,
+                f: |[x, _]| F32Ext::sin(x),
             },
         ],
     },
     Function {
         lo: -2.0 * PI,
         hi: 2.0 * PI,
-        exact: libm::cos,
+        args: one,
+        exact: |[x, _]| libm::cos(x),
         relative: false,
         candidates: &[
             Candidate {
                 name: "cos/sincos_f32",
-                f: |x| sac_scalar::sincos_f32(x).1,
+                f: |[x, _]| sac_scalar::sincos_f32(x).1,
             },
             Candidate {
                 name: "cos/libm",
-                f: libm::cosf,
+                f: |[x, _]| libm::cosf(x),
             },
             Candidate {
                 name: "cos/micromath",
-                f: F32Ext::cos,
+                f: |[x, _]| F32Ext::cos(x),
             },
         ],
     },
     Function {
-        // The angle of the point (cos θ, sin θ): θ itself, on (−π, π).
         lo: -PI * 0.999,
         hi: PI * 0.999,
-        exact: |theta| {
-            let (s, c) = circle(theta as f32);
-            libm::atan2(f64::from(s), f64::from(c))
-        },
+        args: circle,
+        exact: |[y, x]| libm::atan2(y, x),
         relative: false,
         candidates: &[
             Candidate {
                 name: "atan2/libm",
-                f: |theta| {
-                    let (s, c) = circle(theta);
-                    libm::atan2f(s, c)
-                },
+                f: |[y, x]| libm::atan2f(y, x),
             },
             Candidate {
                 name: "atan2/micromath",
-                f: |theta| {
-                    let (s, c) = circle(theta);
-                    F32Ext::atan2(s, c)
-                },
+                f: |[y, x]| F32Ext::atan2(y, x),
             },
         ],
     },
     Function {
         lo: 0.0,
         hi: 100.0,
-        exact: libm::sqrt,
+        args: one,
+        exact: |[x, _]| libm::sqrt(x),
         relative: true,
         candidates: &[
             Candidate {
                 name: "sqrt/libm",
-                f: libm::sqrtf,
+                f: |[x, _]| libm::sqrtf(x),
             },
             Candidate {
                 name: "sqrt/micromath",
-                f: F32Ext::sqrt,
+                f: |[x, _]| F32Ext::sqrt(x),
             },
         ],
     },
     Function {
         lo: -10.0,
         hi: 10.0,
-        exact: libm::exp,
+        args: one,
+        exact: |[x, _]| libm::exp(x),
         relative: true,
         candidates: &[
             Candidate {
                 name: "exp/libm",
-                f: libm::expf,
+                f: |[x, _]| libm::expf(x),
             },
             Candidate {
                 name: "exp/micromath",
-                f: F32Ext::exp,
+                f: |[x, _]| F32Ext::exp(x),
             },
         ],
     },
 ];
 
-/// Grid point `i` of `[lo, hi]`, rounded to f32 (the argument every implementation gets).
-fn point(f: &Function, i: u32) -> f32 {
-    (f.lo + (f.hi - f.lo) * f64::from(i) / f64::from(GRID - 1)) as f32
+/// The arguments at grid point `i` of `[lo, hi]` (in f32: what every implementation gets).
+fn point(f: &Function, i: u32) -> [f32; 2] {
+    (f.args)((f.lo + (f.hi - f.lo) * f64::from(i) / f64::from(GRID - 1)) as f32)
 }
 
 /// Worst error of `c` over the grid, and its instructions per call.
@@ -166,9 +172,9 @@ fn measure(f: &Function, c: &Candidate) -> (f64, u64) {
     let mut timed_calls = 0_u64;
     let call = black_box(c.f);
     for i in 0..GRID {
-        let x = point(f, i);
-        let exact = (f.exact)(f64::from(x));
-        let got = f64::from(call(x));
+        let args = point(f, i);
+        let exact = (f.exact)(args.map(f64::from));
+        let got = f64::from(call(args));
         let err = libm::fabs(got - exact);
         let err = if f.relative && exact != 0.0 {
             err / libm::fabs(exact)
@@ -180,8 +186,8 @@ fn measure(f: &Function, c: &Candidate) -> (f64, u64) {
             worst = err;
         }
         if i % TIME_EVERY == 0 {
-            let window = empty_window(x);
-            let (_, gross) = timed(x, call);
+            let window = empty_window(args);
+            let (_, gross) = timed(args, call);
             ticks = ticks + Ticks { gross, window };
             timed_calls += 1;
         }
