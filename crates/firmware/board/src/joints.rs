@@ -1,4 +1,7 @@
 //! The arm's two joints as the controller sees them: encoder counts in, torque out.
+// The crate denies `unsafe_code` and allows it for RTIC's `#[app]` module only; this module
+// holds none and forbids it.
+#![forbid(unsafe_code)]
 
 use nalgebra::Vector2;
 use stm32f4xx_hal::gpio::{Output, PB0, PB1};

@@ -2,6 +2,9 @@
 //! the printer, which formats each record into a `heapless::String` and writes it to the host
 //! (semihosting stdout) without a critical section, so the control task can preempt it at any
 //! point.
+// The crate denies `unsafe_code` and allows it for RTIC's `#[app]` module only; this module
+// holds none and forbids it.
+#![forbid(unsafe_code)]
 
 use core::fmt::Write as _;
 
