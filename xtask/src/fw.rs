@@ -259,52 +259,18 @@ fn has_mps2_an386(qemu: &str) -> bool {
 }
 
 fn install_qemu() -> Result<(), String> {
-    let has = |tool: &str| {
-        Command::new("sh")
-            .args(["-c", &format!("command -v {tool}")])
-            .stdout(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success())
-    };
-    if !has("apt-get") {
-        return Err(
-            "fw: qemu-system-arm (with the mps2-an386 machine, QEMU ≥ 6.1) is not \
-                    installed and apt-get is not available to install it. Install it with your \
-                    package manager (Fedora: `dnf install qemu-system-arm`, Arch: `pacman -S \
-                    qemu-system-arm`, macOS: `brew install qemu`), or set QEMU_SYSTEM_ARM to its \
-                    path, then re-run `cargo xtask fw`"
-                .into(),
-        );
-    }
-    let root = Command::new("id")
-        .arg("-u")
-        .output()
-        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
-    let apt = |args: &[&str]| {
-        let mut c = if root {
-            Command::new("apt-get")
-        } else {
-            let mut c = Command::new("sudo");
-            c.args(["-n", "apt-get"]);
-            c
-        };
-        c.args(args).env("DEBIAN_FRONTEND", "noninteractive");
-        c
-    };
-    eprintln!("xtask fw: qemu-system-arm is missing; installing it with apt-get");
-    super::run(apt(&["update"]))
-        .and_then(|()| super::run(apt(&["install", "-y", "qemu-system-arm"])))
-        .map_err(|e| {
-            format!(
-                "{e}\nfw: could not install qemu-system-arm with apt-get{}; install it \
-                 (`apt-get install qemu-system-arm`) and re-run `cargo xtask fw`",
-                if root {
-                    ""
-                } else {
-                    " (not root, and `sudo -n` failed)"
-                }
-            )
-        })
+    super::apt_install(
+        "fw",
+        "qemu-system-arm (with the mps2-an386 machine, QEMU ≥ 6.1)",
+        &["qemu-system-arm"],
+    )
+    .map_err(|e| {
+        format!(
+            "{e}\nOn another system install it with its package manager (Fedora: `dnf install \
+                 qemu-system-arm`, Arch: `pacman -S qemu-system-arm`, macOS: `brew install qemu`), \
+                 or set QEMU_SYSTEM_ARM to its path, then re-run `cargo xtask fw`"
+        )
+    })
 }
 
 /// Runs the firmware in QEMU with instruction counting, echoing and returning what it prints.

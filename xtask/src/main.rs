@@ -4,12 +4,14 @@
 //! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build,
 //!   the firmware in QEMU, and compile the benches.
 //! * `fw [--no-run]` — the firmware on an emulated Cortex-M4F (see `fw.rs`).
+//! * `cluster-test` — a Slurm job-array campaign on a single-node cluster (see `cluster.rs`).
 //! * `bench [--quick]` — the criterion benches and a table against the C baseline.
 //! * `campaign ARGS`, `campaign-merge DIR...` — Monte Carlo campaigns of the harness.
 //! * `tune ARGS` — tune a controller's gains (the scenario's `[tune]` section).
 //! * `fuzz --seconds N` — run each cargo-fuzz target for N seconds.
 
 mod bench;
+mod cluster;
 mod fuzz;
 mod fw;
 mod harness;
@@ -37,6 +39,7 @@ fn main() -> ExitCode {
         "sim" => sim(rest),
         "ci" => ci(),
         "fw" => fw::run(rest),
+        "cluster-test" => cluster::run(rest),
         "bench" => bench::run(rest),
         "campaign" => harness::campaign(rest),
         "campaign-merge" => harness::merge(rest),
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
                  \n  sim [--scenario FILE] [--controller NAME]... [--out DIR]   reproduce the paper (or your scenario)\
                  \n  ci                                                      the full test gate (what CI runs)\
                  \n  fw [--no-run]                                           the controllers on an emulated Cortex-M4F\
+                 \n  cluster-test                                            a Slurm array campaign on a local single-node cluster\
                  \n  bench [--quick]                                         criterion benches vs the C baseline\
                  \n  campaign --scenario FILE --runs N --seed S [--jobs J] [--shard K/N] [--out DIR]\
                  \n  campaign-merge DIR...                                   combine campaign shards\
@@ -108,6 +112,60 @@ fn sim(args: &[String]) -> Result<(), String> {
     }
 }
 
+/// The workspace's root directory (the parent of `xtask/`).
+fn workspace_root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap_or(std::path::Path::new(".."))
+        .to_path_buf()
+}
+
+/// `true` when `tool` is on PATH.
+fn has_tool(tool: &str) -> bool {
+    Command::new("sh")
+        .args(["-c", &format!("command -v {tool}")])
+        .stdout(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// Installs Debian `packages` (providing `what`) with apt-get, as root or through `sudo -n`; the
+/// error says what is missing and how to install it by hand. `who` prefixes the messages.
+fn apt_install(who: &str, what: &str, packages: &[&str]) -> Result<(), String> {
+    let by_hand = format!("apt-get install {}", packages.join(" "));
+    if !has_tool("apt-get") {
+        return Err(format!(
+            "{who}: {what} is not installed and apt-get is not available to install it (`{by_hand}` on Debian)"
+        ));
+    }
+    let root = Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0");
+    let apt = |args: &[&str]| {
+        let mut c = if root {
+            Command::new("apt-get")
+        } else {
+            let mut c = Command::new("sudo");
+            c.args(["-n", "apt-get"]);
+            c
+        };
+        c.args(args).env("DEBIAN_FRONTEND", "noninteractive");
+        c
+    };
+    eprintln!("xtask {who}: {what} is missing; installing it with apt-get");
+    let mut install = vec!["install", "-y", "--no-install-recommends"];
+    install.extend_from_slice(packages);
+    run(apt(&["update"]))
+        .and_then(|()| run(apt(&install)))
+        .map_err(|e| {
+            format!(
+                "{e}\n{who}: could not install {what} with apt-get{}; install it (`{by_hand}`) and re-run",
+                if root { "" } else { " (not root, and `sudo -n` failed)" }
+            )
+        })
+}
+
 /// Installs the embedded target when rustup does not list it.
 fn ensure_target(target: &str) -> Result<(), String> {
     let out = Command::new("rustup")
@@ -165,6 +223,7 @@ fn ci() -> Result<(), String> {
     }
     run(cross)?;
     fw::run(&[])?;
+    cluster::run(&[])?;
     // Each criterion bench once (criterion's test mode): the benches build, set up and run. The
     // criterion-only `--warm-up-time` keeps `cargo bench -- <criterion flags>` working: libtest
     // rejects it, so this fails if any member's lib or bin target loses `bench = false` (libtest
