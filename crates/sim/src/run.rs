@@ -125,12 +125,12 @@ pub trait GainSize {
     fn raise_max(&self, max: &mut [f64]);
 }
 
-fn raise(max: &mut [f64], values: impl Iterator<Item = f64>) {
+/// `max[i]` raised to |values[i]| where that is larger or NaN (one compare per element, no
+/// branch: the loop vectorises).
+fn raise(max: &mut [f64], values: &[f64]) {
     for (m, v) in max.iter_mut().zip(values) {
         let v = v.abs();
-        if v.is_nan() || !(v <= *m) {
-            *m = v;
-        }
+        *m = if v <= *m { *m } else { v };
     }
 }
 
@@ -138,7 +138,9 @@ impl<const P: usize> GainSize for GainElements<f64, P> {
     /// P part of the 2P channels, then I part.
     const ELEMENTS: usize = 4 * P;
     fn raise_max(&self, max: &mut [f64]) {
-        raise(max, self.p.iter().chain(self.i.iter()).copied());
+        let (p, i) = max.split_at_mut((2 * P).min(max.len()));
+        raise(p, self.p.as_slice());
+        raise(i, self.i.as_slice());
     }
 }
 
@@ -146,7 +148,7 @@ impl<const P: usize> GainSize for FuzzyGains<f64, P> {
     /// h_i φ_i of the 2P channels.
     const ELEMENTS: usize = 2 * P;
     fn raise_max(&self, max: &mut [f64]) {
-        raise(max, self.gain.iter().copied());
+        raise(max, self.gain.as_slice());
     }
 }
 
