@@ -15,9 +15,10 @@ use crate::plan::{FaultPlan, Payload};
 
 /// An arm the harness can simulate for N joints and P task axes: the controllers' model (its
 /// kinematics), the simulated plant (its dynamics), and what `[faults]` does to it (a payload at
-/// its tip; [`FaultPlan`]). Arms are plain data, shared by the threads of campaigns and tuning.
+/// its tip; [`FaultPlan`]). Arms are plain, owned data (`'static`), shared by the threads of
+/// campaigns and tuning and held by the Python package's controllers.
 pub trait SimArm<const N: usize, const P: usize>:
-    Kinematics<f64, N, P> + Dynamics<f64, N> + Payload + Clone + Debug + Send + Sync
+    Kinematics<f64, N, P> + Dynamics<f64, N> + Payload + Clone + Debug + Send + Sync + 'static
 {
     /// How the start configuration is chosen (the paper's elbow, or a seed for the solver).
     type Start: Clone + Debug + Send + Sync;

@@ -1,0 +1,82 @@
+"""Type stubs of the compiled extension ``sac._sac`` (python/src/lib.rs)."""
+
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = Union[npt.ArrayLike, Sequence[float]]
+
+class ScenarioError(Exception):
+    """A scenario that cannot be read, parsed or validated.
+
+    ``str(e)`` is the command line's message: ``scenario FILE, line N: [section] key: ...``.
+    """
+
+    file: str
+    line: Optional[int]
+    message: str
+
+class Scenario:
+    """A scenario file, read and validated."""
+
+    @property
+    def file(self) -> str: ...
+    @property
+    def dt(self) -> float:
+        """``[sim] dt``: the controller sample time and plant step [s]."""
+    @property
+    def duration(self) -> float:
+        """``[sim] duration`` [s]."""
+    @property
+    def steps(self) -> int:
+        """The steps of a run: round(duration / dt) + 1."""
+    @property
+    def controllers(self) -> List[str]:
+        """The controller sections present in the file."""
+    @property
+    def joints(self) -> int:
+        """N, the arm's joints."""
+    @property
+    def axes(self) -> List[str]:
+        """The task axes by name."""
+    @property
+    def columns(self) -> List[str]:
+        """The CSV log's columns, in order."""
+    @property
+    def has_faults(self) -> bool:
+        """True when the file has a ``[faults]`` section."""
+    @property
+    def two_link(self) -> Optional[Dict[str, List[float]]]:
+        """The paper's arm: ``mass``, ``length``, ``com``, ``inertia``; None for a URDF robot."""
+    def controller(self, name: str) -> Controller:
+        """Controller ``name`` built from the file's section, at rest at ``start_joints()``."""
+    def desired(self, t: float) -> npt.NDArray[np.float64]:
+        """The path at ``t``: shape (2, P), positions then velocities."""
+    def start_joints(self) -> npt.NDArray[np.float64]:
+        """The start configuration the command line uses (N values)."""
+    def metrics(self, log: npt.ArrayLike) -> Dict[str, Any]:
+        """The metrics of a log of one's own (columns in the order of ``columns``)."""
+
+class Controller:
+    """A controller of a scenario with its state."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def joints(self) -> int: ...
+    def reset(self, q0: ArrayLike) -> None:
+        """Restarts at rest at joint angles ``q0``."""
+    def step(self, q: ArrayLike, q_dot: ArrayLike, u_m: ArrayLike) -> npt.NDArray[np.float64]:
+        """One control step; returns the N joint torques (zero, with ``last["fault"]`` set, on a
+        NaN or infinite input)."""
+    @property
+    def last(self) -> Optional[Dict[str, Any]]:
+        """``e_y``, ``y_m`` (2, P), ``force`` (P), ``gains``, ``fault``, ``saturated``."""
+
+def load_scenario(path: str) -> Scenario:
+    """Reads and validates a scenario file; raises ScenarioError."""
+
+def _simulate(
+    path: str, controllers: Optional[List[str]] = None
+) -> List[Tuple[str, Dict[str, Any], npt.NDArray[np.float64]]]: ...
