@@ -1,0 +1,134 @@
+"""MuJoCo in the loop: the scenario's two-link arm simulated by MuJoCo, driven by a sac controller.
+
+The plant is MuJoCo's; the controller is ours, stepped once per sample through ``sac``. The loop
+is the harness's closed loop (README, "Simulation"): at t_n = n dt the controller sees the arm's
+state and the path's command u_m(t_n), and its torque is held over one RK4 step of the plant.
+The log has the CSV's columns, so ``Scenario.metrics`` scores it with the harness's own
+definitions and the result can be set beside ``sac.simulate``'s.
+
+The model reproduces the closed-form arm of docs/model.md §1 (eqs. 1-7): planar links along x,
+hinges about z, each link's mass at its centre of mass lc_i with inertia I_i about it. Known traps
+avoided:
+
+* ``inertiafromgeom="false"``: the geoms (drawn only) never replace the explicit ``<inertial>``;
+* principal inertias obey the triangle inequality: a rod along x has (ε, I, I), not (0, 0, I);
+* ``integrator="RK4"`` at the scenario's dt, the only integrator that matches our RK4 plant;
+* no damping, armature, friction, joint limits or contacts (contacts are disabled);
+* the tip is read after ``mj_kinematics`` on the current qpos: ``site_xpos`` after ``mj_step`` is
+  that of the state before the step.
+
+Run:  python python/examples/mujoco_paper.py [SCENARIO] [CONTROLLER...]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Dict, Optional, Tuple
+
+import mujoco
+import numpy as np
+
+import sac
+
+# The principal inertia about a rod's own axis: zero for a thin rod, but MuJoCo (like physics)
+# wants every principal inertia positive and within the triangle inequality. It never acts: the
+# arm only turns about z.
+ROD_AXIS_INERTIA = 1e-6
+
+
+def mjcf(sc: sac.Scenario) -> str:
+    """The MJCF text of the scenario's two-link arm."""
+    arm = sc.two_link
+    if arm is None:
+        raise ValueError(f"{sc.file}: [plant] is a URDF robot; this example builds the two-link arm")
+    (m1, m2), (l1, l2), (c1, c2), (i1, i2) = (arm[k] for k in ("mass", "length", "com", "inertia"))
+    eps = ROD_AXIS_INERTIA
+    return f"""
+<mujoco model="sac-two-link">
+  <compiler angle="radian" inertiafromgeom="false"/>
+  <option timestep="{sc.dt!r}" integrator="RK4" gravity="0 0 0">
+    <flag contact="disable"/>
+  </option>
+  <default>
+    <joint type="hinge" axis="0 0 1" damping="0" armature="0" frictionloss="0" limited="false"/>
+    <geom type="capsule" size="0.05" contype="0" conaffinity="0" mass="0"/>
+  </default>
+  <worldbody>
+    <body name="link1" pos="0 0 0">
+      <joint name="q1"/>
+      <inertial pos="{c1!r} 0 0" mass="{m1!r}" diaginertia="{eps!r} {i1!r} {i1!r}"/>
+      <geom fromto="0 0 0 {l1!r} 0 0"/>
+      <body name="link2" pos="{l1!r} 0 0">
+        <joint name="q2"/>
+        <inertial pos="{c2!r} 0 0" mass="{m2!r}" diaginertia="{eps!r} {i2!r} {i2!r}"/>
+        <geom fromto="0 0 0 {l2!r} 0 0"/>
+        <site name="tip" pos="{l2!r} 0 0"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def closed_loop(
+    sc: sac.Scenario, name: str, model: Optional[mujoco.MjModel] = None
+) -> Tuple[np.ndarray, Dict[str, object], float]:
+    """Controller ``name`` of the scenario driving MuJoCo's arm over the scenario's duration.
+
+    Returns the log (a structured array with the CSV's columns), its metrics (Scenario.metrics)
+    and the loop's steps per second.
+    """
+    if sc.has_faults:
+        raise ValueError(f"{sc.file}: [faults] are applied by sac.simulate only, not in this loop")
+    model = model or mujoco.MjModel.from_xml_string(mjcf(sc))
+    data = mujoco.MjData(model)
+    tip = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tip")
+    q0 = sc.start_joints()
+    data.qpos[:] = q0
+    data.qvel[:] = 0.0
+    ctrl = sc.controller(name)
+    ctrl.reset(q0)
+    n, dt = sc.steps, sc.dt
+    columns = sc.columns
+    log = np.empty((n, len(columns)))
+    jac = np.zeros((3, model.nv))
+    start = time.perf_counter()
+    for k in range(n):
+        t = k * dt
+        q, q_dot = data.qpos.copy(), data.qvel.copy()
+        # The tip of the current state (site_xpos is stale after mj_step).
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_jacSite(model, data, jac, None, tip)
+        p = data.site_xpos[tip, :2].copy()
+        p_dot = (jac @ q_dot)[:2]
+        u_m = sc.desired(t)
+        tau = ctrl.step(q, q_dot, u_m)
+        y_m = ctrl.last["y_m"]
+        log[k, 0] = t
+        log[k, 1:] = np.concatenate((q, q_dot, p, p_dot, y_m[0], y_m[1], u_m[0], u_m[1], tau))
+        data.qfrc_applied[:] = tau
+        mujoco.mj_step(model, data)
+    rate = n / (time.perf_counter() - start)
+    return sac.structured(log, columns), sc.metrics(log), rate
+
+
+def main(argv: list[str]) -> int:
+    path = argv[1] if len(argv) > 1 else "crates/sim/scenarios/paper.toml"
+    sc = sac.load_scenario(path)
+    names = argv[2:] or sc.controllers
+    ours = sac.simulate(path, names)
+    print(f"{'controller':<10} {'rms (MuJoCo)':>14} {'rms (ours)':>14} {'max |Δp| [m]':>14} {'steps/s':>10}")
+    for name in names:
+        log, metrics, rate = closed_loop(sc, name)
+        ref = ours[name].log
+        dp = np.hypot(log["x"] - ref["x"], log["y"] - ref["y"]).max()
+        print(
+            f"{name:<10} {metrics['rms_error_m']:>14.9f} {ours[name].metrics['rms_error_m']:>14.9f}"
+            f" {dp:>14.3e} {rate:>10.0f}"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
