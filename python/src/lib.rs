@@ -208,7 +208,7 @@ impl Visit for Common {
     ) -> Self::Output {
         (
             configured(p, &ControllerName::ALL),
-            p.path.clone(),
+            p.path,
             p.layout.clone(),
             p.dt,
             p.steps,
@@ -718,6 +718,9 @@ fn load_scenario(py: Python<'_>, path: &str) -> PyResult<Scenario> {
     })
 }
 
+/// One run for Python: the controller's name, its metrics dict, its log.
+type NamedRun<'py> = (String, Bound<'py, PyAny>, Bound<'py, PyArray2<f64>>);
+
 /// Runs the scenario's controllers (all configured ones, or the names given) as
 /// `sac-sim --scenario PATH` does, `[faults]` included, without writing files. Returns a list
 /// of (name, metrics dict, log array of shape (rows, columns), columns). The GIL is released
@@ -728,7 +731,7 @@ fn _simulate<'py>(
     py: Python<'py>,
     path: &str,
     controllers: Option<Vec<String>>,
-) -> PyResult<Vec<(String, Bound<'py, PyAny>, Bound<'py, PyArray2<f64>>)>> {
+) -> PyResult<Vec<NamedRun<'py>>> {
     let loaded = Loaded::read(py, path)?;
     let names = match controllers {
         None => loaded.names.clone(),

@@ -9,12 +9,14 @@
 //! * `campaign ARGS`, `campaign-merge DIR...` — Monte Carlo campaigns of the harness.
 //! * `tune ARGS` — tune a controller's gains (the scenario's `[tune]` section).
 //! * `fuzz --seconds N` — run each cargo-fuzz target for N seconds.
+//! * `py` — the Python package built in a virtual environment and its pytest suite (see `py.rs`).
 
 mod bench;
 mod cluster;
 mod fuzz;
 mod fw;
 mod harness;
+mod py;
 
 use std::env;
 use std::process::{Command, ExitCode};
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
         "campaign-merge" => harness::merge(rest),
         "tune" => harness::tune(rest),
         "fuzz" => fuzz::run(rest),
+        "py" => py::run_py(rest),
         "help" | "--help" | "-h" => {
             println!(
                 "usage: cargo xtask <command>\n\
@@ -57,7 +60,8 @@ fn main() -> ExitCode {
                  \n  campaign-merge DIR...                                   combine campaign shards\
                  \n  tune --scenario FILE [--controller NAME] [--budget N] [--seed S] [--jobs J] [--out DIR]\
                  \n                                                          tune a controller's gains ([tune])\
-                 \n  fuzz --seconds N                                        run the fuzz targets"
+                 \n  fuzz --seconds N                                        run the fuzz targets\
+                 \n  py                                                      the Python package: build, lint, pytest (MuJoCo)"
             );
             Ok(())
         }
@@ -224,6 +228,7 @@ fn ci() -> Result<(), String> {
     run(cross)?;
     fw::run(&[])?;
     cluster::run(&[])?;
+    py::run_py(&[])?;
     // Each criterion bench once (criterion's test mode): the benches build, set up and run. The
     // criterion-only `--warm-up-time` keeps `cargo bench -- <criterion flags>` working: libtest
     // rejects it, so this fails if any member's lib or bin target loses `bench = false` (libtest
