@@ -1,4 +1,7 @@
-"""MuJoCo in the loop: the scenario's two-link arm simulated by MuJoCo, driven by a sac controller.
+"""MuJoCo in the loop: the scenario's arm simulated by MuJoCo, driven by a sac controller.
+
+The arm is the paper's two-link arm (an MJCF model written here) or the scenario's URDF robot
+(the URDF loaded by MuJoCo, ``urdf_model``).
 
 The plant is MuJoCo's; the controller is ours, stepped once per sample through ``sac``. The loop
 is the harness's closed loop (README, "Simulation"): at t_n = n dt the controller sees the arm's
@@ -71,6 +74,43 @@ def mjcf(sc: sac.Scenario) -> str:
 """
 
 
+def urdf_model(sc: sac.Scenario) -> mujoco.MjModel:
+    """MuJoCo's model of the scenario's URDF robot: the URDF loaded by MuJoCo itself, with the
+    same settings as the two-link arm's MJCF (RK4 at dt, the scenario's gravity, no damping,
+    armature, friction, limits or contacts) and a site ``tip`` at ``tip_offset`` in the tip link.
+    Fixed links are kept (``fusestatic`` off) so that the tip link exists as a body."""
+    urdf = sc.urdf
+    if urdf is None:
+        raise ValueError(f"{sc.file}: [plant] is the two-link arm; use mjcf()")
+    if urdf["base_link"] is not None:
+        raise ValueError(f"{sc.file}: a [plant] base_link other than the URDF's root is not supported here")
+    spec = mujoco.MjSpec.from_file(urdf["file"])
+    spec.compiler.fusestatic = False
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    spec.option.timestep = sc.dt
+    spec.option.gravity = urdf["gravity"]
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    for joint in spec.joints:
+        joint.damping = [0.0, 0.0, 0.0]
+        joint.armature = 0.0
+        joint.frictionloss = 0.0
+        joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+    tip = spec.body(urdf["tip_link"]).add_site()
+    tip.name = "tip"
+    tip.pos = urdf["tip_offset"]
+    model = spec.compile()
+    if model.nv != sc.joints:
+        raise ValueError(f"{sc.file}: MuJoCo's model has {model.nv} joints, the chain {sc.joints}")
+    return model
+
+
+def model_of(sc: sac.Scenario) -> mujoco.MjModel:
+    """MuJoCo's model of the scenario's arm: the two-link arm's MJCF, or the URDF robot."""
+    if sc.urdf is not None:
+        return urdf_model(sc)
+    return mujoco.MjModel.from_xml_string(mjcf(sc))
+
+
 def closed_loop(
     sc: sac.Scenario, name: str, model: Optional[mujoco.MjModel] = None
 ) -> Tuple[np.ndarray, Dict[str, object], float]:
@@ -81,7 +121,8 @@ def closed_loop(
     """
     if sc.has_faults:
         raise ValueError(f"{sc.file}: [faults] are applied by sac.simulate only, not in this loop")
-    model = model or mujoco.MjModel.from_xml_string(mjcf(sc))
+    model = model or model_of(sc)
+    axes = [0, 1] if sc.urdf is None else sc.urdf["task_axes"]
     data = mujoco.MjData(model)
     tip = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tip")
     q0 = sc.start_joints()
@@ -100,8 +141,8 @@ def closed_loop(
         # The tip of the current state (site_xpos is stale after mj_step).
         mujoco.mj_kinematics(model, data)
         mujoco.mj_jacSite(model, data, jac, None, tip)
-        p = data.site_xpos[tip, :2].copy()
-        p_dot = (jac @ q_dot)[:2]
+        p = data.site_xpos[tip, axes].copy()
+        p_dot = (jac @ q_dot)[axes]
         u_m = sc.desired(t)
         tau = ctrl.step(q, q_dot, u_m)
         y_m = ctrl.last["y_m"]
@@ -122,7 +163,7 @@ def main(argv: list[str]) -> int:
     for name in names:
         log, metrics, rate = closed_loop(sc, name)
         ref = ours[name].log
-        dp = np.hypot(log["x"] - ref["x"], log["y"] - ref["y"]).max()
+        dp = np.sqrt(sum((log[a] - ref[a]) ** 2 for a in sc.axes)).max()
         print(
             f"{name:<10} {metrics['rms_error_m']:>14.9f} {ours[name].metrics['rms_error_m']:>14.9f}"
             f" {dp:>14.3e} {rate:>10.0f}"

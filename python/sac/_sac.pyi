@@ -49,6 +49,10 @@ class Scenario:
     @property
     def two_link(self) -> Optional[Dict[str, List[float]]]:
         """The paper's arm: ``mass``, ``length``, ``com``, ``inertia``; None for a URDF robot."""
+    @property
+    def urdf(self) -> Optional[Dict[str, Any]]:
+        """A URDF robot: ``file``, ``base_link``, ``tip_link``, ``tip_offset``, ``gravity``,
+        ``task_axes``; None for the two-link arm."""
     def controller(self, name: str) -> Controller:
         """Controller ``name`` built from the file's section, at rest at ``start_joints()``."""
     def desired(self, t: float) -> npt.NDArray[np.float64]:

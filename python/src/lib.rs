@@ -528,6 +528,32 @@ impl Scenario {
         Ok(Some(d))
     }
 
+    /// A URDF robot as `[plant]` gives it: a dict of `file` (the URDF's path as resolved),
+    /// `base_link` (None: the URDF's root), `tip_link`, `tip_offset` (3 floats, in the tip
+    /// link's frame), `gravity` (3 floats, base frame) and `task_axes` (indices 0-2 of x, y, z);
+    /// `None` for the paper's two-link arm.
+    #[getter]
+    fn urdf<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let s = &self.inner.scenario;
+        let plant = &s.scenario.plant;
+        if !plant.is_urdf() {
+            return Ok(None);
+        }
+        let urdf = plant
+            .validate_urdf(&s.source, Path::new(&s.source.file))
+            .map_err(|e| scenario_error(py, &e))?;
+        let d = PyDict::new(py);
+        d.set_item("file", urdf.file.display().to_string())?;
+        d.set_item("base_link", plant.base_link.clone())?;
+        d.set_item("tip_link", plant.tip_link.clone())?;
+        let offset: [f64; 3] = plant.tip_offset.map_or([0.0; 3], Into::into);
+        d.set_item("tip_offset", offset.to_vec())?;
+        d.set_item("gravity", urdf.gravity.to_vec())?;
+        let axes: Vec<usize> = urdf.axes.iter().map(|a| a.index()).collect();
+        d.set_item("task_axes", axes)?;
+        Ok(Some(d))
+    }
+
     /// Controller `name` ("dsac", "dmsac" or "fuzzy") built from the file's section, at rest at
     /// `start_joints()`. Raises KeyError for a controller the file does not configure.
     fn controller(&self, name: &str) -> PyResult<Controller> {

@@ -75,3 +75,40 @@ def test_every_controller_through_mujoco_gives_our_metrics(sc, model, ours, name
         assert abs(metrics[key] - ref.metrics[key]) < TOL_M, key
     np.testing.assert_allclose(metrics["overshoot_m"], ref.metrics["overshoot_m"], rtol=0, atol=TOL_M)
     np.testing.assert_allclose(metrics["peak_torque_nm"], ref.metrics["peak_torque_nm"], rtol=1e-6)
+
+
+# URDF robots: MuJoCo loads the URDF itself (its own parser, its own inverse dynamics) and the
+# chain is ours (SerialChain: CRBA and RNEA, docs/model.md). Two seconds of each shipped robot
+# scenario without [faults], every controller, against sac.simulate of the same two seconds.
+URDF_SCENARIOS = ["planar3.toml", "puma560.toml", "panda.toml"]
+
+
+def shortened(tmp_path, name: str, seconds: float):
+    """A copy of scenario `name` in tmp_path that runs `seconds`, its URDF path made absolute."""
+    from conftest import SCENARIOS
+
+    text = (SCENARIOS / name).read_text()
+    start = text.index("duration = ")
+    text = text[:start] + f"duration = {seconds}" + text[text.index("\n", start) :]
+    start = text.index('urdf = "') + len('urdf = "')
+    end = text.index('"', start)
+    text = text[:start] + str((SCENARIOS / text[start:end]).resolve()) + text[end:]
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("scenario", URDF_SCENARIOS)
+def test_urdf_robots_through_mujoco_follow_our_chain(tmp_path, scenario):
+    path = shortened(tmp_path, scenario, 2.0)
+    sc = sac.load_scenario(str(path))
+    assert sc.urdf is not None and not sc.has_faults
+    model = mujoco_paper.model_of(sc)
+    ours = sac.simulate(str(path))
+    for name in sc.controllers:
+        log, metrics, _ = mujoco_paper.closed_loop(sc, name, model)
+        ref = ours[name].log
+        gap = np.sqrt(sum((log[a] - ref[a]) ** 2 for a in sc.axes)).max()
+        assert gap < TOL_M, (scenario, name, gap)
+        for key in ("rms_error_m", "max_error_m", "rms_model_error_m"):
+            assert abs(metrics[key] - ours[name].metrics[key]) < TOL_M, (scenario, name, key)
