@@ -65,6 +65,8 @@ struct Chart<'a> {
     y: (f64, f64),
     lines: Vec<Line<'a>>,
     marks: Vec<(f64, f64)>,
+    /// Small grey points (e.g. every evaluation of a search), under the lines.
+    dots: Vec<(f64, f64)>,
     legend: SeriesLabelPosition,
 }
 
@@ -120,6 +122,12 @@ where
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(err)?;
+    if !c.dots.is_empty() {
+        let grey = RGBColor(150, 150, 150).filled();
+        chart
+            .draw_series(c.dots.iter().map(|&p| Circle::new(p, 2, grey)))
+            .map_err(err)?;
+    }
     for l in &c.lines {
         let style = l.color.stroke_width(2);
         let anno = if l.dashed {
@@ -226,6 +234,7 @@ where
                 },
             ],
             marks: vec![],
+            dots: vec![],
             legend: SeriesLabelPosition::MiddleMiddle,
         },
     )?;
@@ -270,6 +279,7 @@ where
                 },
             ],
             marks: vec![(c.x, c.y)],
+            dots: vec![],
             legend: SeriesLabelPosition::LowerRight,
         },
     )
@@ -371,6 +381,7 @@ where
                 y,
                 lines,
                 marks: vec![],
+                dots: vec![],
                 legend: SeriesLabelPosition::UpperRight,
             },
         )?;
@@ -420,7 +431,8 @@ pub fn write_figures(dir: &Path, runs: &[Run], path: &TaskPath) -> DrawResult {
     Ok(())
 }
 
-/// `tune-convergence`: the best score so far against the evaluations, and the start's score.
+/// `tune-convergence`: the best score so far against the evaluations, the start's score, and
+/// every evaluation's score as a grey point.
 fn convergence_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     scores: &[f64],
@@ -455,6 +467,16 @@ where
         });
     }
     let y = bounds(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
+    // Every finite evaluation, up to twice the top of the best-so-far line (the rest is off
+    // the chart; failed candidates have no score to draw).
+    let top = 2.0 * y.1;
+    let dots: Vec<(f64, f64)> = scores
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_finite() && **s <= top)
+        .map(|(i, &s)| (i as f64, s))
+        .collect();
+    let y = (y.0, dots.iter().map(|d| d.1).fold(y.1, f64::max));
     let title = format!(
         "{}: tuning, best score against evaluations ({} evaluations)",
         controller.label(),
@@ -470,6 +492,7 @@ where
             y: (y.0.min(0.0), y.1),
             lines,
             marks: vec![],
+            dots,
             legend: SeriesLabelPosition::UpperRight,
         },
     )
@@ -608,6 +631,7 @@ where
                 y: (-0.02, 1.05),
                 lines,
                 marks: vec![],
+                dots: vec![],
                 legend: SeriesLabelPosition::LowerRight,
             },
         )?;
