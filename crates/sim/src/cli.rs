@@ -469,37 +469,27 @@ fn jobs_or_cores(jobs: Option<u64>) -> usize {
 fn tune(args: TuneArgs) -> Result<i32, String> {
     let scenario = read(Some(&args.scenario))?;
     let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
-    let name = match &args.controller {
-        Some(n) => prepared.visit(Select {
-            scenario: &scenario,
-            requested: std::slice::from_ref(n),
-        })?,
-        None => {
-            let all = prepared.visit(Select {
-                scenario: &scenario,
-                requested: &[],
-            })?;
-            match all.as_slice() {
-                [one] => vec![*one],
-                many => {
-                    let names: Vec<&str> = many.iter().map(|c| c.as_str()).collect();
-                    return Err(format!(
-                        "scenario {} has several controllers ({}): choose one with --controller NAME",
-                        scenario.file(),
-                        names.join(", ")
-                    ));
-                }
-            }
+    // The one controller asked for, or the scenario's only one.
+    let requested: Vec<String> = args.controller.iter().cloned().collect();
+    let names = prepared.visit(Select {
+        scenario: &scenario,
+        requested: &requested,
+    })?;
+    let name = match names.as_slice() {
+        [one] => *one,
+        many => {
+            let names: Vec<&str> = many.iter().map(|c| c.as_str()).collect();
+            return Err(format!(
+                "scenario {} has several controllers ({}): choose one with --controller NAME",
+                scenario.file(),
+                names.join(", ")
+            ));
         }
     };
-    let name = name.first().copied().ok_or("no controller to tune")?;
     let section = scenario
         .section(name.as_str())
         .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))?;
-    let (has_corners, has_campaign) = match &prepared {
-        AnyPrepared::Paper(p) => (p.path.corners().is_some(), p.campaign.is_some()),
-        AnyPrepared::Chain(c) => (c.visit(HasCorners), false),
-    };
+    let (has_corners, has_campaign) = prepared.visit(Shape);
     let spec = scenario
         .scenario
         .tune
@@ -556,16 +546,19 @@ impl Visit for Select<'_> {
     }
 }
 
-/// Whether a prepared scenario's path has corners (a square).
-struct HasCorners;
+/// Whether a prepared scenario's path has corners (a square), and whether it has a `[campaign]`.
+struct Shape;
 
-impl Visit for HasCorners {
-    type Output = bool;
+impl Visit for Shape {
+    type Output = (bool, bool);
     fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
         self,
         prepared: &Prepared<A, N, P>,
-    ) -> bool {
-        prepared.path.corners().is_some()
+    ) -> (bool, bool) {
+        (
+            prepared.path.corners().is_some(),
+            prepared.campaign.is_some(),
+        )
     }
 }
 
@@ -711,12 +704,6 @@ fn tune_table(r: &TuneReport) -> String {
             |o| format!("{:.4} / {:.4} / {:.4}", o[0], o[1], o[2]),
         )
     };
-    let peak = |m: &crate::metrics::Metrics| {
-        m.peak_torque_nm
-            .as_slice()
-            .iter()
-            .fold(0.0_f64, |a, b| a.max(*b))
-    };
     let _ = write!(
         t,
         "\n| | score | RMS error [m] | overshoot 1 / 2 / 3 [m] | peak torque [N·m] |\n|---|---|---|---|---|\n"
@@ -729,7 +716,7 @@ fn tune_table(r: &TuneReport) -> String {
             cell(c.score),
             c.metrics.rms_error_m,
             overshoot(&c.metrics),
-            peak(&c.metrics)
+            c.metrics.max_peak_torque_nm()
         );
     }
     if let (Some(a), Some(b)) = (

@@ -37,6 +37,14 @@ impl Metrics {
     pub fn overshoot(&self) -> [f64; 3] {
         self.overshoot_m.unwrap_or([f64::NAN; 3])
     }
+
+    /// The largest peak torque of any joint \[N·m\] (NaN if one was NaN).
+    pub fn max_peak_torque_nm(&self) -> f64 {
+        self.peak_torque_nm
+            .as_slice()
+            .iter()
+            .fold(0.0, |a, &t| max_nan(a, t))
+    }
 }
 
 /// `max(a, b)` that keeps a NaN of either (`f64::max` drops it).

@@ -47,11 +47,7 @@ pub fn score(objective: &Objective, m: &Metrics) -> f64 {
             (sq / 3.0).sqrt()
         }
     };
-    let peak =
-        m.peak_torque_nm.as_slice().iter().fold(
-            0.0,
-            |a: f64, t| if t.is_nan() { f64::NAN } else { a.max(*t) },
-        );
+    let peak = m.max_peak_torque_nm();
     let terms = [
         (objective.rms_error, m.rms_error_m),
         (objective.max_error, m.max_error_m),
@@ -240,10 +236,7 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
         points: &[Vec<f64>],
         pool: &rayon::ThreadPool,
         bar: &ProgressBar,
-    ) -> Vec<f64>
-    where
-        Self: Sync,
-    {
+    ) -> Vec<f64> {
         pool.install(|| {
             points
                 .par_iter()
@@ -263,10 +256,7 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
         seed: u64,
         jobs: usize,
         bar: &ProgressBar,
-    ) -> Result<Vec<Evaluation>, String>
-    where
-        Self: Sync,
-    {
+    ) -> Result<Vec<Evaluation>, String> {
         let pool = thread_pool(jobs)?;
         let swarm = self.swarm(seed);
         bar.set_length(swarm.evaluations() as u64);
