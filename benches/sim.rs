@@ -5,6 +5,9 @@
 //! Group `tune`: the tuner's evaluations per second on 1 and 2 threads — one evaluation is one
 //! 60 s closed loop of the paper scenario's DSAC without file output, at a candidate's gains;
 //! a batch of 8 candidates per iteration, as one generation of the swarm.
+//! Group `playground`: what the browser playground does on every slider move, natively — the
+//! paper scenario's text edited, parsed, validated and run for its three controllers, keeping
+//! the figures' rows (the page times the same call in WebAssembly).
 #![allow(clippy::expect_used, clippy::indexing_slicing)] // benchmark set-up on known-good fixtures
 
 #[allow(dead_code)] // the ring recorder is for the step benches
@@ -119,5 +122,27 @@ fn tune(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, sim, tune);
+fn playground(c: &mut Criterion) {
+    use sac_web::playground::{Playground, SCENARIOS, Settings};
+
+    let (_, text) = SCENARIOS[0];
+    let mut p = Playground::load("paper.toml", text).expect("the paper scenario loads");
+    // A slider moved: DSAC's Γ_Pe doubled.
+    let settings = Settings {
+        factors: [("dsac.gamma_pe".to_string(), 2.0)].into_iter().collect(),
+        faults: Default::default(),
+    };
+    let mut g = c.benchmark_group("playground");
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    g.bench_function("paper_run", |b| {
+        b.iter(|| {
+            p.run(black_box(&settings))
+                .map(|r| r.runs.len())
+                .expect("the edited scenario runs")
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, sim, tune, playground);
 criterion_main!(benches);

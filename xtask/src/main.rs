@@ -2,7 +2,7 @@
 //!
 //! * `sim [ARGS]` — run the simulation harness, optimised (`sac-sim`'s own `--help` lists ARGS).
 //! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build,
-//!   the firmware in QEMU, and compile the benches.
+//!   the firmware in QEMU, the playground in headless Chromium, and compile the benches.
 //! * `fw [--no-run]` — the firmware on an emulated Cortex-M4F (see `fw.rs`).
 //! * `cluster-test` — a Slurm job-array campaign on a single-node cluster (see `cluster.rs`).
 //! * `bench [--quick]` — the criterion benches and a table against the C baseline.
@@ -10,6 +10,8 @@
 //! * `tune ARGS` — tune a controller's gains (the scenario's `[tune]` section).
 //! * `fuzz --seconds N` — run each cargo-fuzz target for N seconds.
 //! * `py` — the Python package built in a virtual environment and its pytest suite (see `py.rs`).
+//! * `web [--port N | --build | --test]` — the browser playground: build, serve, or test it in
+//!   headless Chromium (see `web.rs`).
 
 mod bench;
 mod cluster;
@@ -17,6 +19,7 @@ mod fuzz;
 mod fw;
 mod harness;
 mod py;
+mod web;
 
 use std::env;
 use std::process::{Command, ExitCode};
@@ -48,6 +51,7 @@ fn main() -> ExitCode {
         "tune" => harness::tune(rest),
         "fuzz" => fuzz::run(rest),
         "py" => py::run_py(rest),
+        "web" => web::run(rest),
         "help" | "--help" | "-h" => {
             println!(
                 "usage: cargo xtask <command>\n\
@@ -61,7 +65,8 @@ fn main() -> ExitCode {
                  \n  tune --scenario FILE [--controller NAME] [--budget N] [--seed S] [--jobs J] [--out DIR]\
                  \n                                                          tune a controller's gains ([tune])\
                  \n  fuzz --seconds N                                        run the fuzz targets\
-                 \n  py                                                      the Python package: build, lint, pytest (MuJoCo)"
+                 \n  py                                                      the Python package: build, lint, pytest (MuJoCo)\
+                 \n  web [--port N | --build | --test]                       the browser playground: serve on :8000, build, or test"
             );
             Ok(())
         }
@@ -229,6 +234,7 @@ fn ci() -> Result<(), String> {
     fw::run(&[])?;
     cluster::run(&[])?;
     py::run_py(&[])?;
+    web::run(&["--test".into()])?;
     // Each criterion bench once (criterion's test mode): the benches build, set up and run. The
     // criterion-only `--warm-up-time` keeps `cargo bench -- <criterion flags>` working: libtest
     // rejects it, so this fails if any member's lib or bin target loses `bench = false` (libtest

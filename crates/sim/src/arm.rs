@@ -26,6 +26,10 @@ pub trait SimArm<const N: usize, const P: usize>:
     /// Joint angles that put the tip at `target`.
     fn start(&self, target: &SVector<f64, P>, how: &Self::Start)
     -> Result<SVector<f64, N>, String>;
+
+    /// The arm drawn as a line at `q`: the base, each joint's origin and the tip (N + 2 points),
+    /// in task coordinates (the P task axes of each point) — what an animation of the arm joins.
+    fn skeleton(&self, q: &SVector<f64, N>) -> Vec<SVector<f64, P>>;
 }
 
 /// The sensor and actuator of a fault plan, to hook into a closed loop.
@@ -42,6 +46,13 @@ impl SimArm<2, 2> for TwoLinkArm<f64> {
     fn start(&self, target: &SVector<f64, 2>, elbow: &Elbow) -> Result<SVector<f64, 2>, String> {
         self.inverse_kinematics(target, *elbow)
             .map_err(|e| e.to_string())
+    }
+
+    /// The base, the shoulder (both at the origin), the elbow, the tip.
+    fn skeleton(&self, q: &SVector<f64, 2>) -> Vec<SVector<f64, 2>> {
+        let l = self.params().length;
+        let elbow = SVector::<f64, 2>::new(l[0] * q[0].cos(), l[0] * q[0].sin());
+        vec![SVector::zeros(), SVector::zeros(), elbow, self.position(q)]
     }
 }
 
@@ -63,5 +74,18 @@ impl<const N: usize, const P: usize> SimArm<N, P> for ChainTask<f64, N, P> {
             ),
             e => format!("the start cannot be solved for: {e}"),
         })
+    }
+
+    /// The base origin, every joint's origin, the tip, each on the task axes.
+    fn skeleton(&self, q: &SVector<f64, N>) -> Vec<SVector<f64, P>> {
+        let chain = self.chain();
+        let on_axes = |v: &nalgebra::Vector3<f64>| {
+            SVector::<f64, P>::from_fn(|i, _| self.axes().get(i).map_or(0.0, |&a| v[a.min(2)]))
+        };
+        core::iter::once(nalgebra::Vector3::zeros())
+            .chain(chain.joint_origins(q))
+            .chain(core::iter::once(chain.tip_position(q)))
+            .map(|v| on_axes(&v))
+            .collect()
     }
 }

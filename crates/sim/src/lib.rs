@@ -18,6 +18,11 @@
 //! * [`plot`], [`report`], [`output`] — figures, the report, files and safe output directories;
 //! * [`cli`] — the command line.
 //!
+//! The feature `host` (on by default) is the desktop around the core: [`campaign`], [`tune`],
+//! [`report`], [`output`], [`cli`], the PNG/SVG files of [`plot`] and the `sac-sim` binary.
+//! Without it the crate builds for `wasm32-unknown-unknown`: the browser playground
+//! (crates/web) runs scenarios, metrics, CSV rows and the figures on canvases with the same code.
+//!
 //! ```
 //! use sac_sim::run::{ControllerName, run_all};
 //! use sac_sim::scenario::LoadedScenario;
@@ -31,19 +36,24 @@
 #![deny(missing_docs)]
 
 pub mod arm;
+#[cfg(feature = "host")]
 pub mod campaign;
+#[cfg(feature = "host")]
 pub mod cli;
 pub mod inject;
 pub mod limits;
 pub mod log;
 pub mod metrics;
+#[cfg(feature = "host")]
 pub mod output;
 pub mod path;
 pub mod plan;
 pub mod plot;
+#[cfg(feature = "host")]
 pub mod report;
 pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod source;
+#[cfg(feature = "host")]
 pub mod tune;

@@ -8,6 +8,8 @@
 //! `xd_dot,…`) and `tau1..tauN` — for the paper's arm exactly
 //! `t,q1,q2,q1_dot,q2_dot,x,y,x_dot,y_dot,xm,ym,xm_dot,ym_dot,xd,yd,xd_dot,yd_dot,tau1,tau2`.
 
+use std::io::Write;
+
 use serde::ser::{Serialize, SerializeSeq, Serializer};
 
 /// The most joints a row holds.
@@ -175,6 +177,49 @@ impl Layout {
 /// The paper's CSV header (two joints, axes x and y), exactly as its rows serialise.
 pub const CSV_HEADER: &str =
     "t,q1,q2,q1_dot,q2_dot,x,y,x_dot,y_dot,xm,ym,xm_dot,ym_dot,xd,yd,xd_dot,yd_dot,tau1,tau2";
+
+/// Where a run's CSV rows go as they are computed.
+pub trait RowSink {
+    /// Takes one row.
+    fn push(&mut self, row: &Row) -> Result<(), String>;
+}
+
+/// A CSV log of rows shaped as a [`Layout`], written to `W` as the rows come (the header first):
+/// a file on the desktop, a string in the browser.
+#[derive(Debug)]
+pub struct CsvRows<W: Write> {
+    w: csv::Writer<W>,
+    name: String,
+}
+
+impl<W: Write> CsvRows<W> {
+    /// Writes the header of `layout` to `w`; `name` names the log in errors.
+    pub fn new(w: W, layout: &Layout, name: &str) -> Result<Self, String> {
+        let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(w);
+        w.write_record(layout.header().split(','))
+            .map_err(|e| format!("cannot write {name}: {e}"))?;
+        Ok(Self {
+            w,
+            name: name.into(),
+        })
+    }
+
+    /// Flushes everything and gives the writer back.
+    pub fn finish(self) -> Result<W, String> {
+        let name = self.name;
+        self.w
+            .into_inner()
+            .map_err(|e| format!("cannot write {name}: {}", e.error()))
+    }
+}
+
+impl<W: Write> RowSink for CsvRows<W> {
+    fn push(&mut self, row: &Row) -> Result<(), String> {
+        self.w
+            .serialize(row)
+            .map_err(|e| format!("cannot write {}: {e}", self.name))
+    }
+}
 
 #[cfg(test)]
 mod tests {

@@ -88,6 +88,11 @@ pub struct Run {
     pub rows: Vec<Row>,
     /// The step between two kept rows (1: every step).
     pub figure_stride: u32,
+    /// The adaptive gains at the kept rows: per row, each group of [`GainSize::GROUPS`] as its
+    /// 2P channels' total gains (positions, then velocities), `rows.len()` × groups × 2P values.
+    pub gains: Vec<f64>,
+    /// The names of the gain groups (`K_e`, `K_x`, `K_u` for DSAC).
+    pub gain_groups: &'static [&'static str],
     /// The largest |gain element| seen over the run, per element (the order of [`GainSize`]).
     pub max_abs_gains: Vec<f64>,
     /// The figures of merit (over the steps before divergence, if it diverged).
@@ -123,6 +128,11 @@ pub trait GainSize {
     /// Raises `max[i]` to |element i| where it is larger, keeping NaN (`max` has
     /// [`ELEMENTS`](Self::ELEMENTS) entries).
     fn raise_max(&self, max: &mut [f64]);
+    /// The names of the controller's gains, as figures show them.
+    const GROUPS: &'static [&'static str];
+    /// Appends each gain of [`GROUPS`](Self::GROUPS) as the total (proportional plus integral)
+    /// of each of its 2P channels.
+    fn push_totals(&self, out: &mut Vec<f64>);
 }
 
 /// `max[i]` raised to |values[i]| where that is larger or NaN (one compare per element, no
@@ -142,6 +152,10 @@ impl<const P: usize> GainSize for GainElements<f64, P> {
         raise(p, self.p.as_slice());
         raise(i, self.i.as_slice());
     }
+    const GROUPS: &'static [&'static str] = &["K_e"];
+    fn push_totals(&self, out: &mut Vec<f64>) {
+        out.extend(self.total().iter());
+    }
 }
 
 impl<const P: usize> GainSize for FuzzyGains<f64, P> {
@@ -149,6 +163,10 @@ impl<const P: usize> GainSize for FuzzyGains<f64, P> {
     const ELEMENTS: usize = 2 * P;
     fn raise_max(&self, max: &mut [f64]) {
         raise(max, self.gain.as_slice());
+    }
+    const GROUPS: &'static [&'static str] = &["h φ"];
+    fn push_totals(&self, out: &mut Vec<f64>) {
+        out.extend(self.gain.iter());
     }
 }
 
@@ -163,12 +181,33 @@ impl<const P: usize> GainSize for DsacGains<f64, P> {
         self.x.raise_max(x);
         self.u.raise_max(u);
     }
+    const GROUPS: &'static [&'static str] = &["K_e", "K_x", "K_u"];
+    fn push_totals(&self, out: &mut Vec<f64>) {
+        for g in [&self.e, &self.x, &self.u] {
+            g.push_totals(out);
+        }
+    }
 }
 
-/// Where a run's CSV rows go as they are computed.
-pub trait RowSink {
-    /// Takes one row.
-    fn push(&mut self, row: &Row) -> Result<(), String>;
+pub use crate::log::RowSink;
+
+/// `metrics.json`'s text: `{ "<controller>": { …Metrics } }` with a final newline; with
+/// `faulted`, each controller's object also has `fault_steps` (the steps at which the controller
+/// reported a fault).
+pub fn metrics_json(runs: &[Run], faulted: bool) -> serde_json::Result<String> {
+    let map: serde_json::Map<String, serde_json::Value> = runs
+        .iter()
+        .map(|r| {
+            let mut v = serde_json::to_value(r.metrics)?;
+            if let (true, Some(o)) = (faulted, v.as_object_mut()) {
+                o.insert("fault_steps".into(), r.fault_steps.into());
+            }
+            Ok::<_, serde_json::Error>((r.controller.as_str().to_string(), v))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut text = serde_json::to_string_pretty(&map)?;
+    text.push('\n');
+    Ok(text)
 }
 
 /// How to run, for an arm `A` of N joints.
@@ -232,6 +271,7 @@ where
             .max(1)
     };
     let mut rows = Vec::with_capacity(options.figure_rows.min(p.steps as usize));
+    let mut gains = Vec::new();
     let mut acc = MetricsAccumulator::new(&p.path);
     let mut max_abs_gains = vec![0.0_f64; C::Gains::ELEMENTS];
     let (mut fault_steps, mut saturated_steps) = (0_u64, 0_u64);
@@ -274,12 +314,15 @@ where
         }
         if s.n % figure_stride == 0 && rows.len() < options.figure_rows {
             rows.push(row);
+            s.out.gains.push_totals(&mut gains);
         }
     }
     Ok(Run {
         controller: name,
         rows,
         figure_stride,
+        gains,
+        gain_groups: C::Gains::GROUPS,
         max_abs_gains,
         metrics: acc.finish(diverged_at),
         fault_steps,

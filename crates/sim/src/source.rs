@@ -110,24 +110,43 @@ impl Source {
     }
 }
 
+/// How a file a scenario names (a URDF robot) is read: [`Source::read`] on the desktop.
+pub type ReadFile<'a> = &'a dyn Fn(&Path) -> Result<Source, ScenarioError>;
+
 /// What a file type is, in words.
 pub fn kind_of(t: &std::fs::FileType) -> &'static str {
-    use std::os::unix::fs::FileTypeExt as _;
     if t.is_dir() {
         "directory"
     } else if t.is_symlink() {
         "symbolic link"
-    } else if t.is_fifo() {
-        "FIFO"
-    } else if t.is_socket() {
-        "socket"
-    } else if t.is_block_device() || t.is_char_device() {
-        "device"
+    } else if let Some(kind) = unix_kind(t) {
+        kind
     } else if t.is_file() {
         "regular file"
     } else {
         "special file"
     }
+}
+
+/// The kinds only Unix has: FIFOs, sockets, devices.
+#[cfg(unix)]
+fn unix_kind(t: &std::fs::FileType) -> Option<&'static str> {
+    use std::os::unix::fs::FileTypeExt as _;
+    if t.is_fifo() {
+        Some("FIFO")
+    } else if t.is_socket() {
+        Some("socket")
+    } else if t.is_block_device() || t.is_char_device() {
+        Some("device")
+    } else {
+        None
+    }
+}
+
+/// Elsewhere (the browser has no files) there are none.
+#[cfg(not(unix))]
+fn unix_kind(_: &std::fs::FileType) -> Option<&'static str> {
+    None
 }
 
 /// The 1-based line of byte offset `offset`.

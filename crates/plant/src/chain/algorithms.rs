@@ -130,6 +130,12 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         }
     }
 
+    /// Each joint's origin in the base frame at `q` \[m\], from the base outwards (with
+    /// [`tip_position`](Self::tip_position), the points a drawing of the arm joins).
+    pub fn joint_origins(&self, q: &SVector<T, N>) -> [Vector3<T>; N] {
+        self.poses(q).map(|p| p.origin)
+    }
+
     /// The tip point's position in the base frame \[m\].
     pub fn tip_position(&self, q: &SVector<T, N>) -> Vector3<T> {
         self.tip_of(&self.poses(q))

@@ -11,64 +11,37 @@ use sac_adapt::FuzzyLaw;
 
 use crate::campaign::summary::{CampaignSummary, RUNS_CSV_HEADER, SummaryBuilder, runs_csv_lines};
 use crate::campaign::{CampaignMeta, RunRecord};
-use crate::log::{Layout, Row};
-use crate::run::{RowSink, Run};
+use crate::log::{CsvRows, Layout, Row};
+use crate::run::{RowSink, Run, metrics_json};
 
 /// A controller's CSV log, streamed to disk row by row (header [`Layout::header`]).
 #[derive(Debug)]
-pub struct CsvLog {
-    w: csv::Writer<BufWriter<File>>,
-    path: String,
-}
+pub struct CsvLog(CsvRows<BufWriter<File>>);
 
 impl CsvLog {
     /// Creates the file and writes the header of rows shaped as `layout`.
     pub fn create(path: &Path, layout: &Layout) -> Result<Self, String> {
         let file =
             File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        let mut w = csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(BufWriter::with_capacity(1 << 16, file));
-        w.write_record(layout.header().split(','))
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        Ok(Self {
-            w,
-            path: path.display().to_string(),
-        })
+        let name = path.display().to_string();
+        CsvRows::new(BufWriter::with_capacity(1 << 16, file), layout, &name).map(Self)
     }
 
     /// Flushes everything to disk.
-    pub fn finish(mut self) -> Result<(), String> {
-        self.w
-            .flush()
-            .map_err(|e| format!("cannot write {}: {e}", self.path))
+    pub fn finish(self) -> Result<(), String> {
+        self.0.finish().map(drop)
     }
 }
 
 impl RowSink for CsvLog {
     fn push(&mut self, row: &Row) -> Result<(), String> {
-        self.w
-            .serialize(row)
-            .map_err(|e| format!("cannot write {}: {e}", self.path))
+        self.0.push(row)
     }
 }
 
-/// `metrics.json`: `{ "<controller>": { …Metrics } }`; with `faulted`, each controller's object
-/// also has `fault_steps` (the steps at which the controller reported a fault).
+/// `metrics.json` ([`metrics_json`]).
 pub fn write_metrics(path: &Path, runs: &[Run], faulted: bool) -> io::Result<()> {
-    let map: serde_json::Map<String, serde_json::Value> = runs
-        .iter()
-        .map(|r| {
-            let mut v = serde_json::to_value(r.metrics)?;
-            if let (true, Some(o)) = (faulted, v.as_object_mut()) {
-                o.insert("fault_steps".into(), r.fault_steps.into());
-            }
-            Ok::<_, serde_json::Error>((r.controller.as_str().to_string(), v))
-        })
-        .collect::<Result<_, _>>()?;
-    let mut text = serde_json::to_string_pretty(&map)?;
-    text.push('\n');
-    fs::write(path, text)
+    fs::write(path, metrics_json(runs, faulted)?)
 }
 
 /// Points of `fuzzy-curves.csv`: the normalized input from −1.25 to 1.25.

@@ -3,7 +3,8 @@
 //!
 //! Each section lives in its own module with its validation beside it: [`sim`] (`[sim]`,
 //! `[output]`), [`plant`], [`trajectory`], [`controllers`] (`[reference_model]`, `[dsac]`,
-//! `[dmsac]`, `[fuzzy]`), [`faults`] and [`campaign`]. Every key is required unless marked
+//! `[dmsac]`, `[fuzzy]`), [`faults`], [`campaign`] and [`tune`]; [`edit`] changes a file's values
+//! in place. Every key is required unless marked
 //! optional; arrays have exactly the length shown; unknown keys are errors.
 //!
 //! Values must be finite and within the bounds of [`crate::limits`] — far beyond any real arm, so
@@ -39,6 +40,7 @@
 
 pub mod campaign;
 pub mod controllers;
+pub mod edit;
 pub mod faults;
 pub mod plant;
 pub mod sim;
@@ -60,6 +62,7 @@ use crate::path::TaskPath;
 use crate::limits::{CSV_BYTES_PER_ROW, MAX_CSV_BYTES};
 use crate::plan::FaultPlan;
 use crate::plan::draw::CampaignSpec;
+use crate::source::ReadFile;
 pub use crate::source::{ScenarioError, Source};
 
 use self::campaign::CampaignSection;
@@ -321,6 +324,11 @@ impl LoadedScenario {
     /// Validates every value and prepares whichever arm `[plant]` describes: the paper's
     /// two-link arm, or a URDF robot of 2 to 7 joints tracked along 2 or 3 task axes.
     pub fn prepare_any(&self) -> Result<AnyPrepared, ScenarioError> {
+        self.prepare_any_with(&Source::read)
+    }
+
+    /// [`prepare_any`](Self::prepare_any) with a URDF file read by `read`.
+    pub fn prepare_any_with(&self, read: ReadFile) -> Result<AnyPrepared, ScenarioError> {
         if !self.scenario.plant.is_urdf() {
             return self.prepare().map(|p| AnyPrepared::Paper(Box::new(p)));
         }
@@ -333,7 +341,9 @@ impl LoadedScenario {
                 message: "[campaign] is not available for a URDF robot yet: it draws the paper's two-link arm".into(),
             });
         }
-        let plant = s.plant.validate_urdf(src, Path::new(&src.file))?;
+        let plant = s
+            .plant
+            .validate_urdf_with(src, Path::new(&src.file), read)?;
         let chain = chains::prepare(self, &plant)?;
         Ok(AnyPrepared::Chain(chain))
     }

@@ -9,7 +9,7 @@ use super::{Bounds, ScenarioError, Source, param_error};
 use crate::limits::{MAX_GRAVITY, MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG};
 use crate::log::{MAX_AXES, MAX_JOINTS};
 use crate::robot::urdf::{UrdfError, UrdfOptions, UrdfRobot};
-use crate::source::{Fixed, Upto};
+use crate::source::{Fixed, ReadFile, Upto};
 
 /// A base-frame position axis of a URDF robot's tip: `"x"`, `"y"` or `"z"`.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -188,6 +188,17 @@ impl PlantSection {
     /// The validated URDF robot: its file (relative to the scenario file `scenario`) read and
     /// parsed, its chain from `base_link` to `tip_link`, the task axes, gravity and `q0`.
     pub fn validate_urdf(&self, src: &Source, scenario: &Path) -> Result<UrdfPlant, ScenarioError> {
+        self.validate_urdf_with(src, scenario, &Source::read)
+    }
+
+    /// [`validate_urdf`](Self::validate_urdf) with the URDF file read by `read` (the browser,
+    /// which has no files, reads the robots it embeds).
+    pub fn validate_urdf_with(
+        &self,
+        src: &Source,
+        scenario: &Path,
+        read: ReadFile,
+    ) -> Result<UrdfPlant, ScenarioError> {
         let sec = "plant";
         if let Some((key, _)) = self.paper_keys().into_iter().find(|(_, present)| *present) {
             return Err(src.error(
@@ -236,7 +247,7 @@ impl PlantSection {
         )?;
         let gravity = self.gravity.map_or([0.0; 3], |g| g.0);
         Bounds::closed(-MAX_GRAVITY, MAX_GRAVITY, "m/s²").check(src, sec, "gravity", &gravity)?;
-        let urdf = Source::read(&file).map_err(|mut e| {
+        let urdf = read(&file).map_err(|mut e| {
             e.message = format!("[plant] urdf = {name:?}: {}", e.message);
             e
         })?;

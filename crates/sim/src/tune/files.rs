@@ -4,11 +4,12 @@
 use std::path::Path;
 
 use serde::Serialize;
-use toml_edit::{DocumentMut, Item, Value};
+use toml_edit::{Item, Value};
 
 use crate::metrics::Metrics;
 use crate::scenario::LoadedScenario;
 use crate::scenario::controllers::ControllerSection;
+use crate::scenario::edit::ScenarioEdit;
 use crate::scenario::tune::{Objective, TuneSpec};
 
 use super::search::Swarm;
@@ -146,37 +147,10 @@ pub fn tuned_toml(
     note: &str,
 ) -> Result<String, String> {
     let file = scenario.file();
-    let mut doc: DocumentMut = scenario
-        .source
-        .text
-        .parse()
-        .map_err(|e| format!("cannot edit {file}: {e}"))?;
-    let name = section.name();
-    let table = doc
-        .get_mut(name)
-        .and_then(Item::as_table_like_mut)
-        .ok_or_else(|| format!("{file} has no [{name}] table to write the tuned values into"))?;
-    for key in keys {
-        let values = section.values(key).unwrap_or_default();
-        let mut new = match values.as_slice() {
-            [one] if *key == "nullspace_damping" => Value::from(*one),
-            many => {
-                let mut array: toml_edit::Array = many.iter().copied().collect();
-                array.fmt();
-                Value::Array(array)
-            }
-        };
-        match table.get_mut(key).and_then(Item::as_value_mut) {
-            Some(old) => {
-                *new.decor_mut() = old.decor().clone();
-                *old = new;
-            }
-            None => {
-                table.insert(key, Item::Value(new));
-            }
-        }
-    }
-    let urdf = doc
+    let mut edit = ScenarioEdit::new(&scenario.source)?;
+    edit.set_section(section, keys)?;
+    let urdf = edit
+        .doc_mut()
         .get_mut("plant")
         .and_then(|p| p.get_mut("urdf"))
         .and_then(Item::as_value_mut);
@@ -194,5 +168,5 @@ pub fn tuned_toml(
         *urdf = new;
     }
     let header: String = note.lines().map(|l| format!("# {l}\n")).collect();
-    Ok(format!("{header}{doc}"))
+    Ok(format!("{header}{}", edit.text()))
 }

@@ -1,31 +1,26 @@
-//! Figures in the spirit of the paper's Figs. 1–6, as PNG and SVG, with a bundled font (no
-//! system font or library needed).
+//! Figures in the spirit of the paper's Figs. 1–6, drawn on any plotters backend: [`files`]
+//! writes them as PNG and SVG with a bundled font (no system font or library needed); the
+//! browser playground (crates/web) draws the same figures on HTML canvases.
 
-use std::path::Path;
-use std::sync::Once;
+#[cfg(feature = "host")]
+pub mod files;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use sac_adapt::FuzzyLaw;
 
-use crate::campaign::CampaignMeta;
-use crate::campaign::summary::SortedMetric;
-use crate::limits::CAMPAIGN_FIGURE_POINTS;
 use crate::log::Row;
 use crate::path::TaskPath;
 use crate::run::{ControllerName, Run};
 
-/// DejaVu Sans (free licence, `assets/DejaVuSans-LICENSE.txt`), registered as "sans-serif".
-const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
+#[cfg(feature = "host")]
+pub use self::files::{
+    write_campaign_figure, write_figures, write_membership_figure, write_tune_figures,
+};
 
-fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // The bundled font is known-good; a failure would show as missing text, not a crash.
-        let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
-    });
-}
+/// The font family of every text: the bundled DejaVu Sans in files, the browser's sans-serif
+/// on a canvas.
+const FAMILY: &str = "sans-serif";
 
 /// Line colour of each controller.
 pub fn color(c: ControllerName) -> RGBColor {
@@ -43,7 +38,8 @@ fn decimate(rows: &[Row], max_points: usize) -> impl Iterator<Item = &Row> {
     rows.iter().step_by(k).chain(last)
 }
 
-type DrawResult = Result<(), String>;
+/// What drawing a figure gives: nothing, or the backend's error in words.
+pub type DrawResult = Result<(), String>;
 
 fn err<E: std::fmt::Display>(e: E) -> String {
     format!("drawing failed: {e}")
@@ -186,7 +182,7 @@ fn plane_axes(path: &TaskPath) -> [&'static str; 2] {
 /// `<controller>-path`: the end-effector path against the dashed desired path, in the path's
 /// plane, and a second panel magnifying the first corner of a square (the start of a circle) so
 /// that an overshoot of a few centimetres is visible.
-fn path_figure<DB: DrawingBackend>(
+pub fn path_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     run: &Run,
     path: &TaskPath,
@@ -285,21 +281,22 @@ where
     )
 }
 
-/// `<controller>-errors`: the position errors in the path's plane (x_d − x and y_d − y for two
-/// task axes; along u and v for three, and a third panel with the end-effector's distance from
-/// the plane) against time.
 /// A run as a figure draws it: its legend entry and colour.
 #[derive(Clone, Copy)]
-struct Trace<'a> {
-    run: &'a Run,
-    label: &'a str,
-    color: RGBColor,
-    dashed: bool,
+pub struct Trace<'a> {
+    /// The run.
+    pub run: &'a Run,
+    /// Its legend entry.
+    pub label: &'a str,
+    /// Its colour.
+    pub color: RGBColor,
+    /// Dashed instead of solid.
+    pub dashed: bool,
 }
 
 impl<'a> Trace<'a> {
     /// The run in its controller's name and colour.
-    fn of(run: &'a Run) -> Self {
+    pub fn of(run: &'a Run) -> Self {
         Self {
             run,
             label: run.controller.label(),
@@ -309,7 +306,10 @@ impl<'a> Trace<'a> {
     }
 }
 
-fn errors_figure<DB: DrawingBackend>(
+/// `<controller>-errors`: the position errors in the path's plane (x_d − x and y_d − y for two
+/// task axes; along u and v for three, and a third panel with the end-effector's distance from
+/// the plane) against time.
+pub fn errors_figure<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     traces: &[Trace],
     title: &str,
@@ -389,159 +389,259 @@ where
     Ok(())
 }
 
-/// Draws `$figure` twice, to `<dir>/<name>.png` and `<dir>/<name>.svg`.
-macro_rules! render {
-    ($dir:expr, $name:expr, $size:expr, $figure:ident ( $($arg:expr),* )) => {{
-        let png = $dir.join(format!("{}.png", $name));
-        let root = BitMapBackend::new(&png, $size).into_drawing_area();
-        $figure(&root, $($arg),*)?;
-        root.present().map_err(err)?;
-        let svg = $dir.join(format!("{}.svg", $name));
-        let root = SVGBackend::new(&svg, $size).into_drawing_area();
-        $figure(&root, $($arg),*)?;
-        root.present().map_err(err)?;
-    }};
-}
-
-/// Writes every figure of `runs` into `dir`: `<c>-path`, `<c>-errors` and `comparison`.
-pub fn write_figures(dir: &Path, runs: &[Run], path: &TaskPath) -> DrawResult {
-    register_font();
-    for run in runs {
-        let c = run.controller.as_str();
-        render!(
-            dir,
-            format!("{c}-path"),
-            (1600, 800),
-            path_figure(run, path)
-        );
-        render!(
-            dir,
-            format!("{c}-errors"),
-            (1400, 900),
-            errors_figure(&[Trace::of(run)], run.controller.label(), path)
-        );
-    }
-    let all: Vec<Trace> = runs.iter().map(Trace::of).collect();
-    render!(
-        dir,
-        "comparison",
-        (1400, 900),
-        errors_figure(&all, "All controllers", path)
-    );
-    Ok(())
-}
-
-/// `tune-convergence`: the best score so far against the evaluations, the start's score, and
-/// every evaluation's score as a grey point.
-fn convergence_figure<DB: DrawingBackend>(
+/// A figure of several panels in a grid: one column up to three panels, else two.
+fn grid<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
-    scores: &[f64],
-    controller: ControllerName,
+    panels: usize,
+) -> Vec<DrawingArea<DB, Shift>> {
+    let cols = if panels <= 3 { 1 } else { 2 };
+    let rows = panels.div_ceil(cols).max(1);
+    root.split_evenly((rows, cols))
+}
+
+/// The last time of any trace \[s\].
+fn t_end(traces: &[Trace]) -> f64 {
+    traces
+        .iter()
+        .filter_map(|t| t.run.rows.last())
+        .map(|r| r.t)
+        .fold(0.0, f64::max)
+        .max(1e-3)
+}
+
+/// The joint torques τ_i against time, one panel per joint, one line per trace.
+pub fn torques_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    traces: &[Trace],
+    joints: usize,
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
-    let mut best = f64::INFINITY;
-    let points: Vec<(f64, f64)> = scores
-        .iter()
-        .enumerate()
-        .filter_map(|(i, &s)| {
-            best = best.min(s);
-            best.is_finite().then_some((i as f64, best))
-        })
-        .collect();
-    let n = scores.len().max(2) as f64 - 1.0;
-    let mut lines = vec![Line {
-        label: "best so far",
-        color: color(controller),
-        dashed: false,
-        points,
-    }];
-    if let Some(&start) = scores.first().filter(|s| s.is_finite()) {
-        lines.push(Line {
-            label: "start (the file's values)",
-            color: RGBColor(120, 120, 120),
-            dashed: true,
-            points: vec![(0.0, start), (n, start)],
-        });
+    let t_end = t_end(traces);
+    for (i, area) in grid(root, joints).iter().enumerate().take(joints) {
+        let lines: Vec<Line> = traces
+            .iter()
+            .map(|t| Line {
+                label: t.label,
+                color: t.color,
+                dashed: t.dashed,
+                points: decimate(&t.run.rows, 6000)
+                    .map(|r| (r.t, r.tau.as_slice().get(i).copied().unwrap_or(f64::NAN)))
+                    .collect(),
+            })
+            .collect();
+        let y = bounds(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
+        let (title, desc) = (
+            format!("joint {} torque", i + 1),
+            format!("τ{} [N·m]", i + 1),
+        );
+        draw_chart(
+            area,
+            &Chart {
+                title: &title,
+                x_desc: "t [s]",
+                y_desc: &desc,
+                x: (0.0, t_end),
+                y,
+                lines,
+                marks: vec![],
+                dots: vec![],
+                legend: SeriesLabelPosition::UpperRight,
+            },
+        )?;
     }
-    let y = bounds(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
-    // Every finite evaluation, up to twice the top of the best-so-far line (the rest is off
-    // the chart; failed candidates have no score to draw).
-    let top = 2.0 * y.1;
-    let dots: Vec<(f64, f64)> = scores
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.is_finite() && **s <= top)
-        .map(|(i, &s)| (i as f64, s))
-        .collect();
-    let y = (y.0, dots.iter().map(|d| d.1).fold(y.1, f64::max));
-    let title = format!(
-        "{}: tuning, best score against evaluations ({} evaluations)",
-        controller.label(),
-        scores.len()
-    );
-    draw_chart(
-        root,
-        &Chart {
-            title: &title,
-            x_desc: "evaluation",
-            y_desc: "score",
-            x: (0.0, n),
-            y: (y.0.min(0.0), y.1),
-            lines,
-            marks: vec![],
-            dots,
-            legend: SeriesLabelPosition::UpperRight,
-        },
-    )
+    Ok(())
 }
 
-/// Writes the tuner's figures into `dir`: `tune-convergence` (best score against evaluations)
-/// and `tune-comparison` (the position errors of the start and of the best).
-pub fn write_tune_figures(
-    dir: &Path,
-    scores: &[f64],
-    start: &Run,
-    best: &Run,
+/// Colours of the 2P channels of a gain (positions, then velocities), beyond the controllers'.
+const CHANNEL_COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// The adaptive gains against time (docs/model.md §5–6): one panel per gain of each trace's
+/// controller (DSAC's K_e, K_x, K_u; DMSAC's K_e; the fuzzy h_i φ_i), one line per channel — the
+/// total k_P + k_I of each task axis's position and velocity channel. `axes` names the task axes.
+pub fn gains_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    traces: &[Trace],
+    axes: &[&str],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let t_end = t_end(traces);
+    let channels: Vec<String> = axes
+        .iter()
+        .map(|a| a.to_string())
+        .chain(axes.iter().map(|a| format!("{a}_dot")))
+        .collect();
+    let panels: Vec<(&Trace, usize, &str)> = traces
+        .iter()
+        .flat_map(|t| {
+            t.run
+                .gain_groups
+                .iter()
+                .enumerate()
+                .map(move |(g, name)| (t, g, *name))
+        })
+        .collect();
+    for (area, (trace, g, group)) in grid(root, panels.len()).iter().zip(&panels) {
+        let run = trace.run;
+        let per_row = run.gain_groups.len() * channels.len();
+        let stride = run.rows.len().div_ceil(3000).max(1);
+        let lines: Vec<Line> = channels
+            .iter()
+            .zip(CHANNEL_COLORS.iter().cycle())
+            .enumerate()
+            .map(|(c, (name, color))| Line {
+                label: name,
+                color: *color,
+                dashed: false,
+                points: run
+                    .rows
+                    .iter()
+                    .enumerate()
+                    .step_by(stride)
+                    .filter_map(|(k, r)| {
+                        let v = run.gains.get(k * per_row + g * channels.len() + c)?;
+                        Some((r.t, *v))
+                    })
+                    .collect(),
+            })
+            .collect();
+        let y = bounds(
+            lines
+                .iter()
+                .flat_map(|l| l.points.iter().map(|p| p.1))
+                .filter(|v| v.is_finite()),
+        );
+        let title = format!("{}: {group}", trace.label);
+        draw_chart(
+            area,
+            &Chart {
+                title: &title,
+                x_desc: "t [s]",
+                y_desc: "gain",
+                x: (0.0, t_end),
+                y,
+                lines,
+                marks: vec![],
+                dots: vec![],
+                legend: SeriesLabelPosition::UpperRight,
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// A square view `(x, y)` ranges around `points` with equal scales, padded.
+pub fn square_view(points: impl Iterator<Item = (f64, f64)>) -> ((f64, f64), (f64, f64)) {
+    let points: Vec<(f64, f64)> = points
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
+    let (x0, x1) = bounds(points.iter().map(|p| p.0));
+    let (y0, y1) = bounds(points.iter().map(|p| p.1));
+    let span = (x1 - x0).max(y1 - y0) / 2.0;
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    ((cx - span, cx + span), (cy - span, cy + span))
+}
+
+/// One frame of an arm moving along its path, in the path's plane: the desired path dashed, the
+/// end-effector's trail so far, and the arm's links (`skeleton`: base, joints, tip) in `view`.
+pub struct ArmFrame<'a> {
+    /// The title (controller and time).
+    pub title: &'a str,
+    /// The plot ranges, fixed over an animation.
+    pub view: ((f64, f64), (f64, f64)),
+    /// The arm's points in the plane: base, each joint, the tip.
+    pub skeleton: &'a [(f64, f64)],
+    /// The tip's path so far.
+    pub trail: Vec<(f64, f64)>,
+    /// The controller's colour.
+    pub color: RGBColor,
+}
+
+/// Draws an [`ArmFrame`].
+pub fn arm_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
     path: &TaskPath,
-) -> DrawResult {
-    register_font();
-    let c = start.controller;
-    render!(
-        dir,
-        "tune-convergence",
-        (1400, 700),
-        convergence_figure(scores, c)
-    );
-    let label = format!("{} tuned", c.label());
-    let start_label = format!("{} start", c.label());
-    let traces = [
-        Trace {
-            label: &start_label,
-            color: RGBColor(120, 120, 120),
-            dashed: true,
-            ..Trace::of(start)
-        },
-        Trace {
-            label: &label,
-            ..Trace::of(best)
-        },
-    ];
-    let title = format!("{}: before and after tuning", c.label());
-    render!(
-        dir,
-        "tune-comparison",
-        (1400, 900),
-        errors_figure(&traces, &title, path)
-    );
+    frame: &ArmFrame,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let [a, b] = plane_axes(path);
+    let (a_desc, b_desc) = (format!("{a} [m]"), format!("{b} [m]"));
+    let links = RGBColor(60, 60, 60);
+    let mut chart = ChartBuilder::on(root)
+        .caption(frame.title, (FAMILY, 26))
+        .margin(18)
+        .x_label_area_size(55)
+        .y_label_area_size(80)
+        .build_cartesian_2d(
+            frame.view.0.0..frame.view.0.1,
+            frame.view.1.0..frame.view.1.1,
+        )
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(a_desc)
+        .y_desc(b_desc)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style((FAMILY, 17))
+        .axis_desc_style((FAMILY, 20))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(err)?;
+    chart
+        .draw_series(DashedLineSeries::new(
+            path.outline(),
+            10,
+            7,
+            BLACK.stroke_width(2),
+        ))
+        .map_err(err)?;
+    chart
+        .draw_series(LineSeries::new(
+            frame.trail.iter().copied(),
+            frame.color.stroke_width(2),
+        ))
+        .map_err(err)?;
+    chart
+        .draw_series(LineSeries::new(
+            frame.skeleton.iter().copied(),
+            links.stroke_width(7),
+        ))
+        .map_err(err)?;
+    chart
+        .draw_series(
+            frame
+                .skeleton
+                .iter()
+                .map(|&p| Circle::new(p, 7, links.filled())),
+        )
+        .map_err(err)?;
+    if let Some(&tip) = frame.skeleton.last() {
+        chart
+            .draw_series(std::iter::once(Circle::new(tip, 8, frame.color.filled())))
+            .map_err(err)?;
+    }
     Ok(())
 }
 
 /// The normalized fuzzy system as fuzzy-logic tools show it: the 9 input and 5 output membership
 /// functions, and the input–output curve (exact and table).
-fn membership_figure<DB: DrawingBackend, const N: usize, const P: usize>(
+pub fn membership_figure<DB: DrawingBackend, const N: usize, const P: usize>(
     root: &DrawingArea<DB, Shift>,
     fuzzy: &FuzzyLaw<f64, N, P>,
 ) -> DrawResult
@@ -639,180 +739,6 @@ where
     Ok(())
 }
 
-/// Writes `fuzzy-membership.png` and `.svg` into `dir`.
-pub fn write_membership_figure<const N: usize, const P: usize>(
-    dir: &Path,
-    fuzzy: &FuzzyLaw<f64, N, P>,
-) -> DrawResult {
-    register_font();
-    render!(
-        dir,
-        "fuzzy-membership",
-        (1800, 600),
-        membership_figure(fuzzy)
-    );
-    Ok(())
-}
-
-/// One campaign curve: the controller, sampled (value, rank) points, and the number of runs.
-type CdfCurve = (ControllerName, Vec<(f64, usize)>, usize);
-
-/// A campaign's sorted-CDF panel: for each controller, the fraction of runs whose metric is at
-/// most x, against x on a logarithmic axis. Runs whose metric is not finite never count, so a
-/// curve that stops below 1 shows the unbounded runs.
-fn cdf_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    x_desc: &str,
-    curves: &[CdfCurve],
-) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
-    // Values below 0.1 mm are drawn at 0.1 mm (a log axis has no zero).
-    const FLOOR: f64 = 1e-4;
-    let (lo, hi) = curves
-        .iter()
-        .flat_map(|(_, v, _)| v.iter().map(|p| p.0))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-            (l.min(v.max(FLOOR)), h.max(v.max(FLOOR)))
-        });
-    let (lo, hi) = if lo.is_finite() {
-        (lo / 1.25, hi * 1.25)
-    } else {
-        (FLOOR, 1.0)
-    };
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, (FAMILY, 26))
-        .margin(18)
-        .x_label_area_size(55)
-        .y_label_area_size(80)
-        .build_cartesian_2d((lo..hi).log_scale(), 0.0..1.02)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .x_labels(20)
-        .x_label_formatter(&|v| {
-            // Three significant digits, no float noise (0.30000000000000004).
-            let digits = (2 - v.abs().log10().floor() as i32).clamp(0, 8) as usize;
-            let text = format!("{v:.digits$}");
-            if text.contains('.') {
-                text.trim_end_matches('0').trim_end_matches('.').to_string()
-            } else {
-                text
-            }
-        })
-        .y_desc("fraction of runs ≤ x")
-        .label_style((FAMILY, 17))
-        .axis_desc_style((FAMILY, 20))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(err)?;
-    for (name, values, total) in curves {
-        let n = (*total).max(1) as f64;
-        let mut points = Vec::with_capacity(2 * values.len());
-        let mut below = 0;
-        for &(v, rank) in values {
-            let x = v.max(FLOOR);
-            points.push((x, below as f64 / n));
-            points.push((x, rank as f64 / n));
-            below = rank;
-        }
-        let color = color(*name);
-        chart
-            .draw_series(LineSeries::new(points, color.stroke_width(2)))
-            .map_err(err)?
-            .label(name.label())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
-            });
-    }
-    chart
-        .configure_series_labels()
-        .label_font((FAMILY, 18))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(err)?;
-    Ok(())
-}
-
-/// `campaign-errors`: the distributions of RMS error and of the largest corner overshoot over a
-/// campaign's runs, one sorted-CDF curve per controller, each sampled at no more than
-/// [`CAMPAIGN_FIGURE_POINTS`] ranks (so the figure's size does not grow with the runs).
-fn campaign_figure<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    meta: &CampaignMeta,
-    curves: &[Vec<SortedMetric>; 2],
-) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE).map_err(err)?;
-    let (left, right) = root.split_horizontally(root.dim_in_pixel().0 / 2);
-    let panels = [
-        (
-            &left,
-            "RMS position error over each run",
-            "RMS |p − p_d| [m]",
-            &curves[0],
-        ),
-        (
-            &right,
-            "largest corner overshoot of each run",
-            "max overshoot [m]",
-            &curves[1],
-        ),
-    ];
-    for (area, title, x_desc, metric) in panels {
-        let curves: Vec<CdfCurve> = metric
-            .iter()
-            .filter_map(|m| {
-                let c = ControllerName::parse(&m.controller)?;
-                let n = m.values.len();
-                let finite: Vec<f64> = m.values.iter().copied().filter(|v| v.is_finite()).collect();
-                Some((c, sample_ranks(&finite, CAMPAIGN_FIGURE_POINTS), n))
-            })
-            .collect();
-        let title = format!("{title} ({} runs, seed {})", meta.runs, meta.seed);
-        cdf_panel(area, &title, x_desc, &curves)?;
-    }
-    Ok(())
-}
-
-/// Up to `points` values of `sorted` at evenly spaced ranks, the last always included, each with
-/// its rank (1-based: how many values are at or below it).
-fn sample_ranks(sorted: &[f64], points: usize) -> Vec<(f64, usize)> {
-    let n = sorted.len();
-    let k = n.div_ceil(points.max(1)).max(1);
-    let mut out: Vec<(f64, usize)> = (k..=n)
-        .step_by(k)
-        .filter_map(|r| sorted.get(r - 1).map(|&v| (v, r)))
-        .collect();
-    if !n.is_multiple_of(k) {
-        out.extend(sorted.last().map(|&v| (v, n)));
-    }
-    out
-}
-
-/// Writes `campaign-errors.png` and `.svg` into `dir`.
-pub fn write_campaign_figure(
-    dir: &Path,
-    meta: &CampaignMeta,
-    curves: &[Vec<SortedMetric>; 2],
-) -> DrawResult {
-    register_font();
-    render!(
-        dir,
-        "campaign-errors",
-        (1600, 700),
-        campaign_figure(meta, curves)
-    );
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -823,16 +749,5 @@ mod tests {
         assert_eq!(tick(&-1e-12), "0.0");
         assert_eq!(tick(&-0.5), "-0.5");
         assert_eq!(tick(&2.0), "2.0");
-    }
-
-    #[test]
-    fn campaign_curves_keep_their_true_ranks() {
-        let v: Vec<f64> = (1..=10_000).map(f64::from).collect();
-        let s = sample_ranks(&v, 2_000);
-        assert!(s.len() <= 2_001, "{}", s.len());
-        assert!(s.iter().all(|&(v, r)| v == r as f64), "rank = value here");
-        assert_eq!(s.last(), Some(&(10_000.0, 10_000)));
-        assert_eq!(sample_ranks(&[3.0, 4.0], 2_000), [(3.0, 1), (4.0, 2)]);
-        assert!(sample_ranks(&[], 10).is_empty());
     }
 }
