@@ -63,6 +63,8 @@ struct RunSummary {
     paper_overshoot_m: [f64; 3],
     fault_steps: u64,
     saturated_steps: u64,
+    /// The controller's gains (the gains figure's panels).
+    gain_groups: usize,
     rows: usize,
     t_end_s: f64,
 }
@@ -73,6 +75,8 @@ struct RunAnswer {
     metrics: serde_json::Value,
     text: String,
     is_paper: bool,
+    /// The arm's joints.
+    joints: usize,
     runs: Vec<RunSummary>,
 }
 
@@ -82,6 +86,7 @@ impl RunAnswer {
             metrics: serde_json::from_str(&r.metrics_json).map_err(|e| e.to_string())?,
             text: r.text.clone(),
             is_paper: r.is_paper,
+            joints: r.layout.joints,
             runs: r
                 .runs
                 .iter()
@@ -91,6 +96,7 @@ impl RunAnswer {
                     paper_overshoot_m: run.controller.paper_overshoot(),
                     fault_steps: run.fault_steps,
                     saturated_steps: run.saturated_steps,
+                    gain_groups: run.gain_groups.len(),
                     rows: run.rows.len(),
                     t_end_s: run.rows.last().map_or(0.0, |row| row.t),
                 })

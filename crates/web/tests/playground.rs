@@ -235,3 +235,46 @@ fn bad_text_is_a_located_error_and_keeps_nothing_half_loaded() {
     let e = Playground::load("pasted.toml", &robot).unwrap_err();
     assert!(e.text.contains("only the shipped robots"), "{}", e.text);
 }
+
+#[test]
+fn every_figure_draws_for_every_shipped_scenario() {
+    use plotters::prelude::{IntoDrawingArea, SVGBackend};
+    use sac_web::draw;
+
+    for (name, text) in SCENARIOS {
+        let mut p = Playground::load(&format!("{name}.toml"), text).unwrap();
+        let r = p.run(&Settings::default()).unwrap();
+        let mut figures: Vec<String> = ["errors", "torques", "gains"].map(String::from).to_vec();
+        figures.extend(r.runs.iter().map(|run| format!("path:{}", run.controller)));
+        for figure in &figures {
+            let mut svg = String::new();
+            {
+                let area = SVGBackend::with_string(&mut svg, (1400, 900)).into_drawing_area();
+                draw::figure(&area, r, figure).unwrap_or_else(|e| panic!("{name} {figure}: {e}"));
+                area.present().unwrap();
+            }
+            assert!(svg.contains("<polyline") || svg.contains("<path"), "{name} {figure}: no line drawn");
+        }
+        // One torque panel per joint, one gain panel per gain of each controller.
+        let mut svg = String::new();
+        {
+            let area = SVGBackend::with_string(&mut svg, (1400, 900)).into_drawing_area();
+            draw::figure(&area, r, "torques").unwrap();
+        }
+        let joints = r.layout.joints;
+        assert!(svg.contains(&format!("joint {joints} torque")), "{name}");
+        assert!(!svg.contains(&format!("joint {} torque", joints + 1)), "{name}");
+        for run in &r.runs {
+            for fraction in [0.0, 0.5, 1.0] {
+                let mut svg = String::new();
+                let area = SVGBackend::with_string(&mut svg, (900, 900)).into_drawing_area();
+                draw::arm(&area, r, run.controller.as_str(), fraction)
+                    .unwrap_or_else(|e| panic!("{name} arm {fraction}: {e}"));
+            }
+        }
+        let mut svg = String::new();
+        let area = SVGBackend::with_string(&mut svg, (900, 900)).into_drawing_area();
+        assert!(draw::figure(&area, r, "nothing").is_err());
+        assert!(draw::arm(&area, r, "pid", 0.5).is_err());
+    }
+}

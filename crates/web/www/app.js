@@ -208,20 +208,27 @@ function drawAll() {
   const c = $('view-controller').value;
   session.draw(`path:${c}`, 'path-plot');
   session.draw('errors', 'errors-plot');
+  sizeFigures();
   session.draw('torques', 'torques-plot');
-  sizeGains();
   session.draw('gains', 'gains-plot');
   drawArm();
 }
 
-/** The gains figure's height: about 350 px per row of panels. */
-function sizeGains() {
-  const groups = { dsac: 3, dmsac: 1, fuzzy: 1 };
-  const panels = last.runs.reduce((a, r) => a + groups[r.controller], 0);
+/**
+ * Gives a canvas of `panels` panels about 350 px per row of them: one column up to three panels,
+ * else two (the layout of the figures' grid).
+ */
+function sizeFor(id, panels) {
   const rows = panels <= 3 ? panels : Math.ceil(panels / 2);
-  const h = Math.max(1, rows) * 350;
-  const canvas = $('gains-plot');
+  const h = Math.max(2, rows) * 350;
+  const canvas = $(id);
   if (canvas.height !== h) canvas.height = h;
+}
+
+/** The torque and gain figures' heights: one panel per joint, one per gain of each controller. */
+function sizeFigures() {
+  sizeFor('gains-plot', last.runs.reduce((a, r) => a + r.gain_groups, 0));
+  sizeFor('torques-plot', last.joints);
 }
 
 // --- the arm animation ----------------------------------------------------------------------

@@ -6,6 +6,7 @@
 pub mod files;
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use sac_adapt::FuzzyLaw;
 
@@ -96,21 +97,28 @@ fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     }
 }
 
-fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> DrawResult
+/// The axes of a chart in `area`: its title, axis names, ranges and light grid.
+fn framed<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    (x_desc, y_desc): (&str, &str),
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String>
 where
     DB::ErrorType: 'static,
 {
     let mut chart = ChartBuilder::on(area)
-        .caption(c.title, (FAMILY, 26))
+        .caption(title, (FAMILY, 26))
         .margin(18)
         .x_label_area_size(55)
         .y_label_area_size(80)
-        .build_cartesian_2d(c.x.0..c.x.1, c.y.0..c.y.1)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(err)?;
     chart
         .configure_mesh()
-        .x_desc(c.x_desc)
-        .y_desc(c.y_desc)
+        .x_desc(x_desc)
+        .y_desc(y_desc)
         .x_label_formatter(&tick)
         .y_label_formatter(&tick)
         .label_style((FAMILY, 17))
@@ -118,6 +126,14 @@ where
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(err)?;
+    Ok(chart)
+}
+
+fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = framed(area, c.title, (c.x_desc, c.y_desc), c.x, c.y)?;
     if !c.dots.is_empty() {
         let grey = RGBColor(150, 150, 150).filled();
         chart
@@ -330,7 +346,8 @@ where
         .iter()
         .filter_map(|t| t.run.rows.last())
         .map(|r| r.t)
-        .fold(0.0, f64::max);
+        .fold(0.0, f64::max)
+        .max(1e-3);
     // Errors in plane coordinates; for two task axes exactly x_d − x and y_d − y.
     let error = |r: &Row, panel: usize| match (path.axes(), panel) {
         (2, 0) => r.pd.at(0) - r.p.at(0),
@@ -370,21 +387,7 @@ where
                     .collect(),
             })
             .collect();
-        let y = bounds(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
-        draw_chart(
-            area,
-            &Chart {
-                title: t,
-                x_desc: "t [s]",
-                y_desc: desc,
-                x: (0.0, t_end.max(1e-3)),
-                y,
-                lines,
-                marks: vec![],
-                dots: vec![],
-                legend: SeriesLabelPosition::UpperRight,
-            },
-        )?;
+        time_panel(area, t, desc, t_end, lines)?;
     }
     Ok(())
 }
@@ -407,6 +410,39 @@ fn t_end(traces: &[Trace]) -> f64 {
         .map(|r| r.t)
         .fold(0.0, f64::max)
         .max(1e-3)
+}
+
+/// A panel of `lines` against time from 0 to `t_end`, the y range fitted to their finite values.
+fn time_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    y_desc: &str,
+    t_end: f64,
+    lines: Vec<Line>,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let y = bounds(
+        lines
+            .iter()
+            .flat_map(|l| l.points.iter().map(|p| p.1))
+            .filter(|v| v.is_finite()),
+    );
+    draw_chart(
+        area,
+        &Chart {
+            title,
+            x_desc: "t [s]",
+            y_desc,
+            x: (0.0, t_end),
+            y,
+            lines,
+            marks: vec![],
+            dots: vec![],
+            legend: SeriesLabelPosition::UpperRight,
+        },
+    )
 }
 
 /// The joint torques τ_i against time, one panel per joint, one line per trace.
@@ -432,25 +468,11 @@ where
                     .collect(),
             })
             .collect();
-        let y = bounds(lines.iter().flat_map(|l| l.points.iter().map(|p| p.1)));
         let (title, desc) = (
             format!("joint {} torque", i + 1),
             format!("τ{} [N·m]", i + 1),
         );
-        draw_chart(
-            area,
-            &Chart {
-                title: &title,
-                x_desc: "t [s]",
-                y_desc: &desc,
-                x: (0.0, t_end),
-                y,
-                lines,
-                marks: vec![],
-                dots: vec![],
-                legend: SeriesLabelPosition::UpperRight,
-            },
-        )?;
+        time_panel(area, &title, &desc, t_end, lines)?;
     }
     Ok(())
 }
@@ -517,27 +539,8 @@ where
                     .collect(),
             })
             .collect();
-        let y = bounds(
-            lines
-                .iter()
-                .flat_map(|l| l.points.iter().map(|p| p.1))
-                .filter(|v| v.is_finite()),
-        );
         let title = format!("{}: {group}", trace.label);
-        draw_chart(
-            area,
-            &Chart {
-                title: &title,
-                x_desc: "t [s]",
-                y_desc: "gain",
-                x: (0.0, t_end),
-                y,
-                lines,
-                marks: vec![],
-                dots: vec![],
-                legend: SeriesLabelPosition::UpperRight,
-            },
-        )?;
+        time_panel(area, &title, "gain", t_end, lines)?;
     }
     Ok(())
 }
@@ -582,27 +585,13 @@ where
     let [a, b] = plane_axes(path);
     let (a_desc, b_desc) = (format!("{a} [m]"), format!("{b} [m]"));
     let links = RGBColor(60, 60, 60);
-    let mut chart = ChartBuilder::on(root)
-        .caption(frame.title, (FAMILY, 26))
-        .margin(18)
-        .x_label_area_size(55)
-        .y_label_area_size(80)
-        .build_cartesian_2d(
-            frame.view.0.0..frame.view.0.1,
-            frame.view.1.0..frame.view.1.1,
-        )
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(a_desc)
-        .y_desc(b_desc)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style((FAMILY, 17))
-        .axis_desc_style((FAMILY, 20))
-        .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(err)?;
+    let mut chart = framed(
+        root,
+        frame.title,
+        (&a_desc, &b_desc),
+        frame.view.0,
+        frame.view.1,
+    )?;
     chart
         .draw_series(DashedLineSeries::new(
             path.outline(),
