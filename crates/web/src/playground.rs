@@ -55,8 +55,8 @@ pub const ROBOTS: [(&str, &str); 3] = [
     ),
 ];
 
-/// Rows each run keeps for the figures and the animation (every 3rd step of the paper's 60 001).
-pub const FIGURE_ROWS: usize = 20_001;
+/// Rows each run keeps for the figures and the animation (every 5th step of the paper's 60 001).
+pub const FIGURE_ROWS: usize = 12_001;
 
 /// A URDF file by name among [`ROBOTS`] (the browser has no files).
 pub fn read_robot(path: &Path) -> Result<Source, ScenarioError> {

@@ -453,10 +453,13 @@ async function main() {
       redraw_ms_median: median(redraws),
       slider_redraw_ms_median: median(moves),
       slider_redraw_ms_max: Math.max(...moves),
+      figures_ms_last: await page.evaluate(() => window.sac.timing.draw_ms),
     };
     const w = report.warm;
     console.log(`warm paper run (three controllers, median of ${REPEATS}): ${w.run_ms_median.toFixed(1)} ms; run and redraw ${w.redraw_ms_median.toFixed(1)} ms`);
     console.log(`slider move to redrawn page (median of ${REPEATS}): ${w.slider_redraw_ms_median.toFixed(1)} ms, worst ${w.slider_redraw_ms_max.toFixed(1)} ms`);
+    const figures = Object.entries(w.figures_ms_last || {}).map(([k, v]) => `${k} ${v.toFixed(1)}`).join(', ');
+    console.log(`drawing the figures of the last move [ms]: ${figures}`);
   });
 
   clearTimeout(watchdog);

@@ -72,7 +72,7 @@ fn the_csv_log_holds_every_step_and_gives_the_same_metrics() {
         .collect();
     assert_eq!(rows.len(), 60_001);
     let dsac = r.run_of(ControllerName::Dsac).unwrap();
-    // The figures keep every third row; the log every row, and its rows give the run's metrics.
+    // The figures keep every fifth row; the log every row, and its rows give the run's metrics.
     assert!(dsac.rows.len() < rows.len() / 2);
     assert_eq!(metrics(&rows, &r.path), dsac.metrics);
 }
@@ -253,7 +253,10 @@ fn every_figure_draws_for_every_shipped_scenario() {
                 draw::figure(&area, r, figure).unwrap_or_else(|e| panic!("{name} {figure}: {e}"));
                 area.present().unwrap();
             }
-            assert!(svg.contains("<polyline") || svg.contains("<path"), "{name} {figure}: no line drawn");
+            assert!(
+                svg.contains("<polyline") || svg.contains("<path"),
+                "{name} {figure}: no line drawn"
+            );
         }
         // One torque panel per joint, one gain panel per gain of each controller.
         let mut svg = String::new();
@@ -263,7 +266,10 @@ fn every_figure_draws_for_every_shipped_scenario() {
         }
         let joints = r.layout.joints;
         assert!(svg.contains(&format!("joint {joints} torque")), "{name}");
-        assert!(!svg.contains(&format!("joint {} torque", joints + 1)), "{name}");
+        assert!(
+            !svg.contains(&format!("joint {} torque", joints + 1)),
+            "{name}"
+        );
         for run in &r.runs {
             for fraction in [0.0, 0.5, 1.0] {
                 let mut svg = String::new();

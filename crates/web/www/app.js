@@ -12,7 +12,7 @@ function format(x) {
 
 // What the page tells a test (crates/web/test/browser.mjs) and the curious: completed runs, the
 // table's formatter, the last timings [ms]; `rerun()` runs the current settings again.
-const sac = { runs: 0, format, timing: { run_ms: null, redraw_ms: null, frame_ms: null }, rerun: null };
+const sac = { runs: 0, format, timing: { run_ms: null, redraw_ms: null, frame_ms: null, draw_ms: null }, rerun: null };
 window.sac = sac;
 
 await init();
@@ -204,14 +204,22 @@ function fillControllers(r) {
   if (r.runs.some((x) => x.controller === keep)) select.value = keep;
 }
 
+/** Draws every figure, timing each (`sac.timing.draw_ms`). */
 function drawAll() {
   const c = $('view-controller').value;
-  session.draw(`path:${c}`, 'path-plot');
-  session.draw('errors', 'errors-plot');
   sizeFigures();
-  session.draw('torques', 'torques-plot');
-  session.draw('gains', 'gains-plot');
-  drawArm();
+  const took = {};
+  const timed = (name, draw) => {
+    const t0 = performance.now();
+    draw();
+    took[name] = performance.now() - t0;
+  };
+  timed('path', () => session.draw(`path:${c}`, 'path-plot'));
+  timed('errors', () => session.draw('errors', 'errors-plot'));
+  timed('torques', () => session.draw('torques', 'torques-plot'));
+  timed('gains', () => session.draw('gains', 'gains-plot'));
+  timed('arm', drawArm);
+  sac.timing.draw_ms = took;
 }
 
 /**
