@@ -241,6 +241,7 @@ fn every_figure_draws_for_every_shipped_scenario() {
     use plotters::prelude::{IntoDrawingArea, SVGBackend};
     use sac_web::draw;
 
+    sac_sim::plot::register_font();
     for (name, text) in SCENARIOS {
         let mut p = Playground::load(&format!("{name}.toml"), text).unwrap();
         let r = p.run(&Settings::default()).unwrap();

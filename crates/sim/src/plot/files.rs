@@ -22,7 +22,9 @@ use crate::run::{ControllerName, Run};
 /// DejaVu Sans (free licence, `assets/DejaVuSans-LICENSE.txt`), registered as "sans-serif".
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
-fn register_font() {
+/// Registers the bundled font as "sans-serif" for the file backends (once; every `write_*`
+/// function does it, and so must code that draws the figures on its own backend here).
+pub fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The bundled font is known-good; a failure would show as missing text, not a crash.

@@ -16,7 +16,8 @@ use crate::run::{ControllerName, Run};
 
 #[cfg(feature = "host")]
 pub use self::files::{
-    write_campaign_figure, write_figures, write_membership_figure, write_tune_figures,
+    register_font, write_campaign_figure, write_figures, write_membership_figure,
+    write_tune_figures,
 };
 
 /// The font family of every text: the bundled DejaVu Sans in files, the browser's sans-serif
