@@ -11,7 +11,8 @@
 //!    fresh directory that replaces `target/web/` only once it is complete.
 //!
 //! Then `cargo xtask web` serves `target/web/` on `http://127.0.0.1:8000/` (`--port N`; 0 takes
-//! any free port) until Ctrl-C, and `--build` stops. `--test`, which `cargo xtask ci` runs:
+//! any free port) until Ctrl-C, and `--build` stops. `--test`, which `cargo xtask ci` runs, lints
+//! `sac-web` for the wasm target (clippy, warnings denied), then:
 //! 4. Debian's Chromium, Node.js and npm, installed with apt-get when missing;
 //! 5. `npm ci` of `crates/web/test/package-lock.json` (playwright-core, which downloads no
 //!    browser) in `target/web-test/`, so the source tree stays clean;
@@ -384,8 +385,21 @@ fn ensure_wasm_bindgen(version: &str) -> Result<PathBuf, String> {
 // ---------------------------------------------------------------------------------------------
 // The browser test
 
-/// Steps 4-7, on a built page.
+/// Steps 4-7, on a built page, after clippy on the crate as the browser compiles it (the
+/// workspace's clippy sees only its host build, not the code behind `cfg(not(unix))`).
 fn test(p: &Paths) -> Result<(), String> {
+    let mut clippy = cargo_with(&[
+        "clippy",
+        "-p",
+        "sac-web",
+        "--target",
+        WASM_TARGET,
+        "--",
+        "-D",
+        "warnings",
+    ]);
+    clippy.current_dir(&p.root);
+    run_cmd(clippy)?;
     browser_tools(p)?;
     let metrics = native_metrics(p)?;
     browser_test(p, &metrics)
