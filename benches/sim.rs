@@ -5,9 +5,10 @@
 //! Group `tune`: the tuner's evaluations per second on 1 and 2 threads — one evaluation is one
 //! 60 s closed loop of the paper scenario's DSAC without file output, at a candidate's gains;
 //! a batch of 8 candidates per iteration, as one generation of the swarm.
-//! Group `playground`: what the browser playground does on every slider move, natively — the
-//! paper scenario's text edited, parsed, validated and run for its three controllers, keeping
-//! the figures' rows (the page times the same call in WebAssembly).
+//! Group `playground`: what the browser playground does on a slider move, natively — the paper
+//! scenario's text edited, parsed, validated and run, keeping the figures' rows: `paper_run`
+//! moves ω_n (the three controllers run), `dsac_gain_move` a DSAC gain (DSAC runs, the other two
+//! keep their runs). The page times the same call in WebAssembly.
 #![allow(clippy::expect_used, clippy::indexing_slicing)] // benchmark set-up on known-good fixtures
 
 #[allow(dead_code)] // the ring recorder is for the step benches
@@ -127,20 +128,31 @@ fn playground(c: &mut Criterion) {
 
     let (_, text) = SCENARIOS[0];
     let mut p = Playground::load("paper.toml", text).expect("the paper scenario loads");
-    // A slider moved: DSAC's Γ_Pe doubled.
-    let settings = Settings {
-        factors: [("dsac.gamma_pe".to_string(), 2.0)].into_iter().collect(),
-        faults: Default::default(),
+    // Each iteration moves one slider between two positions, so that every iteration runs: ω_n
+    // (all three controllers run), or DSAC's Γ_Pe (DSAC runs, the other two keep their runs).
+    let moves = |id: &str| -> [Settings; 2] {
+        [1.25, 0.8].map(|f| Settings {
+            factors: [(id.to_string(), f)].into_iter().collect(),
+            faults: Default::default(),
+        })
     };
     let mut g = c.benchmark_group("playground");
     g.sample_size(10).measurement_time(Duration::from_secs(10));
-    g.bench_function("paper_run", |b| {
-        b.iter(|| {
-            p.run(black_box(&settings))
-                .map(|r| r.runs.len())
-                .expect("the edited scenario runs")
-        })
-    });
+    for (name, id) in [
+        ("paper_run", "reference_model.omega_n"),
+        ("dsac_gain_move", "dsac.gamma_pe"),
+    ] {
+        let settings = moves(id);
+        let mut k = 0;
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                k += 1;
+                p.run(black_box(&settings[k % 2]))
+                    .map(|r| r.runs.len() - r.reused.len())
+                    .expect("the edited scenario runs")
+            })
+        });
+    }
     g.finish();
 }
 

@@ -78,6 +78,8 @@ struct RunAnswer {
     /// The arm's joints.
     joints: usize,
     runs: Vec<RunSummary>,
+    /// The controllers whose runs were kept (nothing they depend on changed).
+    reused: Vec<&'static str>,
 }
 
 impl RunAnswer {
@@ -87,6 +89,7 @@ impl RunAnswer {
             text: r.text.clone(),
             is_paper: r.is_paper,
             joints: r.layout.joints,
+            reused: r.reused.iter().map(|c| c.as_str()).collect(),
             runs: r
                 .runs
                 .iter()

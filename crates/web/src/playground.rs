@@ -160,6 +160,8 @@ pub struct Results {
     pub text: String,
     /// Its runs, in [`ControllerName::ALL`]'s order.
     pub runs: Vec<Run>,
+    /// The controllers whose runs were kept from the last run (nothing they depend on changed).
+    pub reused: Vec<ControllerName>,
     /// `metrics.json` of the runs, as the command line writes it.
     pub metrics_json: String,
     /// The physics, path and timing are the paper's: its reported numbers apply.
@@ -238,12 +240,29 @@ impl Playground {
     }
 
     /// Runs the loaded scenario with `settings`: every controller it configures, with its
-    /// `[faults]`, keeping [`FIGURE_ROWS`] rows each for the figures.
+    /// `[faults]`, keeping [`FIGURE_ROWS`] rows each for the figures. A controller whose run
+    /// cannot have changed since the last one — its section and everything it runs under (the
+    /// arm, path, timing, reference model and faults) equal — keeps its run: a run depends on
+    /// nothing else, so it would be the same, bit for bit.
     pub fn run(&mut self, settings: &Settings) -> Result<&Results, Failure> {
         let text = self.edited(settings)?;
         let scenario = LoadedScenario::parse(self.base.file(), &self.base.stem, &text)?;
         let prepared = scenario.prepare_any_with(&read_robot)?;
-        let (runs, path, layout, view) = prepared.visit(RunAll)?;
+        let unchanged = |c: ControllerName| {
+            let last = self.results.as_ref()?;
+            let same = same_conditions(&last.scenario, &scenario)
+                && last.scenario.section(c.as_str()) == scenario.section(c.as_str());
+            last.run_of(c).filter(|_| same).cloned()
+        };
+        let kept: Vec<Run> = ControllerName::ALL
+            .into_iter()
+            .filter_map(unchanged)
+            .collect();
+        let reused: Vec<ControllerName> = kept.iter().map(|r| r.controller).collect();
+        let fresh = prepared.visit(RunAll { skip: &reused })?;
+        let mut runs: Vec<Run> = kept.into_iter().chain(fresh).collect();
+        runs.sort_by_key(|r| ControllerName::ALL.iter().position(|c| *c == r.controller));
+        let (path, layout, view) = prepared.visit(Frame { runs: &runs });
         let metrics_json =
             metrics_json(&runs, scenario.scenario.faults.is_some()).map_err(|e| e.to_string())?;
         Ok(self.results.insert(Results {
@@ -251,6 +270,7 @@ impl Playground {
             metrics_json,
             is_paper: scenario.is_paper(),
             runs,
+            reused,
             path,
             layout,
             view,
@@ -383,14 +403,26 @@ fn controls(base: &LoadedScenario) -> Result<Controls, Failure> {
     Ok(Controls { sliders, switches })
 }
 
-/// Every configured controller run with the scenario's faults: the runs, the path, the rows'
-/// shape and the animation's view.
-struct RunAll;
+/// `true` when two scenarios run every controller under the same conditions: all but the
+/// controller sections equal (`[tune]` aside, which no run reads).
+fn same_conditions(a: &LoadedScenario, b: &LoadedScenario) -> bool {
+    let (a, b) = (&a.scenario, &b.scenario);
+    a.sim == b.sim
+        && a.output == b.output
+        && a.plant == b.plant
+        && a.reference_model == b.reference_model
+        && a.trajectory == b.trajectory
+        && a.faults == b.faults
+        && a.campaign == b.campaign
+}
 
-type RunAllOutput = (Vec<Run>, TaskPath, Layout, ((f64, f64), (f64, f64)));
+/// Every configured controller but those in `skip`, run with the scenario's faults.
+struct RunAll<'a> {
+    skip: &'a [ControllerName],
+}
 
-impl Visit for RunAll {
-    type Output = Result<RunAllOutput, String>;
+impl Visit for RunAll<'_> {
+    type Output = Result<Vec<Run>, String>;
 
     fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
         self,
@@ -400,12 +432,28 @@ impl Visit for RunAll {
             faults: p.faults.as_ref(),
             figure_rows: FIGURE_ROWS,
         };
-        let runs: Vec<Run> = configured(p, &ControllerName::ALL)
+        configured(p, &ControllerName::ALL)
             .into_iter()
+            .filter(|name| !self.skip.contains(name))
             .filter_map(|name| simulate_named(p, name, options, None))
-            .collect::<Result<_, _>>()?;
-        // The view holds the path and the arm at a hundred instants of every run.
-        let poses = runs.iter().flat_map(|run| {
+            .collect()
+    }
+}
+
+/// What the figures need of the prepared scenario: the path, the rows' shape, and the
+/// animation's view, which holds the path and the arm at a hundred instants of every run.
+struct Frame<'a> {
+    runs: &'a [Run],
+}
+
+impl Visit for Frame<'_> {
+    type Output = (TaskPath, Layout, ((f64, f64), (f64, f64)));
+
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        p: &Prepared<A, N, P>,
+    ) -> Self::Output {
+        let poses = self.runs.iter().flat_map(|run| {
             let stride = run.rows.len().div_ceil(100).max(1);
             run.rows.iter().step_by(stride).flat_map(|row| {
                 let q = nalgebra::SVector::<f64, N>::from_fn(|i, _| row.q.at(i));
@@ -413,7 +461,7 @@ impl Visit for RunAll {
             })
         });
         let view = square_view(p.path.outline().into_iter().chain(poses));
-        Ok((runs, p.path, p.layout.clone(), view))
+        (p.path, p.layout.clone(), view)
     }
 }
 

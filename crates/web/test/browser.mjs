@@ -425,39 +425,46 @@ async function main() {
   });
 
   await check('warm timings: whole runs and slider moves', async () => {
-    const runs = [];
-    const redraws = [];
-    for (let i = 0; i < REPEATS; i += 1) {
-      const t = await page.evaluate(() => {
-        window.sac.rerun();
-        return { run_ms: window.sac.timing.run_ms, redraw_ms: window.sac.timing.redraw_ms };
-      });
-      runs.push(t.run_ms);
-      redraws.push(t.redraw_ms);
-    }
-    const slider = await page.$('input[type=range][data-param="reference_model.omega_n"]');
-    require_(slider, 'no omega_n slider');
-    const moves = [];
-    for (let i = 0; i < REPEATS; i += 1) {
-      const n = await page.evaluate(() => window.sac.runs);
-      await slider.evaluate((el, k) => {
-        el.value = String(450 + 10 * k);
-        el.dispatchEvent(new Event('input', { bubbles: true }));
-      }, i);
-      await nextRun(page, n, `omega_n move ${i}`);
-      moves.push((await timing(page)).redraw_ms);
-    }
+    /** Moves slider `param` REPEATS times; each move's run and redraw times. */
+    const moveTimes = async (param) => {
+      const slider = await page.$(`input[type=range][data-param="${param}"]`);
+      require_(slider, `no ${param} slider`);
+      const run = [];
+      const redraw = [];
+      for (let i = 0; i < REPEATS; i += 1) {
+        const n = await page.evaluate(() => window.sac.runs);
+        await slider.evaluate((el, k) => {
+          el.value = String(450 + 10 * k);
+          el.dispatchEvent(new Event('input', { bubbles: true }));
+        }, i);
+        await nextRun(page, n, `${param} move ${i}`);
+        const t = await timing(page);
+        run.push(t.run_ms);
+        redraw.push(t.redraw_ms);
+      }
+      return { run, redraw };
+    };
+    // ω_n: every controller runs again. A DSAC gain: DSAC runs, the other two keep their runs.
+    const omega = await moveTimes('reference_model.omega_n');
+    const gain = await moveTimes('dsac.gamma_pe');
     report.warm = {
       repeats: REPEATS,
-      run_ms_median: median(runs),
-      redraw_ms_median: median(redraws),
-      slider_redraw_ms_median: median(moves),
-      slider_redraw_ms_max: Math.max(...moves),
+      omega_n: {
+        run_ms_median: median(omega.run),
+        redraw_ms_median: median(omega.redraw),
+        redraw_ms_max: Math.max(...omega.redraw),
+      },
+      dsac_gain: {
+        run_ms_median: median(gain.run),
+        redraw_ms_median: median(gain.redraw),
+        redraw_ms_max: Math.max(...gain.redraw),
+      },
       figures_ms_last: await page.evaluate(() => window.sac.timing.draw_ms),
     };
     const w = report.warm;
-    console.log(`warm paper run (three controllers, median of ${REPEATS}): ${w.run_ms_median.toFixed(1)} ms; run and redraw ${w.redraw_ms_median.toFixed(1)} ms`);
-    console.log(`slider move to redrawn page (median of ${REPEATS}): ${w.slider_redraw_ms_median.toFixed(1)} ms, worst ${w.slider_redraw_ms_max.toFixed(1)} ms`);
+    for (const [what, t] of [['omega_n (three controllers run)', w.omega_n], ['a DSAC gain (DSAC runs, two kept)', w.dsac_gain]]) {
+      console.log(`${what}, median of ${REPEATS}: run ${t.run_ms_median.toFixed(1)} ms; move to redrawn page ${t.redraw_ms_median.toFixed(1)} ms, worst ${t.redraw_ms_max.toFixed(1)} ms`);
+    }
     const figures = Object.entries(w.figures_ms_last || {}).map(([k, v]) => `${k} ${v.toFixed(1)}`).join(', ');
     console.log(`drawing the figures of the last move [ms]: ${figures}`);
   });

@@ -106,6 +106,35 @@ fn a_slider_scales_its_key_and_changes_only_its_controller() {
 }
 
 #[test]
+fn a_controller_whose_run_cannot_change_keeps_it_and_the_results_are_a_fresh_runs() {
+    let mut p = paper();
+    assert!(
+        p.run(&Settings::default()).unwrap().reused.is_empty(),
+        "nothing ran before"
+    );
+    let dsac = settings(&[("dsac.gamma_px", 0.5)], &[]);
+    let r = p.run(&dsac).unwrap();
+    assert_eq!(r.reused, [ControllerName::Fuzzy, ControllerName::Dmsac]);
+    let order: Vec<ControllerName> = r.runs.iter().map(|r| r.controller).collect();
+    assert_eq!(order, ControllerName::ALL, "the table's order is kept");
+    let kept = r.metrics_json.clone();
+    let fresh = paper().run(&dsac).unwrap().metrics_json.clone();
+    assert_eq!(kept, fresh, "kept runs give what a fresh session computes");
+    // The same settings again: every run kept. A shared condition changed: none.
+    assert_eq!(p.run(&dsac).unwrap().reused.len(), 3);
+    let omega = settings(
+        &[("dsac.gamma_px", 0.5), ("reference_model.omega_n", 1.5)],
+        &[],
+    );
+    assert!(p.run(&omega).unwrap().reused.is_empty());
+    let noise = settings(
+        &[("reference_model.omega_n", 1.5)],
+        &[("sensor noise", true)],
+    );
+    assert!(p.run(&noise).unwrap().reused.is_empty());
+}
+
+#[test]
 fn dt_omega_n_and_zeta_are_sliders_too() {
     let mut p = paper();
     let ids: Vec<&str> = p.controls().sliders.iter().map(|s| s.id.as_str()).collect();

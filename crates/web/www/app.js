@@ -165,7 +165,9 @@ function rerun(since) {
   const t2 = performance.now();
   sac.timing.run_ms = t1 - t0;
   sac.timing.redraw_ms = t2 - since;
-  $('timing').textContent = `last run ${(t1 - t0).toFixed(0)} ms (${last.runs.length} controllers), redrawn ${(t2 - since).toFixed(0)} ms after the change`;
+  const ran = last.runs.length - last.reused.length;
+  const kept = last.reused.length ? `, ${last.reused.length} unchanged` : '';
+  $('timing').textContent = `last run ${(t1 - t0).toFixed(0)} ms (${ran} controller${ran === 1 ? '' : 's'} ran${kept}), redrawn ${(t2 - since).toFixed(0)} ms after the change`;
   sac.runs += 1;
   document.body.dataset.state = 'ready';
   document.body.dataset.runs = String(sac.runs);
