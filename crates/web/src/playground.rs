@@ -17,7 +17,7 @@ use sac_sim::plot::square_view;
 use sac_sim::run::{ControllerName, Run, RunOptions, configured, metrics_json, simulate_named};
 use sac_sim::scenario::edit::{FAULT_SWITCHES, ScenarioEdit};
 use sac_sim::scenario::{
-    AnyPrepared, FAULTS_TOML, LoadedScenario, Prepared, ScenarioError, Source, Visit,
+    AnyPrepared, FAULTS_TOML, LoadedScenario, Prepared, Scenario, ScenarioError, Source, Visit,
 };
 use serde::{Deserialize, Serialize};
 
@@ -184,9 +184,6 @@ pub struct Playground {
     results: Option<Results>,
 }
 
-/// The controller sections' names.
-const CONTROLLERS: [&str; 3] = ["dsac", "fuzzy", "dmsac"];
-
 impl Playground {
     /// Loads scenario text named `file` (a shipped stem's `<stem>.toml`, or what the user pasted):
     /// parsed and validated, with its controls. Nothing runs yet.
@@ -225,7 +222,7 @@ impl Playground {
             }
             let (table, key) = id.split_once('.').unwrap_or((id, ""));
             let values: Vec<f64> = slider.base.iter().map(|v| v * factor).collect();
-            let scalar = !CONTROLLERS.contains(&table) || key == "nullspace_damping";
+            let scalar = ControllerName::parse(table).is_none() || key == "nullspace_damping";
             edit.set(table, key, &values, scalar)?;
         }
         let defaults = ScenarioEdit::new(&faults_source())?;
@@ -338,11 +335,12 @@ fn set_switch(edit: &mut ScenarioEdit, defaults: &ScenarioEdit, keys: &[&str], o
 /// whose shipped values give a scenario that validates.
 fn controls(base: &LoadedScenario) -> Result<Controls, Failure> {
     let mut sliders = Vec::new();
-    for name in CONTROLLERS {
+    for controller in ControllerName::ALL {
+        let name = controller.as_str();
         let Some(section) = base.section(name) else {
             continue;
         };
-        let group = ControllerName::parse(name).map_or(name, |c| c.label());
+        let group = controller.label();
         for key in section.numeric_keys() {
             let values = section.values(key).unwrap_or_default();
             if values.iter().all(|v| *v == 0.0) {
@@ -403,17 +401,17 @@ fn controls(base: &LoadedScenario) -> Result<Controls, Failure> {
     Ok(Controls { sliders, switches })
 }
 
-/// `true` when two scenarios run every controller under the same conditions: all but the
-/// controller sections equal (`[tune]` aside, which no run reads).
+/// `true` when two scenarios run every controller under the same conditions: equal but for
+/// their controller sections (and `[tune]`, which no run reads).
 fn same_conditions(a: &LoadedScenario, b: &LoadedScenario) -> bool {
-    let (a, b) = (&a.scenario, &b.scenario);
-    a.sim == b.sim
-        && a.output == b.output
-        && a.plant == b.plant
-        && a.reference_model == b.reference_model
-        && a.trajectory == b.trajectory
-        && a.faults == b.faults
-        && a.campaign == b.campaign
+    let conditions = |s: &Scenario| Scenario {
+        dsac: None,
+        dmsac: None,
+        fuzzy: None,
+        tune: None,
+        ..s.clone()
+    };
+    conditions(&a.scenario) == conditions(&b.scenario)
 }
 
 /// Every configured controller but those in `skip`, run with the scenario's faults.
@@ -455,23 +453,25 @@ impl Visit for Frame<'_> {
     ) -> Self::Output {
         let poses = self.runs.iter().flat_map(|run| {
             let stride = run.rows.len().div_ceil(100).max(1);
-            run.rows.iter().step_by(stride).flat_map(|row| {
-                let q = nalgebra::SVector::<f64, N>::from_fn(|i, _| row.q.at(i));
-                plane_points(p, &q)
-            })
+            run.rows
+                .iter()
+                .step_by(stride)
+                .flat_map(|row| plane_points(p, row.q.as_slice()))
         });
         let view = square_view(p.path.outline().into_iter().chain(poses));
         (p.path, p.layout.clone(), view)
     }
 }
 
-/// The arm's skeleton at `q` in the path's plane.
+/// The arm's skeleton in the path's plane at the joint angles `q` (as a row holds them: N values,
+/// a missing one 0).
 fn plane_points<A: SimArm<N, P>, const N: usize, const P: usize>(
     p: &Prepared<A, N, P>,
-    q: &nalgebra::SVector<f64, N>,
+    q: &[f64],
 ) -> Vec<(f64, f64)> {
+    let q = nalgebra::SVector::<f64, N>::from_fn(|i, _| q.get(i).copied().unwrap_or(0.0));
     p.arm
-        .skeleton(q)
+        .skeleton(&q)
         .iter()
         .map(|v| {
             let v = p.path.to_plane(v.as_slice());
@@ -516,7 +516,6 @@ impl Visit for Skeleton<'_> {
         self,
         p: &Prepared<A, N, P>,
     ) -> Self::Output {
-        let q = nalgebra::SVector::<f64, N>::from_fn(|i, _| self.q.get(i).copied().unwrap_or(0.0));
-        plane_points(p, &q)
+        plane_points(p, self.q)
     }
 }

@@ -337,18 +337,9 @@ where
 {
     root.fill(&WHITE).map_err(err)?;
     let [a, b] = plane_axes(path);
-    let panels: Vec<DrawingArea<DB, Shift>> = if path.axes() == 2 {
-        let (top, bottom) = root.split_vertically(root.dim_in_pixel().1 / 2);
-        vec![top, bottom]
-    } else {
-        root.split_evenly((3, 1))
-    };
-    let t_end = traces
-        .iter()
-        .filter_map(|t| t.run.rows.last())
-        .map(|r| r.t)
-        .fold(0.0, f64::max)
-        .max(1e-3);
+    // One panel per plane axis, and the distance from the plane for three task axes.
+    let panels = grid(root, path.axes());
+    let t_end = t_end(traces);
     // Errors in plane coordinates; for two task axes exactly x_d − x and y_d − y.
     let error = |r: &Row, panel: usize| match (path.axes(), panel) {
         (2, 0) => r.pd.at(0) - r.p.at(0),
