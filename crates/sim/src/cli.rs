@@ -10,8 +10,10 @@
 //!
 //! Exit codes: 0 success; 2 an error — one paragraph on stderr naming the problem, and nothing
 //! written or changed; [`EXIT_DIVERGED`] (3) a run that diverged — every output is written and
-//! says where it stopped. Output directories follow the rules of [`crate::output::dir`]: a new or
-//! empty directory, or one this tool wrote before; nothing else is ever replaced.
+//! says where it stopped; 130, 143, 129 stopped by SIGINT, SIGTERM, SIGHUP — one line on stderr,
+//! nothing changed ([`crate::output::interrupt`]). Output directories follow the rules of
+//! [`crate::output::dir`]: a new or empty directory, or one this tool wrote before; nothing else
+//! is ever replaced.
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -26,6 +28,7 @@ use crate::campaign::{
 };
 use crate::limits::{FIGURE_ROWS, MAX_TUNE_BUDGET};
 use crate::output::dir::{OutputDir, default_root};
+use crate::output::interrupt;
 use crate::output::{CampaignFiles, CsvLog, write_fuzzy_curves, write_metrics};
 use crate::plan::FaultPlan;
 use crate::plot::{write_figures, write_membership_figure, write_tune_figures};
@@ -143,7 +146,8 @@ struct MergeArgs {
 
 /// Runs the command line `args` (the first is the program name); returns the exit code:
 /// 0 success, 2 for any error (printed to stderr as one paragraph naming the problem),
-/// [`EXIT_DIVERGED`] when a run diverged.
+/// [`EXIT_DIVERGED`] when a run diverged, 128 + the signal's number when a signal caught by
+/// [`interrupt::catch`] stopped the command (one line on stderr; nothing changed).
 pub fn main_with<I, T>(args: I) -> i32
 where
     I: IntoIterator<Item = T>,
@@ -170,9 +174,14 @@ where
         Some(Command::CampaignMerge(a)) => campaign_merge(a),
         Some(Command::Tune(a)) => tune(a),
     };
-    match result {
-        Ok(code) => code,
-        Err(e) => {
+    match (result, interrupt::caught()) {
+        (Ok(code), _) => code,
+        // Stopped by a signal (or failed as one came): the staging is removed, nothing changed.
+        (Err(_), Some(signal)) => {
+            eprintln!("{}", signal.message());
+            signal.exit_code()
+        }
+        (Err(e), None) => {
             eprintln!("error: {e}");
             2
         }
@@ -597,8 +606,9 @@ impl TuneJob<'_> {
         let staging = self.out.stage()?;
         let started = std::time::Instant::now();
         let bar = progress_bar(0, "candidates");
-        let evaluations = tuning.search(seed, jobs, &bar)?;
+        let evaluations = tuning.search(seed, jobs, &bar);
         bar.finish_and_clear();
+        let evaluations = evaluations?;
         let seconds = started.elapsed().as_secs_f64();
         let best_index = best(&evaluations).ok_or_else(|| {
             format!(
@@ -764,7 +774,10 @@ fn campaign_merge(args: MergeArgs) -> Result<i32, String> {
     let out = OutputDir::claim(&out, &inputs)?;
     let staging = out.stage()?;
     let mut files = CampaignFiles::create(staging.path(), &meta)?;
-    set.records(&mut |r| files.push(r))?;
+    set.records(&mut |r| {
+        interrupt::check()?;
+        files.push(r)
+    })?;
     let summary = files.finish(staging.path())?;
     staging.commit()?;
     println!("{}", campaign_table(&summary));

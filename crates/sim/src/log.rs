@@ -178,10 +178,21 @@ impl Layout {
 pub const CSV_HEADER: &str =
     "t,q1,q2,q1_dot,q2_dot,x,y,x_dot,y_dot,xm,ym,xm_dot,ym_dot,xd,yd,xd_dot,yd_dot,tau1,tau2";
 
+/// The steps between two [`RowSink::poll`]s of a run: a run asked to stop ends within this
+/// many steps (a few hundred microseconds of computing).
+pub const POLL_STEPS: u32 = 1 << 10;
+
 /// Where a run's CSV rows go as they are computed.
 pub trait RowSink {
     /// Takes one row.
     fn push(&mut self, row: &Row) -> Result<(), String>;
+
+    /// Asked at the steps n with n mod [`POLL_STEPS`] = 0, whatever the log's stride: an error
+    /// ends the run with it (a sink whose reader wants the run stopped). By default the run
+    /// goes on.
+    fn poll(&mut self) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// A CSV log of rows shaped as a [`Layout`], written to `W` as the rows come (the header first):

@@ -14,7 +14,7 @@ use sac_scenario::{ClosedLoop, Sample};
 
 use crate::arm::SimArm;
 use crate::limits::{DIVERGED_Q_DOT_RAD_S, DIVERGED_Q_RAD, DIVERGED_TORQUE_NM};
-use crate::log::{Axes, Joints, Row};
+use crate::log::{Axes, Joints, POLL_STEPS, Row};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::plan::FaultPlan;
 use crate::scenario::Prepared;
@@ -241,8 +241,9 @@ fn axes<const P: usize>(c: &Channels<f64, P>, column: usize) -> Axes {
 }
 
 /// Runs one controller over the prepared scenario: `log` (if any) receives the steps n with
-/// n mod `p.every` = 0. The run stops at its first diverged step. An error is the log's, or a
-/// start the simulated arm cannot reach.
+/// n mod `p.every` = 0, and is [polled](RowSink::poll) every [`POLL_STEPS`] steps. The run stops
+/// at its first diverged step. An error is the log's (a write that failed, or a poll that asked
+/// the run to stop), or a start the simulated arm cannot reach.
 pub fn simulate<C, A, const N: usize, const P: usize>(
     controller: &C,
     p: &Prepared<A, N, P>,
@@ -309,8 +310,13 @@ where
             tau: Joints::from_slice(s.out.tau.as_slice()),
         };
         acc.push(&row);
-        if let Some(log) = log.as_deref_mut().filter(|_| s.n % every == 0) {
-            log.push(&row)?;
+        if let Some(log) = log.as_deref_mut() {
+            if s.n % every == 0 {
+                log.push(&row)?;
+            }
+            if s.n % POLL_STEPS == 0 {
+                log.poll()?;
+            }
         }
         if s.n % figure_stride == 0 && rows.len() < options.figure_rows {
             rows.push(row);

@@ -22,6 +22,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::limits::CAMPAIGN_CHUNK;
+use crate::output::interrupt::{self, Watch};
 use crate::plan::FaultPlan;
 pub use crate::plan::draw::{CampaignSpec, DEFAULT_BOUND_M, run_seed};
 use crate::run::{ControllerName, Run, RunOptions, configured, simulate_named};
@@ -163,7 +164,7 @@ pub fn draw_plan(prepared: &Prepared, spec: &CampaignSpec, seed: u64) -> Result<
 }
 
 /// Runs the controllers `names` of run `seed`: the plan drawn from `spec` around the scenario's
-/// faults. No rows are kept.
+/// faults. No rows are kept; a caught signal stops the run ([`Watch`]).
 pub fn simulate_seed(
     prepared: &Prepared,
     spec: &CampaignSpec,
@@ -177,7 +178,7 @@ pub fn simulate_seed(
     };
     configured(prepared, names)
         .into_iter()
-        .filter_map(|name| simulate_named(prepared, name, options, None))
+        .filter_map(|name| simulate_named(prepared, name, options, Some(&mut Watch)))
         .collect()
 }
 
@@ -227,7 +228,8 @@ pub fn progress_bar(len: u64, unit: &str) -> ProgressBar {
 }
 
 /// Runs the shard `options.shard` of the campaign on `options.jobs` threads and hands every
-/// record to `sink` in index order, chunk by chunk.
+/// record to `sink` in index order, chunk by chunk. A caught signal stops it: no run starts
+/// after it, and the runs under way stop within [`POLL_STEPS`](crate::log::POLL_STEPS) steps.
 pub fn run_campaign(
     prepared: &Prepared,
     spec: &CampaignSpec,
@@ -245,6 +247,21 @@ pub fn run_campaign(
         .num_threads(options.jobs.max(1))
         .build()
         .map_err(|e| format!("cannot start {} worker threads: {e}", options.jobs))?;
+    let result = run_chunks(prepared, spec, names, options, sink, &bar, &pool);
+    bar.finish_and_clear();
+    result
+}
+
+/// [`run_campaign`]'s chunks.
+fn run_chunks(
+    prepared: &Prepared,
+    spec: &CampaignSpec,
+    names: &[ControllerName],
+    options: &CampaignOptions,
+    sink: &mut dyn FnMut(&RunRecord) -> Result<(), String>,
+    bar: &ProgressBar,
+    pool: &rayon::ThreadPool,
+) -> Result<(), String> {
     let mut indices = options.shard.indices(options.runs).peekable();
     let mut chunk = Vec::with_capacity(CAMPAIGN_CHUNK);
     while indices.peek().is_some() {
@@ -254,6 +271,7 @@ pub fn run_campaign(
             chunk
                 .par_iter()
                 .map(|&index| {
+                    interrupt::check()?;
                     let seed = run_seed(options.seed, index);
                     let runs = simulate_seed(prepared, spec, names, seed)?;
                     bar.inc(1);
@@ -269,7 +287,6 @@ pub fn run_campaign(
             sink(r)?;
         }
     }
-    bar.finish_and_clear();
     Ok(())
 }
 

@@ -11,6 +11,8 @@
 //! is touched. The new contents are written into a staging directory `.NAME.partial-PID` beside
 //! `DIR` and swapped in only when complete: on Linux with one `renameat2(RENAME_EXCHANGE)`, so at
 //! every instant `DIR` holds either the old output or the new one; elsewhere with two renames.
+//! A command stopped by a signal it can catch (SIGINT, SIGTERM, SIGHUP) removes its staging
+//! itself and leaves `DIR` as it was ([`super::interrupt`]).
 //! Staging (`.partial-PID`) and swapped-out (`.old-PID`) siblings left by a killed process (its PID
 //! no longer runs) are removed by the next command that writes the same `DIR` — and if the kill
 //! fell between the two renames, the old output is put back first.
@@ -240,11 +242,15 @@ impl Staging<'_> {
     }
 
     /// Puts the staged directory in place of the output, atomically where the OS allows; the
-    /// previous output (checked again to be ours) is removed.
+    /// previous output (checked again to be ours) is removed. A signal caught before the swap
+    /// stops it from starting ([`super::interrupt`]): the staging is removed, the output left
+    /// as it was; once started, the swap finishes.
     pub fn commit(mut self) -> Result<(), String> {
         let target = &self.out.dir;
         let shown = target.display();
-        match self.out.existing()? {
+        let existing = self.out.existing()?;
+        super::interrupt::check()?;
+        match existing {
             Existing::Nothing => {
                 swap::create(&self.path, target)
                     .map_err(|e| format!("cannot create {shown}: {e}"))?;

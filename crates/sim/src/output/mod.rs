@@ -1,7 +1,9 @@
 //! Output files: streamed where they grow with the run, written into a staging directory that
-//! replaces the output only when complete ([`dir`]).
+//! replaces the output only when complete ([`dir`]), removed when a signal stops the command
+//! ([`interrupt`]).
 
 pub mod dir;
+pub mod interrupt;
 
 use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
@@ -36,6 +38,11 @@ impl CsvLog {
 impl RowSink for CsvLog {
     fn push(&mut self, row: &Row) -> Result<(), String> {
         self.0.push(row)
+    }
+
+    /// The run stops when a signal is caught ([`interrupt`]).
+    fn poll(&mut self) -> Result<(), String> {
+        interrupt::check()
     }
 }
 

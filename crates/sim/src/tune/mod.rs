@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use crate::arm::SimArm;
 use crate::campaign::summary::Distribution;
 use crate::metrics::Metrics;
+use crate::output::interrupt::{self, Watch};
 use crate::plan::FaultPlan;
 use crate::run::{ControllerName, Run, RunOptions, simulate};
 use crate::scenario::controllers::{ControllerSection, TrackingContext};
@@ -168,7 +169,8 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
         section
     }
 
-    /// Runs the controller of `section` under `plan`, keeping up to `figure_rows` rows.
+    /// Runs the controller of `section` under `plan`, keeping up to `figure_rows` rows; a caught
+    /// signal stops it ([`Watch`]).
     pub fn run(
         &self,
         section: &ControllerSection,
@@ -184,15 +186,15 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
         match section {
             ControllerSection::Dsac(s) => {
                 let c = s.build(&self.context, arm).map_err(built)?;
-                simulate(&c, p, self.name, options, None)
+                simulate(&c, p, self.name, options, Some(&mut Watch))
             }
             ControllerSection::Dmsac(s) => {
                 let c = s.build(&self.context, arm).map_err(built)?;
-                simulate(&c, p, self.name, options, None)
+                simulate(&c, p, self.name, options, Some(&mut Watch))
             }
             ControllerSection::Fuzzy(s) => {
                 let c = s.build(&self.context, arm).map_err(built)?;
-                simulate(&c, p, self.name, options, None)
+                simulate(&c, p, self.name, options, Some(&mut Watch))
             }
         }
     }
@@ -241,6 +243,10 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
             points
                 .par_iter()
                 .map(|x| {
+                    // After a caught signal, the rest score +∞ unrun: the search ends at once.
+                    if interrupt::caught().is_some() {
+                        return f64::INFINITY;
+                    }
                     let s = self.assess(&self.section_at(x)).score;
                     bar.inc(1);
                     s
@@ -250,7 +256,7 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
     }
 
     /// Searches with `seed` on `jobs` threads, counting evaluations on `bar`: every evaluation
-    /// in order (the first is the start).
+    /// in order (the first is the start). A caught signal ends it with an error.
     pub fn search(
         &self,
         seed: u64,
@@ -260,9 +266,11 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
         let pool = thread_pool(jobs)?;
         let swarm = self.swarm(seed);
         bar.set_length(swarm.evaluations() as u64);
-        search::minimise(&swarm, |points: &[Vec<f64>]| {
+        let evaluations = search::minimise(&swarm, |points: &[Vec<f64>]| {
             self.evaluate(points, &pool, bar)
-        })
+        });
+        interrupt::check()?;
+        evaluations
     }
 }
 

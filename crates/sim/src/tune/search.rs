@@ -24,6 +24,8 @@ use argmin_math::ArgminRandom;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rand_xoshiro::rand_core::SeedableRng;
 
+use crate::output::interrupt;
+
 /// What to search.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Swarm {
@@ -142,6 +144,7 @@ impl<F: FnMut(&[Vec<f64>]) -> Vec<f64>> CostFunction for Recorder<'_, F> {
     type Output = f64;
 
     fn cost(&self, point: &Vec<f64>) -> Result<f64, Error> {
+        stop_if_caught()?;
         Ok(self
             .cost_of(point, 1)
             .first()
@@ -155,15 +158,22 @@ impl<F: FnMut(&[Vec<f64>]) -> Vec<f64>> CostFunction for Recorder<'_, F> {
         f64: argmin::core::SendAlias,
         Self: SyncAlias,
     {
+        stop_if_caught()?;
         let mut scores = self.batch(points.iter().map(|p| p.borrow().clone()).collect());
         scores.resize(points.len(), f64::INFINITY);
         Ok(scores)
     }
 }
 
+/// Ends the optimiser's loop once a signal is caught ([`interrupt`]): its remaining
+/// iterations would only score points unrun.
+fn stop_if_caught() -> Result<(), Error> {
+    interrupt::check().map_err(Error::msg)
+}
+
 /// Minimises over `swarm`'s box: `score` gets each generation's points (the first generation
 /// starts with the origin) and returns one score per point, in order. Returns every evaluation
-/// in order.
+/// in order; a caught signal ends the search with an error.
 pub fn minimise<F: FnMut(&[Vec<f64>]) -> Vec<f64>>(
     swarm: &Swarm,
     score: F,
