@@ -502,3 +502,128 @@ fn a_ten_million_step_run_streams_its_rows() {
         info.bytes_max
     );
 }
+
+#[test]
+fn a_refusal_about_two_keys_names_the_line_of_each() {
+    // (tag, scenario, the error's own key, the keys it names too)
+    let faults_plant = "mass = [1.6, 1.4]                     # [kg]";
+    let cases = [
+        (
+            "com-over-plant-length",
+            variant(
+                FAULTS_TOML,
+                faults_plant,
+                "mass = [1.6, 1.4]\ncom = [5.0, 2.25]",
+            ),
+            ("faults.plant", "com = [5.0"),
+            vec![("[plant] length", "length = [4.5, 4.5]")],
+            "link 1's centre of mass at 5 m",
+        ),
+        (
+            "length-under-plant-com",
+            variant(
+                FAULTS_TOML,
+                faults_plant,
+                "mass = [1.6, 1.4]\nlength = [1.0, 4.5]",
+            ),
+            ("faults.plant", "length = [1.0"),
+            vec![("[plant] com", "com = [2.25, 2.25]")],
+            "is beyond its length of 1 m",
+        ),
+        (
+            "both-overridden",
+            variant(
+                FAULTS_TOML,
+                faults_plant,
+                "length = [1.0, 4.5]\ncom = [2.25, 2.0]",
+            ),
+            ("faults.plant", "com = [2.25, 2.0]"),
+            vec![("[faults.plant] length", "length = [1.0")],
+            "beyond its length",
+        ),
+        (
+            "plant-com-length",
+            variant(PAPER_TOML, "length = [4.5, 4.5]", "length = [1.0, 4.5]"),
+            ("plant", "com = [2.25"),
+            vec![("[plant] length", "length = [1.0")],
+            "beyond its length of 1 m",
+        ),
+        (
+            "faults-plant-reach",
+            variant(
+                FAULTS_TOML,
+                faults_plant,
+                "length = [2.5, 2.5]\ncom = [1.0, 1.0]",
+            ),
+            ("faults.plant", "length = [2.5"),
+            vec![("[trajectory] side", "side = ")],
+            "cannot follow the path",
+        ),
+        (
+            "delay-vs-run",
+            variant(FAULTS_TOML, "delay_steps = 1 ", "delay_steps = 99999999 "),
+            ("faults", "delay_steps = 9"),
+            vec![("[sim] duration", "duration = "), ("[sim] dt", "dt = ")],
+            "longer than the run (60001 steps",
+        ),
+        (
+            "omega-n-dt",
+            variant(
+                &variant(PAPER_TOML, "dt = 0.001", "dt = 0.1"),
+                "omega_n = 10.0",
+                "omega_n = 2000.0",
+            ),
+            ("reference_model", "omega_n = 2000"),
+            vec![("[sim] dt", "dt = ")],
+            "omega_n × [sim] dt",
+        ),
+        (
+            "every-vs-run",
+            format!("{PAPER_TOML}\n[output]\nevery = 70000\n"),
+            ("output", "every = 70000"),
+            vec![("[sim] duration", "duration = "), ("[sim] dt", "dt = ")],
+            "from 1 to the run's 60001 steps",
+        ),
+        (
+            "com-scale",
+            variant(
+                FAULTS_TOML,
+                "# com_scale = [0.9, 1.1]",
+                "com_scale = [0.9, 3.0]",
+            ),
+            ("campaign", "com_scale = [0.9, 3.0]"),
+            vec![
+                ("[plant] com", "com = [2.25, 2.25]"),
+                ("[plant] length", "length = [4.5, 4.5]"),
+            ],
+            "beyond its length",
+        ),
+    ];
+    for (tag, toml, (section, own), others, what) in cases {
+        let e = rejected(tag, &toml, &[]);
+        let own_line = line_of(&toml, own);
+        let own_key = own.split(" = ").next().unwrap().trim();
+        assert!(
+            e.contains(&format!("line {own_line}: [{section}] {own_key}: ")),
+            "{tag}: not on its own line {own_line}: {e}"
+        );
+        assert!(e.contains(what), "{tag}: {e}");
+        for (key, text) in others {
+            // The second key's line: the first line of its section that sets it.
+            let section_of = key.split(']').next().unwrap().trim_start_matches('[');
+            let start = line_of(&toml, &format!("[{section_of}]"));
+            let line = toml
+                .lines()
+                .enumerate()
+                .skip(start)
+                .find(|(_, l)| l.starts_with(text))
+                .unwrap()
+                .0
+                + 1;
+            assert!(
+                e.contains(&format!("`{key}`, line {line}")),
+                "{tag}: does not name {key} at line {line}: {e}"
+            );
+        }
+    }
+}

@@ -4,7 +4,7 @@
 use sac_plant::{ArmParams, TwoLinkArm};
 use serde::Deserialize;
 
-use super::{Bounds, ScenarioError, Source};
+use super::{Bounds, ScenarioError, Source, key_line};
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG, MAX_NOISE_STD, MAX_SCALE,
 };
@@ -126,12 +126,19 @@ impl CampaignSection {
             }
             for (i, (c, l)) in drawn.com.into_iter().zip(drawn.length).enumerate() {
                 if c > l {
+                    // The simulated arm's value: `[faults.plant]`'s where it is written there.
+                    let written = |key: &str| {
+                        let over = crate::source::locate(&src.text, "faults.plant", key).is_some();
+                        key_line(src, if over { "faults.plant" } else { "plant" }, key)
+                    };
                     return Err(src.error(
                         sec,
                         "com_scale",
                         format!(
-                            "the {end} end of the range puts link {}'s centre of mass at {c:.3} m, beyond its length of {l:.3} m",
-                            i + 1
+                            "the {end} end of the range puts link {}'s centre of mass ({}) at {c:.3} m, beyond its length of {l:.3} m ({})",
+                            i + 1,
+                            written("com"),
+                            written("length")
                         ),
                     ));
                 }

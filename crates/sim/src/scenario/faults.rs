@@ -3,9 +3,9 @@
 use sac_plant::{ArmParams, ChainTask, TwoLinkArm};
 use serde::Deserialize;
 
-use super::plant::build_arm;
+use super::plant::build_arm_from;
 use super::trajectory::out_of_reach;
-use super::{Bounds, ScenarioError, Source};
+use super::{Bounds, ScenarioError, Source, key_line};
 use crate::arm::SimArm;
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_FREQUENCY_HZ, MAX_GAIN_LIMIT, MAX_MASS_KG, MAX_NOISE_STD, MAX_TORQUE_NM,
@@ -68,6 +68,17 @@ pub struct FaultsPlantSection {
 }
 
 impl FaultsPlantSection {
+    /// `true` when the paper arm's `key` (`mass`, `length`, `com`, `inertia`) is overridden.
+    pub fn written(&self, key: &str) -> bool {
+        match key {
+            "mass" => self.mass.is_some(),
+            "length" => self.length.is_some(),
+            "com" => self.com.is_some(),
+            "inertia" => self.inertia.is_some(),
+            _ => false,
+        }
+    }
+
     /// `nominal` with these overrides.
     pub fn apply(&self, nominal: &ArmParams<f64>) -> ArmParams<f64> {
         ArmParams {
@@ -155,7 +166,11 @@ impl FaultsSection {
                 return Err(src.error(
                     sec,
                     "delay_steps",
-                    format!("{d} samples is longer than the run ({steps} steps)"),
+                    format!(
+                        "{d} samples is longer than the run ({steps} steps: {} over {})",
+                        key_line(src, "sim", "duration"),
+                        key_line(src, "sim", "dt")
+                    ),
                 ));
             }
             plan.delay_steps = d;
@@ -232,12 +247,23 @@ impl Faultable<2, 2> for TwoLinkArm<f64> {
                 "is for a URDF robot; the two-link arm takes `mass`, `length`, `com`, `inertia`",
             ));
         }
-        let plant = build_arm(src, "faults.plant", overrides.apply(self.params()))?;
-        if let Some((_, problem)) = out_of_reach(path, &plant) {
+        // A key not overridden has `[plant]`'s value: an error about two keys names both.
+        let origin = |key: &str| {
+            if overrides.written(key) {
+                "faults.plant"
+            } else {
+                "plant"
+            }
+        };
+        let plant = build_arm_from(src, &origin, overrides.apply(self.params()))?;
+        if let Some((key, problem)) = out_of_reach(path, &plant) {
             return Err(src.error(
                 "faults.plant",
                 "length",
-                format!("the simulated arm cannot follow the path: {problem}"),
+                format!(
+                    "the simulated arm cannot follow the path ({}): {problem}",
+                    key_line(src, "trajectory", key)
+                ),
             ));
         }
         Ok(plant)

@@ -644,6 +644,16 @@ pub fn param_error(src: &Source, section: &str, e: ParamError) -> ScenarioError 
     src.error(section, e.field(), e)
 }
 
+/// `[section] key` with its line, for a message about two keys that names the second one
+/// (the error's own line is the first's): `` `[plant] length`, line 16 ``, or the key alone
+/// where it is not written in the file.
+pub fn key_line(src: &Source, section: &str, key: &str) -> String {
+    match crate::source::locate(&src.text, section, key) {
+        Some(line) => format!("`[{section}] {key}`, line {line}"),
+        None => format!("`[{section}] {key}`"),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

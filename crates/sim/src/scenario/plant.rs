@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use sac_plant::{ArmParams, Elbow, TwoLinkArm};
 use serde::Deserialize;
 
-use super::{Bounds, ScenarioError, Source, param_error};
+use super::{Bounds, ScenarioError, Source, key_line, param_error};
 use crate::limits::{MAX_GRAVITY, MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG};
 use crate::log::{MAX_AXES, MAX_JOINTS};
 use crate::robot::urdf::{UrdfError, UrdfOptions, UrdfRobot};
@@ -87,26 +87,42 @@ pub struct UrdfPlant {
     pub q0: Vec<f64>,
 }
 
-/// Checks arm parameters against the harness's bounds, naming `section`'s keys (`[plant]`, or
-/// `[faults.plant]` for the simulated arm's overrides).
+/// Checks arm parameters against the harness's bounds, naming `section`'s keys (`[plant]`).
 pub fn check_arm(src: &Source, section: &str, p: &ArmParams<f64>) -> Result<(), ScenarioError> {
-    Bounds::positive(MAX_MASS_KG, "kg").check(src, section, "mass", &p.mass)?;
-    Bounds::positive(MAX_LENGTH_M, "m").check(src, section, "length", &p.length)?;
-    Bounds::non_negative(MAX_LENGTH_M, "m").check(src, section, "com", &p.com)?;
+    check_arm_from(src, &|_| section, p)
+}
+
+/// [`check_arm`] for parameters written in more than one section: `origin(key)` is the section
+/// whose value of `key` (`mass`, `length`, `com`, `inertia`) `p` holds — `[faults.plant]` where
+/// it overrides `[plant]`. An error about two keys is on the line of the one the simulated arm
+/// changes and names the other's line.
+pub fn check_arm_from<'s>(
+    src: &Source,
+    origin: &dyn Fn(&str) -> &'s str,
+    p: &ArmParams<f64>,
+) -> Result<(), ScenarioError> {
+    Bounds::positive(MAX_MASS_KG, "kg").check(src, origin("mass"), "mass", &p.mass)?;
+    Bounds::positive(MAX_LENGTH_M, "m").check(src, origin("length"), "length", &p.length)?;
+    Bounds::non_negative(MAX_LENGTH_M, "m").check(src, origin("com"), "com", &p.com)?;
     for (i, (c, l)) in p.com.iter().zip(p.length).enumerate() {
         if *c > l {
-            return Err(src.error(
-                section,
-                "com",
-                format!(
-                    "link {}'s centre of mass at {c} m is beyond its length of {l} m",
-                    i + 1
-                ),
-            ));
+            let (com, length) = (origin("com"), origin("length"));
+            let message = format!(
+                "link {}'s centre of mass at {c} m ({}) is beyond its length of {l} m ({})",
+                i + 1,
+                key_line(src, com, "com"),
+                key_line(src, length, "length"),
+            );
+            // A `[faults.plant]` length over `[plant]`'s com is the override's fault.
+            return Err(if com == length || com == "faults.plant" {
+                src.error(com, "com", message)
+            } else {
+                src.error(length, "length", message)
+            });
         }
     }
     if let Some(i) = p.inertia {
-        Bounds::non_negative(MAX_INERTIA, "kg m²").check(src, section, "inertia", &i)?;
+        Bounds::non_negative(MAX_INERTIA, "kg m²").check(src, origin("inertia"), "inertia", &i)?;
     }
     Ok(())
 }
@@ -117,8 +133,17 @@ pub fn build_arm(
     section: &str,
     p: ArmParams<f64>,
 ) -> Result<TwoLinkArm<f64>, ScenarioError> {
-    check_arm(src, section, &p)?;
-    TwoLinkArm::new(p).map_err(|e| param_error(src, section, e))
+    build_arm_from(src, &|_| section, p)
+}
+
+/// [`build_arm`] for parameters written in more than one section ([`check_arm_from`]).
+pub fn build_arm_from<'s>(
+    src: &Source,
+    origin: &dyn Fn(&str) -> &'s str,
+    p: ArmParams<f64>,
+) -> Result<TwoLinkArm<f64>, ScenarioError> {
+    check_arm_from(src, origin, &p)?;
+    TwoLinkArm::new(p).map_err(|e| param_error(src, origin(e.field()), e))
 }
 
 impl PlantSection {

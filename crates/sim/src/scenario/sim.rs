@@ -2,7 +2,7 @@
 
 use serde::Deserialize;
 
-use super::{Bounds, ScenarioError, Source};
+use super::{Bounds, ScenarioError, Source, key_line};
 use crate::limits::{DT, MAX_DURATION_S, MAX_STEPS};
 
 /// `[sim]`
@@ -50,7 +50,8 @@ impl SimSection {
                 "sim",
                 "duration",
                 format!(
-                    "duration / dt = {steps:.3e} steps is more than the harness's limit of {MAX_STEPS:e}"
+                    "duration / dt = {steps:.3e} steps is more than the harness's limit of {MAX_STEPS:e} ({})",
+                    key_line(src, "sim", "dt")
                 ),
             ));
         }
@@ -60,7 +61,11 @@ impl SimSection {
             return Err(src.error(
                 "output",
                 "every",
-                format!("must be a whole number from 1 to the run's {steps} steps (got {every})"),
+                format!(
+                    "must be a whole number from 1 to the run's {steps} steps (got {every}; the steps are {} over {})",
+                    key_line(src, "sim", "duration"),
+                    key_line(src, "sim", "dt")
+                ),
             ));
         }
         Ok(Timing {
