@@ -10,8 +10,8 @@ use plotters::prelude::*;
 use sac_adapt::FuzzyLaw;
 
 use super::{
-    Chart, DrawResult, FAMILY, Line, Trace, bounds, color, draw_chart, err, errors_figure,
-    membership_figure, path_figure,
+    Chart, DrawResult, FAMILY, Line, SolidStrokes, Trace, bounds, color, draw_chart, err,
+    errors_figure, membership_figure, path_figure,
 };
 use crate::campaign::CampaignMeta;
 use crate::campaign::summary::SortedMetric;
@@ -32,11 +32,32 @@ pub fn register_font() {
     });
 }
 
+/// Size of a `<controller>-path` figure \[px\].
+pub const PATH_FIGURE_SIZE: (u32, u32) = (1600, 800);
+
+/// Size of a `<controller>-errors` and of the `comparison` figure \[px\].
+pub const ERRORS_FIGURE_SIZE: (u32, u32) = (1400, 900);
+
+/// The backend of the PNG figures: plotters' bitmap, its wide lines drawn solid.
+pub type PngBackend<'a> = SolidStrokes<BitMapBackend<'a>>;
+
+impl<'a> PngBackend<'a> {
+    /// A PNG file of `size` pixels at `path`, written when the drawing is presented.
+    pub fn new(path: &'a Path, size: (u32, u32)) -> Self {
+        SolidStrokes(BitMapBackend::new(path, size))
+    }
+
+    /// The same drawing into `buf`, `size` pixels of 3 bytes (RGB), row by row.
+    pub fn with_buffer(buf: &'a mut [u8], size: (u32, u32)) -> Self {
+        SolidStrokes(BitMapBackend::with_buffer(buf, size))
+    }
+}
+
 /// Draws `$figure` twice, to `<dir>/<name>.png` and `<dir>/<name>.svg`.
 macro_rules! render {
     ($dir:expr, $name:expr, $size:expr, $figure:ident ( $($arg:expr),* )) => {{
         let png = $dir.join(format!("{}.png", $name));
-        let root = BitMapBackend::new(&png, $size).into_drawing_area();
+        let root = PngBackend::new(&png, $size).into_drawing_area();
         $figure(&root, $($arg),*)?;
         root.present().map_err(err)?;
         let svg = $dir.join(format!("{}.svg", $name));
@@ -54,13 +75,13 @@ pub fn write_figures(dir: &Path, runs: &[Run], path: &TaskPath) -> DrawResult {
         render!(
             dir,
             format!("{c}-path"),
-            (1600, 800),
+            PATH_FIGURE_SIZE,
             path_figure(run, path)
         );
         render!(
             dir,
             format!("{c}-errors"),
-            (1400, 900),
+            ERRORS_FIGURE_SIZE,
             errors_figure(&[Trace::of(run)], run.controller.label(), path)
         );
     }
@@ -68,7 +89,7 @@ pub fn write_figures(dir: &Path, runs: &[Run], path: &TaskPath) -> DrawResult {
     render!(
         dir,
         "comparison",
-        (1400, 900),
+        ERRORS_FIGURE_SIZE,
         errors_figure(&all, "All controllers", path)
     );
     Ok(())

@@ -4,7 +4,9 @@
 
 #[cfg(feature = "host")]
 pub mod files;
+pub mod stroke;
 
+use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -16,9 +18,10 @@ use crate::run::{ControllerName, Run};
 
 #[cfg(feature = "host")]
 pub use self::files::{
-    register_font, write_campaign_figure, write_figures, write_membership_figure,
-    write_tune_figures,
+    ERRORS_FIGURE_SIZE, PATH_FIGURE_SIZE, PngBackend, register_font, write_campaign_figure,
+    write_figures, write_membership_figure, write_tune_figures,
 };
+pub use self::stroke::SolidStrokes;
 
 /// The font family of every text: the bundled DejaVu Sans in files, the browser's sans-serif
 /// on a canvas.
@@ -98,6 +101,82 @@ fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     }
 }
 
+/// The pieces of the polyline `points` inside the rectangle `x` × `y` (edges included): the line
+/// is split where it leaves the rectangle, each crossing interpolated onto the edge, so that two
+/// stretches inside are never joined by a chord the line did not travel. A point that is not
+/// finite splits the line too. Points inside are kept as they are; pieces of one point are dropped.
+pub fn clip(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let mut pieces = Vec::new();
+    let mut piece: Vec<(f64, f64)> = Vec::new();
+    let mut close = |piece: &mut Vec<(f64, f64)>| {
+        if piece.len() > 1 {
+            pieces.push(std::mem::take(piece));
+        }
+        piece.clear();
+    };
+    for pair in points.windows(2) {
+        let &[a, b] = pair else { continue };
+        let span = if finite(&a) && finite(&b) {
+            within_segment(a, b, x, y)
+        } else {
+            None
+        };
+        let Some((t0, t1)) = span else {
+            close(&mut piece);
+            continue;
+        };
+        let at = |t: f64| match t {
+            0.0 => a,
+            1.0 => b,
+            _ => (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)),
+        };
+        if piece.last() != Some(&at(t0)) {
+            // A piece starts (where the segment enters, or at its first point).
+            close(&mut piece);
+            piece.push(at(t0));
+        }
+        if at(t1) != at(t0) {
+            piece.push(at(t1));
+        }
+        if t1 < 1.0 {
+            close(&mut piece);
+        }
+    }
+    close(&mut piece);
+    pieces
+}
+
+/// The stretch t0..t1 (0 ≤ t0 ≤ t1 ≤ 1) of the segment a + t (b − a) inside `x` × `y`, if any
+/// (Liang–Barsky).
+fn within_segment(
+    a: (f64, f64),
+    b: (f64, f64),
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Option<(f64, f64)> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    // Each edge as p t ≤ q: the segment is inside that edge's half-plane for those t.
+    for (p, q) in [
+        (-dx, a.0 - x.0),
+        (dx, x.1 - a.0),
+        (-dy, a.1 - y.0),
+        (dy, y.1 - a.1),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else if p < 0.0 {
+            t0 = t0.max(q / p);
+        } else {
+            t1 = t1.min(q / p);
+        }
+    }
+    (t0 <= t1).then_some((t0, t1))
+}
+
 /// The axes of a chart in `area`: its title, axis names, ranges and light grid.
 fn framed<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
@@ -130,6 +209,13 @@ where
     Ok(chart)
 }
 
+/// The legend entry of `line` on its series.
+fn legend<DB: DrawingBackend>(anno: &mut SeriesAnno<'_, DB>, line: &Line) {
+    let color = line.color;
+    anno.label(line.label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3)));
+}
+
 fn draw_chart<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, c: &Chart) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -143,25 +229,28 @@ where
     }
     for l in &c.lines {
         let style = l.color.stroke_width(2);
-        let anno = if l.dashed {
-            chart
-                .draw_series(DashedLineSeries::new(
-                    l.points.iter().copied(),
-                    10,
-                    7,
-                    style,
-                ))
-                .map_err(err)?
-        } else {
-            chart
-                .draw_series(LineSeries::new(l.points.iter().copied(), style))
-                .map_err(err)?
-        };
-        if !l.label.is_empty() {
-            let color = l.color;
-            anno.label(l.label).legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
-            });
+        // Only what lies in the chart's ranges, piece by piece (plotters would pull a point
+        // outside onto the frame, and one line would join the pieces across the gap).
+        let pieces = clip(&l.points, c.x, c.y);
+        // The legend entry goes with the first piece (or with nothing drawn, if none).
+        let mut label = !l.label.is_empty();
+        for piece in pieces {
+            let anno = if l.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(piece, 10, 7, style))
+                    .map_err(err)?
+            } else {
+                chart
+                    .draw_series(LineSeries::new(piece, style))
+                    .map_err(err)?
+            };
+            if std::mem::take(&mut label) {
+                legend(anno, l);
+            }
+        }
+        if label {
+            let none = std::iter::empty::<PathElement<(f64, f64)>>();
+            legend(chart.draw_series(none).map_err(err)?, l);
         }
     }
     if !c.marks.is_empty() {
@@ -261,22 +350,46 @@ where
     let size = (x1 - x0).max(y1 - y0);
     let (lo, hi) = ((size / 250.0).min(0.05), (size / 6.0).min(2.0));
     let half = (2.0 * o[0].max(o[1]).max(o[2])).clamp(lo, hi);
-    let near: Vec<(f64, f64)> = run
-        .rows
-        .iter()
-        .map(in_plane)
-        .filter(|p| (p.0 - c.x).abs() < 1.5 * half && (p.1 - c.y).abs() < 1.5 * half)
-        .collect();
+    // Every row: the chart keeps what lies in the window, a piece for each visit.
+    let actual: Vec<(f64, f64)> = run.rows.iter().map(in_plane).collect();
     let digits = if size >= 10.0 { 1 } else { 3 };
     let title = format!("{what} ({:.digits$}, {:.digits$}) magnified", c.x, c.y);
-    draw_chart(
+    magnified(
         &right,
+        &title,
+        (&a_desc, &b_desc),
+        ((c.x, c.y), half),
+        desired,
+        Line {
+            label: name,
+            color: color(run.controller),
+            dashed: false,
+            points: actual,
+        },
+    )
+}
+
+/// The zoom panel of a path figure: the window of half-width `half` around `centre`, the
+/// desired path dashed, the `actual` path (both clipped to the window), and a cross at `centre`.
+fn magnified<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    (x_desc, y_desc): (&str, &str),
+    (centre, half): ((f64, f64), f64),
+    desired: Vec<(f64, f64)>,
+    actual: Line,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    draw_chart(
+        area,
         &Chart {
-            title: &title,
-            x_desc: &a_desc,
-            y_desc: &b_desc,
-            x: (c.x - half, c.x + half),
-            y: (c.y - half, c.y + half),
+            title,
+            x_desc,
+            y_desc,
+            x: (centre.0 - half, centre.0 + half),
+            y: (centre.1 - half, centre.1 + half),
             lines: vec![
                 Line {
                     label: "desired",
@@ -284,14 +397,9 @@ where
                     dashed: true,
                     points: desired,
                 },
-                Line {
-                    label: name,
-                    color: color(run.controller),
-                    dashed: false,
-                    points: near,
-                },
+                actual,
             ],
-            marks: vec![(c.x, c.y)],
+            marks: vec![centre],
             dots: vec![],
             legend: SeriesLabelPosition::LowerRight,
         },
@@ -584,26 +692,22 @@ where
         frame.view.0,
         frame.view.1,
     )?;
-    chart
-        .draw_series(DashedLineSeries::new(
-            path.outline(),
-            10,
-            7,
-            BLACK.stroke_width(2),
-        ))
-        .map_err(err)?;
-    chart
-        .draw_series(LineSeries::new(
-            frame.trail.iter().copied(),
-            frame.color.stroke_width(2),
-        ))
-        .map_err(err)?;
-    chart
-        .draw_series(LineSeries::new(
-            frame.skeleton.iter().copied(),
-            links.stroke_width(7),
-        ))
-        .map_err(err)?;
+    let (x, y) = frame.view;
+    for piece in clip(&path.outline(), x, y) {
+        chart
+            .draw_series(DashedLineSeries::new(piece, 10, 7, BLACK.stroke_width(2)))
+            .map_err(err)?;
+    }
+    for piece in clip(&frame.trail, x, y) {
+        chart
+            .draw_series(LineSeries::new(piece, frame.color.stroke_width(2)))
+            .map_err(err)?;
+    }
+    for piece in clip(frame.skeleton, x, y) {
+        chart
+            .draw_series(LineSeries::new(piece, links.stroke_width(7)))
+            .map_err(err)?;
+    }
     chart
         .draw_series(
             frame
@@ -721,8 +825,15 @@ where
 }
 
 #[cfg(test)]
+#[allow(clippy::indexing_slicing, clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use plotters_backend::{
+        BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
+    };
+    use std::cell::RefCell;
+    use std::convert::Infallible;
+    use std::rc::Rc;
 
     #[test]
     fn ticks_never_print_negative_zero() {
@@ -730,5 +841,157 @@ mod tests {
         assert_eq!(tick(&-1e-12), "0.0");
         assert_eq!(tick(&-0.5), "-0.5");
         assert_eq!(tick(&2.0), "2.0");
+    }
+
+    #[test]
+    fn clipping_splits_a_line_at_the_window_edges() {
+        let w = ((0.0, 1.0), (0.0, 1.0));
+        // Inside, out through the right edge, back in through it, out through the top.
+        let line = [(0.5, 0.5), (1.5, 0.5), (1.5, 0.25), (0.5, 0.25), (0.5, 2.5)];
+        assert_eq!(
+            clip(&line, w.0, w.1),
+            [
+                vec![(0.5, 0.5), (1.0, 0.5)],
+                vec![(1.0, 0.25), (0.5, 0.25), (0.5, 1.0)]
+            ]
+        );
+        // A line wholly inside is kept as it is; one crossing the window is cut to it.
+        let inside = [(0.1, 0.1), (0.9, 0.2), (0.3, 0.3)];
+        assert_eq!(clip(&inside, w.0, w.1), [inside.to_vec()]);
+        assert_eq!(
+            clip(&[(-1.0, 0.5), (2.0, 0.5)], w.0, w.1),
+            [vec![(0.0, 0.5), (1.0, 0.5)]]
+        );
+        // Outside, a corner touched, a point that is not finite: nothing drawn, or a split.
+        assert!(clip(&[(2.0, 2.0), (3.0, 0.5)], w.0, w.1).is_empty());
+        assert!(clip(&[(1.0, 2.0), (2.0, 1.0)], w.0, w.1).is_empty());
+        let nan = [
+            (0.1, 0.1),
+            (0.2, 0.2),
+            (f64::NAN, 0.5),
+            (0.3, 0.3),
+            (0.4, 0.4),
+        ];
+        assert_eq!(clip(&nan, w.0, w.1).len(), 2);
+    }
+
+    /// A backend that keeps the paths drawn (their colour, width and pixels), and nothing else.
+    #[derive(Default)]
+    struct Recorder {
+        paths: Rc<RefCell<Vec<Drawn>>>,
+    }
+
+    /// A path's colour, width and pixels.
+    type Drawn = ((u8, u8, u8), u32, Vec<BackendCoord>);
+
+    impl DrawingBackend for Recorder {
+        type ErrorType = Infallible;
+
+        fn get_size(&self) -> (u32, u32) {
+            (800, 800)
+        }
+
+        fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Infallible>> {
+            Ok(())
+        }
+
+        fn present(&mut self) -> Result<(), DrawingErrorKind<Infallible>> {
+            Ok(())
+        }
+
+        fn draw_pixel(
+            &mut self,
+            _: BackendCoord,
+            _: BackendColor,
+        ) -> Result<(), DrawingErrorKind<Infallible>> {
+            Ok(())
+        }
+
+        fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+            &mut self,
+            path: I,
+            style: &S,
+        ) -> Result<(), DrawingErrorKind<Infallible>> {
+            let c = style.color().rgb;
+            let points = path.into_iter().collect();
+            self.paths
+                .borrow_mut()
+                .push((c, style.stroke_width(), points));
+            Ok(())
+        }
+
+        fn draw_text<T: BackendTextStyle>(
+            &mut self,
+            _: &str,
+            _: &T,
+            _: BackendCoord,
+        ) -> Result<(), DrawingErrorKind<Infallible>> {
+            Ok(())
+        }
+
+        fn estimate_text_size<T: BackendTextStyle>(
+            &self,
+            text: &str,
+            _: &T,
+        ) -> Result<(u32, u32), DrawingErrorKind<Infallible>> {
+            Ok((8 * text.len() as u32, 16))
+        }
+    }
+
+    #[cfg(feature = "host")]
+    #[test]
+    fn a_path_that_leaves_and_re_enters_the_zoom_window_draws_two_pieces() {
+        // In the window of half-width 1 around the origin: right along v = 0.5, out through the
+        // right edge, down outside it to v = −0.5, back in and left (in steps of 0.004).
+        let steps = |from: (f64, f64), to: (f64, f64)| {
+            (0..500).map(move |k| {
+                let s = f64::from(k) / 500.0;
+                (from.0 + s * (to.0 - from.0), from.1 + s * (to.1 - from.1))
+            })
+        };
+        let actual: Vec<(f64, f64)> = steps((-0.5, 0.5), (1.6, 0.5))
+            .chain(steps((1.6, 0.5), (1.6, -0.5)))
+            .chain(steps((1.6, -0.5), (-0.5, -0.5)))
+            .collect();
+        let color = RGBColor(31, 119, 180);
+        register_font();
+        let recorder = Recorder::default();
+        let paths = Rc::clone(&recorder.paths);
+        {
+            let area = recorder.into_drawing_area();
+            let line = Line {
+                label: "test",
+                color,
+                dashed: false,
+                points: actual,
+            };
+            let square = vec![
+                (-0.5, 0.5),
+                (0.5, 0.5),
+                (0.5, -0.5),
+                (-0.5, -0.5),
+                (-0.5, 0.5),
+            ];
+            magnified(&area, "zoom", ("u", "v"), ((0.0, 0.0), 1.0), square, line).unwrap();
+        }
+        let paths = paths.borrow();
+        let pieces: Vec<&Vec<BackendCoord>> = paths
+            .iter()
+            .filter(|(c, w, _)| *c == (color.0, color.1, color.2) && *w == 2)
+            .map(|(_, _, p)| p)
+            .collect();
+        assert_eq!(pieces.len(), 2, "{pieces:?}");
+        // Each piece moves a few pixels at a time (one step is under 2 px): no chord.
+        for piece in &pieces {
+            for s in piece.windows(2) {
+                let d = f64::from((s[1].0 - s[0].0).pow(2) + (s[1].1 - s[0].1).pow(2)).sqrt();
+                assert!(d < 3.0, "a segment of {d:.0} px: {:?} to {:?}", s[0], s[1]);
+            }
+        }
+        // The first leaves and the second enters on the window's right edge, a distance apart.
+        let (out, back) = (*pieces[0].last().unwrap(), pieces[1][0]);
+        let right = pieces.iter().flat_map(|p| p.iter()).map(|p| p.0).max();
+        assert_eq!((Some(out.0), Some(back.0)), (right, right));
+        assert!(back.1 - out.1 > 100, "{out:?} {back:?}");
     }
 }
