@@ -271,13 +271,14 @@ fn bad_robot_keys_are_refused_with_key_and_line() {
             "{to}: {m}"
         );
     }
-    // A path the robot cannot reach: the start cannot be solved for from q0, named at q0.
+    // A path the robot cannot reach: the start is out of reach from every seed, the path's
+    // fault, named at its centre.
     let toml = planar3_variant("center = [4.0, 1.0]", "center = [40.0, 1.0]");
     let m = rejected("reach", &toml, &[]);
     assert!(
-        m.contains("[plant] q0")
-            && m.contains("the tip cannot reach the path's start")
-            && m.contains(&format!("line {}", line_of(&toml, "q0 ="))),
+        m.contains("[trajectory] center")
+            && m.contains("the path's start (43.0000, -2.0000) m (t = 0 s) is out of reach")
+            && m.contains(&format!("line {}", line_of(&toml, "center ="))),
         "{m}"
     );
     // A task axis that is no axis is a parse error at its line.
@@ -291,7 +292,9 @@ fn bad_robot_keys_are_refused_with_key_and_line() {
     let toml = format!("{}\n[campaign]\nbound_m = 1.0\n", planar3_variant("", ""));
     let m = rejected("campaign", &toml, &[]);
     assert!(
-        m.contains("[campaign] is not available for a URDF robot"),
+        m.contains("[campaign]")
+            && m.contains("Monte Carlo campaigns are not supported for URDF robots yet")
+            && m.contains(&format!("line {}", line_of(&toml, "[campaign]"))),
         "{m}"
     );
     // [faults] has one number per joint (2N for the noise) and scales a URDF robot's links.

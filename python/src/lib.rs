@@ -540,7 +540,7 @@ impl Scenario {
             return Ok(None);
         }
         let urdf = plant
-            .validate_urdf(&s.source, Path::new(&s.source.file))
+            .validate_urdf(&s.source, &s.location())
             .map_err(|e| scenario_error(py, &e))?;
         let d = PyDict::new(py);
         d.set_item("file", urdf.file.display().to_string())?;

@@ -7,7 +7,7 @@ use std::process::Command;
 use super::run as run_cmd;
 
 /// The targets in `fuzz/fuzz_targets/`.
-const TARGETS: [&str; 2] = ["scenario_parse", "controller_step"];
+const TARGETS: [&str; 3] = ["scenario_parse", "controller_step", "urdf_parse"];
 
 /// `cargo +nightly ...` through the rustup proxy, without the variables of the cargo that runs
 /// xtask (they would pin the stable toolchain).

@@ -237,14 +237,6 @@ fn read(path: Option<&Path>) -> Result<LoadedScenario, String> {
     .map_err(|e| e.to_string())
 }
 
-/// Reads and validates a scenario of the paper's arm (the built-in paper one when `path` is
-/// `None`).
-fn load(path: Option<&Path>) -> Result<(LoadedScenario, Prepared), String> {
-    let scenario = read(path)?;
-    let prepared = scenario.prepare().map_err(|e| e.to_string())?;
-    Ok((scenario, prepared))
-}
-
 /// The scenario's `[campaign]`, or an error saying that `what` needs one.
 fn campaign_spec<'a>(
     scenario: &LoadedScenario,
@@ -259,9 +251,29 @@ fn campaign_spec<'a>(
     })
 }
 
-/// The files a command reads, which its output must not contain.
-fn inputs(path: Option<&Path>) -> Vec<&Path> {
-    path.into_iter().collect()
+/// Prints a prepared scenario's warnings, one line each, before its results.
+fn warn(scenario: &LoadedScenario, warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: scenario {}: {w}", scenario.file());
+    }
+}
+
+/// [`warn`] for a prepared scenario of any arm.
+struct Warn<'a>(&'a LoadedScenario);
+
+impl Visit for Warn<'_> {
+    type Output = ();
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(self, p: &Prepared<A, N, P>) {
+        warn(self.0, &p.warnings);
+    }
+}
+
+/// Claims `out` for a command that reads `scenario`: the output may hold none of the files a
+/// run of it reads (the scenario, its robot file).
+fn claim_for(out: &Path, scenario: &LoadedScenario) -> Result<OutputDir, String> {
+    let inputs = scenario.inputs();
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    OutputDir::claim(out, &inputs)
 }
 
 fn run(args: RunArgs) -> Result<i32, String> {
@@ -326,6 +338,7 @@ fn run_prepared<A: SimArm<N, P>, const N: usize, const P: usize>(
     stem: &str,
 ) -> Result<i32, String> {
     let names = select(scenario, prepared, &args.controllers)?;
+    warn(scenario, &prepared.warnings);
     scenario
         .check_output_size(prepared, names.len())
         .map_err(|e| e.to_string())?;
@@ -334,7 +347,7 @@ fn run_prepared<A: SimArm<N, P>, const N: usize, const P: usize>(
         .out
         .clone()
         .unwrap_or_else(|| default_root().join(stem));
-    let out = OutputDir::claim(&out, &inputs(args.scenario.as_deref()))?;
+    let out = claim_for(&out, scenario)?;
     let staging = out.stage()?;
     let dir = staging.path();
     let io = |e: std::io::Error| format!("cannot write into {}: {e}", out.path().display());
@@ -397,7 +410,18 @@ fn run_prepared<A: SimArm<N, P>, const N: usize, const P: usize>(
 }
 
 fn campaign(args: CampaignArgs) -> Result<i32, String> {
-    let (scenario, prepared) = load(Some(&args.scenario))?;
+    let scenario = read(Some(&args.scenario))?;
+    if scenario.scenario.plant.is_urdf() {
+        return Err(scenario
+            .source
+            .error(
+                "plant",
+                "urdf",
+                "Monte Carlo campaigns are not supported for URDF robots yet: `sac-sim campaign` draws the paper's two-link arm (its `[plant] mass`, `com` and `inertia`)",
+            )
+            .to_string());
+    }
+    let prepared = scenario.prepare().map_err(|e| e.to_string())?;
     let names = select(&scenario, &prepared, &args.controllers)?;
     let spec = campaign_spec(&scenario, &prepared, "a campaign")?;
     let jobs = match args.jobs {
@@ -425,7 +449,7 @@ fn campaign(args: CampaignArgs) -> Result<i32, String> {
         })
     });
     // Refuse an output that must not be replaced before hours of simulation, not after.
-    let out = OutputDir::claim(&out, &[args.scenario.as_path()])?;
+    let out = claim_for(&out, &scenario)?;
     let staging = out.stage()?;
     let started = std::time::Instant::now();
     if sharded {
@@ -478,6 +502,7 @@ fn jobs_or_cores(jobs: Option<u64>) -> usize {
 fn tune(args: TuneArgs) -> Result<i32, String> {
     let scenario = read(Some(&args.scenario))?;
     let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
+    prepared.visit(Warn(&scenario));
     // The one controller asked for, or the scenario's only one.
     let requested: Vec<String> = args.controller.iter().cloned().collect();
     let names = prepared.visit(Select {
@@ -517,7 +542,7 @@ fn tune(args: TuneArgs) -> Result<i32, String> {
         .clone()
         .unwrap_or_else(|| default_root().join(format!("{}-tune", scenario.stem)));
     // Refuse an output that must not be replaced before the search, not after.
-    let out = OutputDir::claim(&out, &[args.scenario.as_path()])?;
+    let out = claim_for(&out, &scenario)?;
     let job = TuneJob {
         args: &args,
         scenario: &scenario,

@@ -88,10 +88,6 @@ pub const DIVERGED_TORQUE_NM: f64 = 1e12;
 /// with `[output] every = k`.
 pub const MAX_CSV_BYTES: u64 = 2 << 30;
 
-/// Bytes per CSV row used to estimate the logs' size before a run: the paper arm's rows average
-/// about 310 bytes.
-pub const CSV_BYTES_PER_ROW: u64 = 320;
-
 /// Rows of a run kept in memory for its figures; longer runs keep every k-th row.
 pub const FIGURE_ROWS: usize = 100_000;
 

@@ -159,6 +159,22 @@ impl Layout {
         }
     }
 
+    /// The number of CSV columns: `t`, q, q̇ and τ per joint, six per task axis.
+    pub fn columns(&self) -> usize {
+        1 + 3 * self.joints + 6 * self.axes.len()
+    }
+
+    /// The most bytes one CSV row can take: every column a number of the longest form the CSV
+    /// writer prints ([`MAX_NUMBER_BYTES`]), with its comma or newline.
+    pub fn max_row_bytes(&self) -> u64 {
+        self.columns() as u64 * (MAX_NUMBER_BYTES + 1)
+    }
+
+    /// The most bytes a CSV log of `rows` rows can take, header included.
+    pub fn max_log_bytes(&self, rows: u64) -> u64 {
+        (self.header().len() as u64 + 1).saturating_add(rows.saturating_mul(self.max_row_bytes()))
+    }
+
     /// The CSV header, in the order rows serialise.
     pub fn header(&self) -> String {
         let n = 1..=self.joints;
@@ -173,6 +189,11 @@ impl Layout {
         cols.join(",")
     }
 }
+
+/// The longest number the CSV writer prints \[bytes\]: it writes each `f64` in the shortest form
+/// that reads back to the same value (the `ryu` algorithm), at most 24 characters —
+/// `-2.2250738585072014e-308`; non-finite values are `NaN`, `inf` and `-inf`.
+pub const MAX_NUMBER_BYTES: u64 = 24;
 
 /// The paper's CSV header (two joints, axes x and y), exactly as its rows serialise.
 pub const CSV_HEADER: &str =

@@ -10,26 +10,76 @@ use serde::de::{self, IgnoredAny, SeqAccess, Visitor};
 
 use crate::limits::MAX_SCENARIO_BYTES;
 
-/// A scenario that could not be read, parsed or validated. The message names the file, the
-/// key and (where the key is in the file) the line.
+/// A scenario that could not be read, parsed or validated. The message names the file (the
+/// scenario, or a robot file it names), the key and (where the key is in the file) the line.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScenarioError {
-    /// The scenario's name (its path, or `paper.toml` for the built-in one).
+    /// What the file is: the scenario itself, or a robot file it names.
+    pub kind: FileKind,
+    /// The file's name (its path, or `paper.toml` for the built-in scenario).
     pub file: String,
-    /// The 1-based line of the offending key, when known.
+    /// The 1-based line of the offending key or element, when known.
     pub line: Option<usize>,
     /// What is wrong.
     pub message: String,
 }
 
-impl fmt::Display for ScenarioError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.line {
-            Some(l) => write!(f, "scenario {}, line {l}: {}", self.file, self.message),
-            None => write!(f, "scenario {}: {}", self.file, self.message),
+/// The files a scenario brings in, as messages name them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum FileKind {
+    /// The scenario file (TOML).
+    #[default]
+    Scenario,
+    /// A robot file (URDF) named by `[plant] urdf`.
+    Robot,
+}
+
+impl FileKind {
+    /// The file's kind in words: `scenario`, `robot file`.
+    pub fn noun(self) -> &'static str {
+        match self {
+            FileKind::Scenario => "scenario",
+            FileKind::Robot => "robot file",
+        }
+    }
+
+    /// What a file of this kind must be, for the refusal of anything else.
+    fn must_be(self) -> &'static str {
+        match self {
+            FileKind::Scenario => "a scenario must be a TOML file",
+            FileKind::Robot => "a robot file must be a URDF (XML) file",
         }
     }
 }
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let noun = self.kind.noun();
+        match self.line {
+            Some(l) => write!(f, "{noun} {}, line {l}: {}", self.file, self.message),
+            None => write!(f, "{noun} {}: {}", self.file, self.message),
+        }
+    }
+}
+
+/// `text` as a message shows it: whole when it is short, else its first
+/// [`SHOWN_CHARS`] characters, an ellipsis and its length — a name of half a megabyte is not
+/// echoed into an error.
+pub fn shown(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(SHOWN_CHARS) {
+        None => text.into(),
+        Some((cut, _)) => format!(
+            "{}… ({} bytes in all)",
+            text.get(..cut).unwrap_or_default(),
+            text.len()
+        )
+        .into(),
+    }
+}
+
+/// The most characters of a user's string that [`shown`] keeps.
+pub const SHOWN_CHARS: usize = 64;
 
 impl std::error::Error for ScenarioError {}
 
@@ -47,8 +97,15 @@ impl Source {
     /// [`MAX_SCENARIO_BYTES`], in UTF-8. A directory, device, FIFO or socket is refused before it
     /// is opened, so reading never blocks or runs without end.
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
+        Self::read_as(path, FileKind::Scenario)
+    }
+
+    /// [`read`](Self::read) for a file of `kind` (the messages name it so).
+    pub fn read_as(path: &Path, kind: FileKind) -> Result<Self, ScenarioError> {
         let file = path.display().to_string();
+        let noun = kind.noun();
         let fail = |message: String| ScenarioError {
+            kind,
             file: file.clone(),
             line: None,
             message,
@@ -57,13 +114,14 @@ impl Source {
             std::fs::metadata(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
         if !meta.is_file() {
             return Err(fail(format!(
-                "not a regular file (a {}); a scenario must be a TOML file",
-                kind_of(&meta.file_type())
+                "not a regular file (a {}); {}",
+                kind_of(&meta.file_type()),
+                kind.must_be()
             )));
         }
         if meta.len() > MAX_SCENARIO_BYTES {
             return Err(fail(format!(
-                "the file is {} bytes, more than the {MAX_SCENARIO_BYTES} a scenario may have",
+                "the file is {} bytes, more than the {MAX_SCENARIO_BYTES} a {noun} may have",
                 meta.len()
             )));
         }
@@ -73,7 +131,7 @@ impl Source {
             .map_err(|e| fail(format!("cannot read the file: {e}")))?;
         if bytes.len() as u64 > MAX_SCENARIO_BYTES {
             return Err(fail(format!(
-                "the file grew past the {MAX_SCENARIO_BYTES} bytes a scenario may have while it was read"
+                "the file grew past the {MAX_SCENARIO_BYTES} bytes a {noun} may have while it was read"
             )));
         }
         let text = String::from_utf8(bytes).map_err(|e| {
@@ -85,12 +143,44 @@ impl Source {
         Ok(Self { file, text })
     }
 
-    /// An error at `[section] key`, on the key's line when the key is written in the file.
+    /// An error at `[section] key`: on the key's line when the key is written in the file, else
+    /// on the line of the `[section]` header (a key that is missing, or whose default is at
+    /// fault, is the section's to set).
     pub fn error(&self, section: &str, key: &str, message: impl fmt::Display) -> ScenarioError {
         ScenarioError {
+            kind: FileKind::Scenario,
             file: self.file.clone(),
-            line: locate(&self.text, section, key),
+            line: locate(&self.text, section, key).or_else(|| locate_section(&self.text, section)),
             message: format!("[{section}] {key}: {message}"),
+        }
+    }
+
+    /// An error about the whole `[section]`, on the line of its header.
+    pub fn section_error(&self, section: &str, message: impl fmt::Display) -> ScenarioError {
+        ScenarioError {
+            kind: FileKind::Scenario,
+            file: self.file.clone(),
+            line: locate_section(&self.text, section),
+            message: format!("[{section}]: {message}"),
+        }
+    }
+
+    /// Another key of this scenario, as a message about two keys names it: `` `[section] key`,
+    /// line L `` (no line when the key is not written).
+    pub fn key_line(&self, section: &str, key: &str) -> String {
+        match locate(&self.text, section, key) {
+            Some(line) => format!("`[{section}] {key}`, line {line}"),
+            None => format!("`[{section}] {key}`"),
+        }
+    }
+
+    /// Where `[section] key` is written, as a message about another file names it: `scenario
+    /// FILE, line L` (the section's header line when the key is not written; no line when
+    /// neither is).
+    pub fn place(&self, section: &str, key: &str) -> String {
+        match locate(&self.text, section, key).or_else(|| locate_section(&self.text, section)) {
+            Some(l) => format!("scenario {}, line {l}", self.file),
+            None => format!("scenario {}", self.file),
         }
     }
 
@@ -103,6 +193,7 @@ impl Source {
             _ => message.to_string(),
         };
         ScenarioError {
+            kind: FileKind::Scenario,
             file: self.file.clone(),
             line,
             message,
@@ -110,8 +201,29 @@ impl Source {
     }
 }
 
-/// How a file a scenario names (a URDF robot) is read: [`Source::read`] on the desktop.
+/// How a file a scenario names (a URDF robot) is read: [`Source::read_as`] a
+/// [`FileKind::Robot`] on the desktop ([`read_robot_file`]).
 pub type ReadFile<'a> = &'a dyn Fn(&Path) -> Result<Source, ScenarioError>;
+
+/// Reads a robot file from disk: the desktop's [`ReadFile`].
+pub fn read_robot_file(path: &Path) -> Result<Source, ScenarioError> {
+    Source::read_as(path, FileKind::Robot)
+}
+
+/// The line of the header `[section]`.
+pub fn locate_section(text: &str, section: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            l.split('#')
+                .next()
+                .unwrap_or_default()
+                .trim()
+                .strip_prefix('[')
+                .and_then(|h| h.strip_suffix(']'))
+                .is_some_and(|h| h.trim() == section)
+        })
+        .map(|i| i + 1)
+}
 
 /// What a file type is, in words.
 pub fn kind_of(t: &std::fs::FileType) -> &'static str {
@@ -194,25 +306,51 @@ pub fn locate(source: &str, section: &str, key: &str) -> Option<usize> {
     None
 }
 
-/// An array of exactly `N` numbers in a scenario file: a shorter or longer array is an error
-/// that says how many are expected (serde's own arrays ignore extra elements).
+/// An array of exactly `N` numbers (or of `N` other arrays, `T`) in a scenario file: a shorter
+/// or longer array is an error that says how many are expected (serde's own arrays ignore extra
+/// elements).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Fixed<const N: usize>(pub [f64; N]);
+pub struct Fixed<const N: usize, T = f64>(pub [T; N]);
 
-impl<'de, const N: usize> Deserialize<'de> for Fixed<N> {
+/// What a [`Fixed`] array holds, as its errors name it.
+pub trait Element: Copy + Default {
+    /// The elements in words, plural: `numbers`, `arrays of 3 numbers`.
+    fn plural() -> String;
+}
+
+impl Element for f64 {
+    fn plural() -> String {
+        "numbers".into()
+    }
+}
+
+impl<const M: usize, T: Element> Element for Fixed<M, T> {
+    fn plural() -> String {
+        format!("arrays of {M} {}", T::plural())
+    }
+}
+
+impl<const N: usize, T: Element> Default for Fixed<N, T> {
+    fn default() -> Self {
+        Fixed([T::default(); N])
+    }
+}
+
+impl<'de, const N: usize, T: Element + Deserialize<'de>> Deserialize<'de> for Fixed<N, T> {
     fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct Exact<const N: usize>;
-        impl<'de, const N: usize> Visitor<'de> for Exact<N> {
-            type Value = Fixed<N>;
+        struct Exact<const N: usize, T>(std::marker::PhantomData<T>);
+        impl<'de, const N: usize, T: Element + Deserialize<'de>> Visitor<'de> for Exact<N, T> {
+            type Value = Fixed<N, T>;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                write!(f, "an array of {N} numbers")
+                write!(f, "an array of {N} {}", T::plural())
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
-                let mut values = [0.0; N];
+                let mut values = [T::default(); N];
                 for (i, v) in values.iter_mut().enumerate() {
                     *v = seq.next_element()?.ok_or_else(|| {
                         de::Error::custom(format!(
-                            "expected an array of {N} numbers, found {i} element(s)"
+                            "expected an array of {N} {}, found {i} element(s)",
+                            T::plural()
                         ))
                     })?;
                 }
@@ -222,14 +360,15 @@ impl<'de, const N: usize> Deserialize<'de> for Fixed<N> {
                 }
                 if extra > 0 {
                     return Err(de::Error::custom(format!(
-                        "expected an array of {N} numbers, found {} elements",
+                        "expected an array of {N} {}, found {} elements",
+                        T::plural(),
                         N + extra
                     )));
                 }
                 Ok(Fixed(values))
             }
         }
-        d.deserialize_seq(Exact::<N>)
+        d.deserialize_seq(Exact::<N, T>(std::marker::PhantomData))
     }
 }
 
@@ -275,6 +414,57 @@ mod tests {
             );
         }
         assert!(toml::from_str::<Two>("v = [1.0, \"a\"]").is_err());
+    }
+
+    #[derive(Debug, Deserialize)]
+    struct Plane {
+        #[allow(dead_code)]
+        plane: Fixed<2, Fixed<3>>,
+    }
+
+    #[test]
+    fn nested_fixed_arrays_take_exactly_their_lengths() {
+        let ok: Plane = toml::from_str("plane = [[1, 0, 0], [0, 1, 0]]").unwrap();
+        assert_eq!(ok.plane.0[1], Fixed([0.0, 1.0, 0.0]));
+        for (text, wanted) in [
+            (
+                "plane = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]",
+                "expected an array of 2 arrays of 3 numbers, found 3 elements",
+            ),
+            (
+                "plane = [[1, 0, 0]]",
+                "expected an array of 2 arrays of 3 numbers, found 1 element",
+            ),
+            (
+                "plane = [[1, 0, 0], [0, 1]]",
+                "expected an array of 3 numbers, found 2 element",
+            ),
+        ] {
+            let e = toml::from_str::<Plane>(text).unwrap_err().to_string();
+            assert!(e.contains(wanted), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn long_strings_are_shown_cut_with_their_length() {
+        assert_eq!(shown("panda"), "panda");
+        let long = "é".repeat(10_000);
+        let cut = shown(&long);
+        assert!(cut.starts_with(&"é".repeat(SHOWN_CHARS)), "{cut}");
+        assert!(cut.ends_with("… (20000 bytes in all)"), "{cut}");
+        assert!(cut.len() < 200);
+    }
+
+    #[test]
+    fn errors_of_unwritten_keys_fall_back_to_their_section_header() {
+        let src = Source {
+            file: "s.toml".into(),
+            text: "[sim]\ndt = 1\n\n[plant] # the arm\nurdf = \"r.urdf\"\n".into(),
+        };
+        assert_eq!(src.error("plant", "urdf", "x").line, Some(5));
+        assert_eq!(src.error("plant", "q0", "x").line, Some(4));
+        assert_eq!(src.error("faults", "q0", "x").line, None);
+        assert_eq!(src.place("plant", "urdf"), "scenario s.toml, line 5");
     }
 }
 

@@ -817,14 +817,22 @@ fn at_most_seven_and_at_least_one_moving_joint() {
         "tip_link",
         Some(line_of(&eight, r#"<link name="l8">"#)),
     );
-    assert!(err.message.contains("8 moving joints"), "{err}");
+    assert!(
+        err.message.contains("8 moving joints")
+            && err.message.contains("more than 7 are not supported"),
+        "{err}"
+    );
     // The root as its own tip: no joint at all.
     let err = rejected(
         UrdfRobot::parse(&eight, &UrdfOptions::new("l0")),
         "tip_link",
         Some(line_of(&eight, r#"<link name="l0"/>"#)),
     );
-    assert!(err.message.contains("0 moving joints"), "{err}");
+    assert!(
+        err.message
+            .contains("no moving joint: a robot needs at least one"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -70,6 +70,7 @@ pub fn read_robot(path: &Path) -> Result<Source, ScenarioError> {
             text: (*text).into(),
         }),
         None => Err(ScenarioError {
+            kind: sac_sim::source::FileKind::Robot,
             file: path.display().to_string(),
             line: None,
             message: format!(

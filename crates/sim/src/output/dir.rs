@@ -149,7 +149,8 @@ impl OutputDir {
         }
     }
 
-    /// Refuses an output directory that is or contains one of `inputs`.
+    /// Refuses an output directory that is or contains one of `inputs` — the file itself, or a
+    /// symbolic link to it that replacing the directory would delete.
     fn check_inputs(&self, inputs: &[&Path]) -> Result<(), String> {
         let out = match fs::canonicalize(&self.dir) {
             Ok(p) => p,
@@ -160,9 +161,17 @@ impl OutputDir {
             },
         };
         for input in inputs {
-            if fs::canonicalize(input).is_ok_and(|i| i.starts_with(&out)) {
+            // Where the input's name is (a link stays a link), and where it leads.
+            let named = input.file_name().and_then(|name| {
+                let parent = input.parent().filter(|p| !p.as_os_str().is_empty());
+                fs::canonicalize(parent.unwrap_or(Path::new(".")))
+                    .ok()
+                    .map(|p| p.join(name))
+            });
+            let target = fs::canonicalize(input).ok();
+            if named.iter().chain(&target).any(|p| p.starts_with(&out)) {
                 return Err(format!(
-                    "--out {}: it holds {}, an input of this command; refusing to replace it",
+                    "--out {}: it holds {}, a file this command reads; refusing to replace it (choose another --out)",
                     self.dir.display(),
                     input.display()
                 ));

@@ -45,6 +45,21 @@
 //! link and joint names unique, every joint's parent and child existing and no link the child of
 //! two joints (URDF is a tree: a closed loop cannot be written).
 //!
+//! # Bounds
+//!
+//! A robot file is read like a scenario file (a regular file of at most 1 MiB of UTF-8) and
+//! scanned before it is parsed: at most [`MAX_XML_DEPTH`] levels of nesting,
+//! [`MAX_XML_ELEMENTS`] elements, [`MAX_ATTRIBUTE_BYTES`] bytes an attribute value and
+//! [`MAX_NAME_BYTES`] a name; one `<robot>` root and no `<!DOCTYPE>`; every numeric attribute
+//! `urdf-rs` reads exactly its count of numbers. The scan's time and memory are linear in the
+//! file and its stack depth constant, so `urdf-rs`'s tree (whose recursion follows the nesting)
+//! is only ever built for a bounded document. Measured with the release `sac-sim` on the 2-core
+//! development machine (`/usr/bin/time`, a 1 ms run of planar3 with 1 MiB files of the largest
+//! accepted shapes): 19 995 elements, 0.06 s and 30 MB peak memory in all (11.7 MB for the
+//! shipped planar3); 19 987 elements nested 31 deep, the same; 250 attributes of 4 096 bytes,
+//! 0.03 s and 12 MB. A file of 60 000 nested elements, which once overflowed the stack, is
+//! refused in under 10 ms at the line where the nesting passes the limit.
+//!
 //! # What is ignored
 //!
 //! Visual and collision geometry, materials, joint `<limit>`s (so a `revolute` joint turns
@@ -88,6 +103,7 @@ use sac_plant::{ChainError, ChainErrorKind, ChainSpec, Inertia, Joint, Link, Ori
 use urdf_rs::JointType;
 
 use crate::limits::{MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG};
+use crate::source::shown;
 
 /// The most moving joints a robot may have: the harness runs chains of 1 to 7 joints.
 pub const MAX_DOF: usize = 7;
@@ -184,7 +200,7 @@ impl UrdfRobot {
     /// Reads the chain `options` selects from the URDF `text`, merges its fixed joints and
     /// validates it (see the [module](self)); every fault is located ([`UrdfError`]).
     pub fn parse(text: &str, options: &UrdfOptions) -> Result<UrdfRobot, UrdfError> {
-        let lines = Lines::scan(text);
+        let lines = Lines::scan(text)?;
         let document = urdf_rs::read_from_string(text).map_err(|e| {
             let message = e.to_string();
             UrdfError {
@@ -227,7 +243,7 @@ impl UrdfRobot {
                 key: "dof".into(),
                 message: format!(
                     "robot `{}` has {} moving joints, not {N}",
-                    self.name,
+                    shown(&self.name),
                     self.dof()
                 ),
             })?;
@@ -252,7 +268,9 @@ impl UrdfRobot {
             n => Err(UrdfError {
                 line: None,
                 key: "dof".into(),
-                message: format!("{n} moving joints: 1 to {MAX_DOF} are supported"),
+                message: format!(
+                    "{n} moving joints: robots of 1 to {MAX_DOF} moving joints can be loaded"
+                ),
             }),
         }
     }
@@ -490,24 +508,30 @@ impl Loader<'_> {
             }
             for (end, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
                 if !links.contains_key(link.as_str()) {
-                    return Err(
-                        self.error(format!("{key}.{end}"), format!("no link named `{link}`"))
-                    );
+                    return Err(self.error(
+                        format!("{key}.{end}"),
+                        format!("no link named `{}`", shown(link)),
+                    ));
                 }
             }
             let child = joint.child.link.as_str();
             if child == joint.parent.link {
                 return Err(self.error(
                     format!("{key}.child"),
-                    format!("link `{child}` is both the parent and the child of joint `{name}`"),
+                    format!(
+                        "link `{}` is both the parent and the child of joint `{}`",
+                        shown(child),
+                        shown(name)
+                    ),
                 ));
             }
             if let Some(first) = parent_of.insert(child, joint) {
                 return Err(self.error(
                     format!("{key}.child"),
                     format!(
-                        "link `{child}` is already the child of joint `{}`: a link has one parent (closed loops are not supported)",
-                        first.name
+                        "link `{}` is already the child of joint `{}`: a link has one parent (closed loops are not supported)",
+                        shown(child),
+                        shown(&first.name)
                     ),
                 ));
             }
@@ -519,7 +543,11 @@ impl Loader<'_> {
                     return Err(UrdfError {
                         line: None,
                         key: "base_link".into(),
-                        message: format!("no link named `{base}` in robot `{}`", doc.name),
+                        message: format!(
+                            "no link named `{}` in robot `{}`",
+                            shown(base),
+                            shown(&doc.name)
+                        ),
                     });
                 }
                 base.clone()
@@ -561,7 +589,11 @@ impl Loader<'_> {
             return Err(UrdfError {
                 line: None,
                 key: "tip_link".into(),
-                message: format!("no link named `{tip}` in robot `{}`", doc.name),
+                message: format!(
+                    "no link named `{}` in robot `{}`",
+                    shown(tip),
+                    shown(&doc.name)
+                ),
             });
         }
         // The path, walked up from the tip: each link has at most one parent joint.
@@ -572,7 +604,11 @@ impl Loader<'_> {
                 return Err(UrdfError {
                     line: self.lines.of(&format!("link[{tip}]")),
                     key: "tip_link".into(),
-                    message: format!("link `{tip}` is not downstream of the base link `{root}`"),
+                    message: format!(
+                        "link `{}` is not downstream of the base link `{}`",
+                        shown(tip),
+                        shown(&root)
+                    ),
                 });
             };
             if path.len() >= doc.joints.len() {
@@ -610,15 +646,21 @@ impl Loader<'_> {
             return Err(UrdfError {
                 line: self.lines.of(&format!("link[{tip}]")),
                 key: "tip_link".into(),
-                message: format!(
-                    "the chain from `{root}` to `{tip}` has {} moving joints{}: 1 to {MAX_DOF} are supported",
-                    moving.len(),
-                    if moving.is_empty() {
-                        String::new()
-                    } else {
-                        format!(" ({})", moving.join(", "))
-                    }
-                ),
+                message: if moving.is_empty() {
+                    format!(
+                        "the chain from `{}` to `{}` has no moving joint: a robot needs at least one (revolute, continuous or prismatic)",
+                        shown(&root),
+                        shown(tip)
+                    )
+                } else {
+                    format!(
+                        "the chain from `{}` to `{}` has {} moving joints ({}): robots of more than {MAX_DOF} are not supported",
+                        shown(&root),
+                        shown(tip),
+                        moving.len(),
+                        shown(&moving.join(", "))
+                    )
+                },
             });
         }
         self.check_vector("tip_offset", &options.tip_offset, MAX_LENGTH_M)?;
@@ -763,16 +805,9 @@ impl Loader<'_> {
         })
     }
 
-    /// Every value finite and of magnitude at most `bound`, and (for `xyz` and `rpy`) every
-    /// token of the attribute in the text a number.
+    /// Every value finite and of magnitude at most `bound` (that each is a number the scan
+    /// of the text has checked).
     fn check_vector(&self, key: &str, values: &[f64], bound: f64) -> Result<(), UrdfError> {
-        if let Some((line, text)) = self.lines.not_numbers.get(key) {
-            return Err(UrdfError {
-                line: Some(*line),
-                key: key.into(),
-                message: format!("`{text}` is not three numbers"),
-            });
-        }
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
             return Err(self.error(key.into(), format!("must be finite (got {v})")));
         }
@@ -786,34 +821,98 @@ impl Loader<'_> {
     }
 }
 
-/// The lines of the URDF's elements by key: `robot`, `link[NAME]`, `joint[NAME]`, and their
-/// descendants `link[NAME].inertial.mass`, `joint[NAME].origin`, … (every occurrence, in order).
+/// The lines of the URDF's elements by key: `robot`, `link[NAME]`, `joint[NAME]`,
+/// `material[NAME]`, and their descendants `link[NAME].inertial.mass`, `joint[NAME].origin`, …
+/// (every occurrence, in order).
 ///
 /// `urdf-rs` keeps no positions, so the text is scanned here: tags are read with their
-/// attributes (either quote style, any whitespace), comments, CDATA, processing instructions
-/// and declarations are skipped, and only the `<link>` and `<joint>` elements that are children
-/// of `<robot>` are keyed (a `<transmission>`'s `<joint>` is not).
+/// attributes (either quote style, any whitespace), comments, CDATA and processing instructions
+/// are skipped, and only the `<link>`, `<joint>` and `<material>` elements that are children of
+/// `<robot>` are keyed (a `<transmission>`'s `<joint>` is not).
+///
+/// The scan is also the robot file's gate, before `urdf-rs` builds its tree (whose depth its
+/// recursion follows): it keeps a stack of open elements only, so its time and memory are linear
+/// in the text and its own stack depth is constant, and it refuses
+///
+/// * elements nested deeper than [`MAX_XML_DEPTH`], more than [`MAX_XML_ELEMENTS`] elements, an
+///   attribute value longer than [`MAX_ATTRIBUTE_BYTES`], an element or attribute name longer
+///   than [`MAX_NAME_BYTES`];
+/// * a root element other than `<robot>`, a second root element, a `<!DOCTYPE>` (or any other
+///   `<!…>` declaration: entities are never expanded);
+/// * a numeric attribute `urdf-rs` reads (see [`NUMERIC_ATTRIBUTES`]) that is not exactly its
+///   count of numbers, anywhere in a keyed element — with its element, attribute and line.
 #[derive(Debug, Default)]
 struct Lines {
     by_key: HashMap<String, Vec<usize>>,
-    /// `xyz` and `rpy` attributes (keyed `….origin.xyz`, `joint[NAME].axis`) with a token that is no
-    /// number, and their lines: `urdf-rs` drops such tokens, so `"1 x 0 0"` would read as
-    /// (1, 0, 0).
-    not_numbers: HashMap<String, (usize, String)>,
 }
 
+/// The deepest nesting of XML elements a robot file may have (a URDF needs 5: robot, link,
+/// visual, geometry, mesh; extensions such as `<gazebo>` a few more).
+pub const MAX_XML_DEPTH: usize = 32;
+
+/// The most XML elements a robot file may have (the shipped Panda has 180).
+pub const MAX_XML_ELEMENTS: usize = 20_000;
+
+/// The longest attribute value of a robot file \[bytes\] (mesh paths are the long ones).
+pub const MAX_ATTRIBUTE_BYTES: usize = 4_096;
+
+/// The longest element or attribute name of a robot file, and the longest `name` attribute of a
+/// link, joint or material \[bytes\].
+pub const MAX_NAME_BYTES: usize = 256;
+
+/// Elements deeper than this are not keyed (no URDF value `urdf-rs` reads is deeper), so that a
+/// key's length does not grow with the nesting.
+const KEYED_DEPTH: usize = 6;
+
+/// The attributes `urdf-rs` reads as numbers, by element: (element, attribute, how many numbers).
+pub const NUMERIC_ATTRIBUTES: [(&str, &str, usize); 32] = [
+    ("origin", "xyz", 3),
+    ("origin", "rpy", 3),
+    ("axis", "xyz", 3),
+    ("mass", "value", 1),
+    ("inertia", "ixx", 1),
+    ("inertia", "ixy", 1),
+    ("inertia", "ixz", 1),
+    ("inertia", "iyy", 1),
+    ("inertia", "iyz", 1),
+    ("inertia", "izz", 1),
+    ("limit", "lower", 1),
+    ("limit", "upper", 1),
+    ("limit", "effort", 1),
+    ("limit", "velocity", 1),
+    ("dynamics", "damping", 1),
+    ("dynamics", "friction", 1),
+    ("box", "size", 3),
+    ("cylinder", "radius", 1),
+    ("cylinder", "length", 1),
+    ("capsule", "radius", 1),
+    ("capsule", "length", 1),
+    ("sphere", "radius", 1),
+    ("mesh", "scale", 3),
+    ("color", "rgba", 4),
+    ("calibration", "rising", 1),
+    ("calibration", "falling", 1),
+    ("mimic", "multiplier", 1),
+    ("mimic", "offset", 1),
+    ("safety_controller", "soft_lower_limit", 1),
+    ("safety_controller", "soft_upper_limit", 1),
+    ("safety_controller", "k_position", 1),
+    ("safety_controller", "k_velocity", 1),
+];
+
 impl Lines {
-    fn scan(text: &str) -> Self {
-        const SKIPPED: [(&str, &str); 4] = [
-            ("<!--", "-->"),
-            ("<![CDATA[", "]]>"),
-            ("<?", "?>"),
-            ("<!", ">"),
-        ];
+    fn scan(text: &str) -> Result<Self, UrdfError> {
+        const SKIPPED: [(&str, &str); 3] = [("<!--", "-->"), ("<![CDATA[", "]]>"), ("<?", "?>")];
+        let fail = |line: usize, key: &str, message: String| UrdfError {
+            line: Some(line),
+            key: key.into(),
+            message,
+        };
         let mut by_key: HashMap<String, Vec<usize>> = HashMap::new();
-        let mut not_numbers = HashMap::new();
         // The key of each open element (`None`: not keyed).
         let mut open: Vec<Option<String>> = Vec::new();
+        let mut elements = 0_usize;
+        let mut root_done = false;
         let mut line = 1;
         let mut rest = text;
         while let Some(lt) = rest.find('<') {
@@ -833,6 +932,13 @@ impl Lines {
                 rest = after;
                 continue;
             }
+            if rest.starts_with("<!") {
+                return Err(fail(
+                    line,
+                    "robot",
+                    "a `<!…>` declaration (such as `<!DOCTYPE>`): robot files have none, and entities are not expanded".into(),
+                ));
+            }
             let Some((tag, after)) = tag_end(rest).and_then(|end| rest.split_at_checked(end + 1))
             else {
                 break;
@@ -846,6 +952,7 @@ impl Lines {
                 .unwrap_or_default();
             if inner.starts_with('/') {
                 open.pop();
+                root_done |= open.is_empty();
                 continue;
             }
             let (body, self_closing) = match inner.strip_suffix('/') {
@@ -854,42 +961,118 @@ impl Lines {
             };
             let name_end = body.find(char::is_whitespace).unwrap_or(body.len());
             let (name, attributes) = body.split_at_checked(name_end).unwrap_or((body, ""));
+            elements += 1;
+            if elements > MAX_XML_ELEMENTS {
+                return Err(fail(
+                    start,
+                    "robot",
+                    format!(
+                        "more than {MAX_XML_ELEMENTS} XML elements: a robot file may have at most {MAX_XML_ELEMENTS}"
+                    ),
+                ));
+            }
+            if open.len() >= MAX_XML_DEPTH {
+                return Err(fail(
+                    start,
+                    "robot",
+                    format!(
+                        "elements nested more than {MAX_XML_DEPTH} deep: a robot file may nest at most {MAX_XML_DEPTH}"
+                    ),
+                ));
+            }
+            if name.len() > MAX_NAME_BYTES {
+                return Err(fail(
+                    start,
+                    "robot",
+                    format!(
+                        "an element name of {} bytes (`{}`): at most {MAX_NAME_BYTES} are allowed",
+                        name.len(),
+                        shown(name)
+                    ),
+                ));
+            }
+            if open.is_empty() {
+                if root_done {
+                    return Err(fail(
+                        start,
+                        "robot",
+                        format!(
+                            "a second root element `<{}>` after `</robot>`: a robot file holds one `<robot>` element",
+                            shown(name)
+                        ),
+                    ));
+                }
+                if name != "robot" {
+                    return Err(fail(
+                        start,
+                        "robot",
+                        format!(
+                            "the root element is `<{}>`: a robot file's root element must be `<robot>`",
+                            shown(name)
+                        ),
+                    ));
+                }
+            }
+            let mut pairs = Attributes(attributes);
+            let mut element_name = None;
+            for (attr, value) in pairs.by_ref() {
+                if attr.len() > MAX_NAME_BYTES || value.len() > MAX_ATTRIBUTE_BYTES {
+                    return Err(fail(
+                        start,
+                        "robot",
+                        format!(
+                            "attribute `{}` of `<{}>` is {} bytes long: at most {} are allowed",
+                            shown(attr),
+                            shown(name),
+                            attr.len().max(value.len()),
+                            if attr.len() > MAX_NAME_BYTES {
+                                MAX_NAME_BYTES
+                            } else {
+                                MAX_ATTRIBUTE_BYTES
+                            }
+                        ),
+                    ));
+                }
+                if attr == "name" {
+                    let n = unescape(value);
+                    if n.len() > MAX_NAME_BYTES {
+                        return Err(fail(
+                            start,
+                            "robot",
+                            format!(
+                                "the name of a `<{}>` is {} bytes long (`{}`): names may have at most {MAX_NAME_BYTES}",
+                                shown(name),
+                                n.len(),
+                                shown(&n)
+                            ),
+                        ));
+                    }
+                    element_name = Some(n);
+                }
+            }
             let key = match open.as_slice() {
                 [] => Some("robot".to_string()),
                 [_] => match name {
-                    "link" | "joint" => {
-                        attribute(attributes, "name").map(|n| format!("{name}[{n}]"))
-                    }
+                    "link" | "joint" | "material" => element_name.map(|n| format!("{name}[{n}]")),
                     _ => None,
                 },
+                _ if open.len() >= KEYED_DEPTH => None,
                 [.., Some(parent)] => Some(format!("{parent}.{name}")),
                 [.., None] => None,
             };
             if let Some(k) = &key {
                 by_key.entry(k.clone()).or_default().push(start);
-                for name in ["xyz", "rpy"] {
-                    if let Some(value) = attribute(attributes, name)
-                        .filter(|v| v.split_whitespace().any(|t| t.parse::<f64>().is_err()))
-                    {
-                        // An axis is keyed as the element (`joint[j].axis`), an origin's
-                        // attributes by name (`joint[j].origin.xyz`).
-                        let at = if k.ends_with(".axis") {
-                            k.clone()
-                        } else {
-                            format!("{k}.{name}")
-                        };
-                        not_numbers.entry(at).or_insert((start, value));
-                    }
-                }
+                check_numbers(k, name, attributes).map_err(|(key, message)| UrdfError {
+                    line: Some(start),
+                    key,
+                    message,
+                })?;
             }
             if !self_closing {
                 open.push(key);
             }
         }
-        Self {
-            by_key,
-            not_numbers,
-        }
+        Ok(Self { by_key })
     }
 
     /// The line of `key`'s element, or of its nearest keyed ancestor (`link[a].inertial.mass`
@@ -931,25 +1114,74 @@ fn tag_end(s: &str) -> Option<usize> {
     None
 }
 
-/// The value of attribute `wanted` in a tag's attribute text (`a="1" b = '2'`), unescaped.
-fn attribute(mut s: &str, wanted: &str) -> Option<String> {
-    loop {
-        let (name, after) = s.split_once('=')?;
+/// The `name="value"` pairs of a tag's attribute text (`a="1" b = '2'`), values as written
+/// (not unescaped); it stops at the first pair it cannot read.
+struct Attributes<'a>(&'a str);
+
+impl<'a> Iterator for Attributes<'a> {
+    type Item = (&'a str, &'a str);
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let (name, after) = self.0.split_once('=')?;
         let after = after.trim_start();
         let quote = after.chars().next().filter(|c| *c == '"' || *c == '\'')?;
         let (value, after) = after.get(1..)?.split_once(quote)?;
-        if name.trim() == wanted {
-            return Some(
-                value
-                    .replace("&lt;", "<")
-                    .replace("&gt;", ">")
-                    .replace("&quot;", "\"")
-                    .replace("&apos;", "'")
-                    .replace("&amp;", "&"),
-            );
-        }
-        s = after;
+        self.0 = after;
+        Some((name.trim(), value))
     }
+}
+
+/// An attribute value with XML's five named entities replaced.
+fn unescape(value: &str) -> String {
+    value
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
+}
+
+/// Checks the numeric attributes ([`NUMERIC_ATTRIBUTES`]) of the element `name` keyed `key`:
+/// each exactly its count of numbers (as Rust's `f64` reads them; `urdf-rs` reads the same, but
+/// silently drops a token that is no number from a vector). The error's key is
+/// `KEY.ATTRIBUTE` for origins (`joint[j].origin.xyz`), the element's own key otherwise
+/// (`joint[j].axis`, `link[l].inertial.mass`).
+fn check_numbers(key: &str, name: &str, attributes: &str) -> Result<(), (String, String)> {
+    for (attr, value) in Attributes(attributes) {
+        let Some((_, _, count)) = NUMERIC_ATTRIBUTES
+            .iter()
+            .find(|(e, a, _)| *e == name && *a == attr)
+        else {
+            continue;
+        };
+        let value = unescape(value);
+        let numbers = value.split_whitespace();
+        let ok = if *count == 1 {
+            value.trim().parse::<f64>().is_ok()
+        } else {
+            numbers.clone().count() == *count && numbers.clone().all(|t| t.parse::<f64>().is_ok())
+        };
+        if !ok {
+            let at = if name == "origin" {
+                format!("{key}.{attr}")
+            } else {
+                key.to_string()
+            };
+            let wanted = match count {
+                1 => "a number".to_string(),
+                3 => "three numbers".to_string(),
+                n => format!("{n} numbers"),
+            };
+            return Err((
+                at,
+                format!(
+                    "attribute `{attr}` of `<{name}>` is \"{}\", which is not {wanted}",
+                    shown(&value)
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -972,7 +1204,7 @@ mod tests {
               <link type=\"x\" name=\"a&amp;b\"/>\n\
               <link name=\"b\"/>\n\
             </robot>\n";
-        let lines = Lines::scan(text);
+        let lines = Lines::scan(text).unwrap();
         assert_eq!(lines.of("robot"), Some(3));
         assert_eq!(lines.of("link[commented]"), None);
         assert_eq!(lines.of("link[a]"), Some(4));

@@ -4,7 +4,7 @@
 use sac_plant::{ArmParams, TwoLinkArm};
 use serde::Deserialize;
 
-use super::{Bounds, ScenarioError, Source, key_line};
+use super::{Bounds, ScenarioError, Source};
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG, MAX_NOISE_STD, MAX_SCALE,
 };
@@ -129,7 +129,7 @@ impl CampaignSection {
                     // The simulated arm's value: `[faults.plant]`'s where it is written there.
                     let written = |key: &str| {
                         let over = crate::source::locate(&src.text, "faults.plant", key).is_some();
-                        key_line(src, if over { "faults.plant" } else { "plant" }, key)
+                        src.key_line(if over { "faults.plant" } else { "plant" }, key)
                     };
                     return Err(src.error(
                         sec,

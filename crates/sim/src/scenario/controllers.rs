@@ -8,7 +8,7 @@ use sac_plant::ParamError;
 use serde::Deserialize;
 
 use super::faults::FaultsSection;
-use super::{Bounds, ScenarioError, Source, key_line, param_error};
+use super::{Bounds, ScenarioError, Source, param_error};
 use crate::arm::SimArm;
 use crate::limits::{MAX_INPUT_RANGE, MAX_OMEGA_N, MAX_OMEGA_N_DT, MAX_SIGMA, MAX_WEIGHT, ZETA};
 use crate::source::Upto;
@@ -104,7 +104,7 @@ impl<'a, const N: usize> TrackingContext<'a, N> {
                 format!(
                     "omega_n × [sim] dt = {:.3e} is more than {MAX_OMEGA_N_DT}: the model would be sampled far slower than it moves ({})",
                     model.omega_n * dt,
-                    key_line(src, "sim", "dt")
+                    src.key_line("sim", "dt")
                 ),
             ));
         }

@@ -5,7 +5,7 @@ use serde::Deserialize;
 
 use super::plant::build_arm_from;
 use super::trajectory::out_of_reach;
-use super::{Bounds, ScenarioError, Source, key_line};
+use super::{Bounds, ScenarioError, Source};
 use crate::arm::SimArm;
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_FREQUENCY_HZ, MAX_GAIN_LIMIT, MAX_MASS_KG, MAX_NOISE_STD, MAX_TORQUE_NM,
@@ -168,8 +168,8 @@ impl FaultsSection {
                     "delay_steps",
                     format!(
                         "{d} samples is longer than the run ({steps} steps: {} over {})",
-                        key_line(src, "sim", "duration"),
-                        key_line(src, "sim", "dt")
+                        src.key_line("sim", "duration"),
+                        src.key_line("sim", "dt")
                     ),
                 ));
             }
@@ -262,7 +262,7 @@ impl Faultable<2, 2> for TwoLinkArm<f64> {
                 "length",
                 format!(
                     "the simulated arm cannot follow the path ({}): {problem}",
-                    key_line(src, "trajectory", key)
+                    src.key_line("trajectory", key)
                 ),
             ));
         }

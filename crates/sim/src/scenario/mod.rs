@@ -14,15 +14,15 @@
 //! |---|---|
 //! | `[sim] dt` | 1e-7 … 1 s, and ω_n · dt ≤ 100 |
 //! | `[sim] duration` | > 0 … 1e7 s, at most 1e8 steps of dt |
-//! | `[output] every` (optional, default 1) | 1 … steps: the CSV logs keep every k-th step; the logs of a run may take at most 2 GiB |
-//! | `[plant] urdf` … `q0` (a URDF robot instead of the two-link arm's keys) | 2 to 7 joints; `task_axes` 2 or 3 distinct of x, y, z; `tip_offset` within ±1e3 m; `gravity` within ±1e3 m/s²; `q0` one value per joint within ±1e3 |
+//! | `[output] every` (optional, default 1) | 1 … steps: the CSV logs keep every k-th step; the logs of a run may take at most 2 GiB, counted at their worst (25 bytes a column a row: [`Layout::max_row_bytes`]) |
+//! | `[plant] urdf` … `q0` (a URDF robot instead of the two-link arm's keys) | 2 to 7 joints, at least one per task axis; `task_axes` 2 or 3 distinct of x, y, z, each one the tip can move along; `tip_offset` within ±1e3 m; `gravity` within ±1e3 m/s²; `q0` one value per joint within ±1e3; the robot file within the bounds of [`crate::robot::urdf`] (1 MiB, 32 levels, 20 000 elements); the whole path within reach ([`reach`]) |
 //! | `[plant] mass`, `[faults] payload_mass` | (0, 1e6] kg (payload from 0) |
 //! | `[plant] length`, `[trajectory] side` | (0, 1e3] m |
 //! | `[plant] com` | [0, length] |
 //! | `[plant] inertia` (optional) | [0, 1e9] kg m², M(q) positive definite |
 //! | `[trajectory] center` | one per task axis, each within ±1e3 m |
 //! | `[trajectory] radius` (circle) | (0, 1e3] m |
-//! | `[trajectory] plane` (three task axes) | u, v orthonormal within 1e-9 |
+//! | `[trajectory] plane` (three task axes) | exactly two vectors u, v, orthonormal within 1e-9 |
 //! | every channel array (γ, σ, `input_range`, `output_scale`) | 2P values |
 //! | `nullspace_damping` (each controller, optional) | [0, 1e12] |
 //! | `[trajectory] period` | 1e-3 … 1e7 s |
@@ -43,12 +43,13 @@ pub mod controllers;
 pub mod edit;
 pub mod faults;
 pub mod plant;
+pub mod reach;
 pub mod sim;
 pub mod trajectory;
 pub mod tune;
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::SVector;
 use sac_adapt::{Dmsac, Dsac, Fuzzy};
@@ -59,7 +60,7 @@ use crate::arm::SimArm;
 use crate::log::Layout;
 use crate::path::TaskPath;
 
-use crate::limits::{CSV_BYTES_PER_ROW, MAX_CSV_BYTES};
+use crate::limits::MAX_CSV_BYTES;
 use crate::plan::FaultPlan;
 use crate::plan::draw::CampaignSpec;
 use crate::source::ReadFile;
@@ -119,6 +120,9 @@ pub struct LoadedScenario {
     pub source: Source,
     /// The stem of the file name (`paper` for the built-in scenario).
     pub stem: String,
+    /// The file as it was read, when it was (the built-in scenario and parsed text have none):
+    /// the files it names (`[plant] urdf`) are found beside it.
+    pub path: Option<PathBuf>,
 }
 
 /// Everything a run needs, validated: the plant, the path, the controllers.
@@ -150,6 +154,9 @@ pub struct Prepared<A: SimArm<N, P> = TwoLinkArm<f64>, const N: usize = 2, const
     pub faults: Option<FaultPlan<A, N>>,
     /// `[campaign]`, if present.
     pub campaign: Option<CampaignSpec>,
+    /// What the run may suffer from but does not stop it (a path near a singularity), for the
+    /// user to read before the results.
+    pub warnings: Vec<String>,
 }
 
 impl<A: SimArm<N, P>, const N: usize, const P: usize> Prepared<A, N, P> {
@@ -175,7 +182,27 @@ impl LoadedScenario {
         let stem = path
             .file_stem()
             .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
-        Self::from_source(source, &stem)
+        let mut loaded = Self::from_source(source, &stem)?;
+        loaded.path = Some(path.to_path_buf());
+        Ok(loaded)
+    }
+
+    /// The scenario's path for finding the files it names: as read, or (for parsed text) its
+    /// name.
+    pub fn location(&self) -> PathBuf {
+        self.path
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(&self.source.file))
+    }
+
+    /// Every file a run of this scenario reads: the scenario itself (when it was read from a
+    /// file) and the robot file `[plant] urdf` names. An output directory must hold none of them.
+    pub fn inputs(&self) -> Vec<PathBuf> {
+        let mut files: Vec<PathBuf> = self.path.iter().cloned().collect();
+        if self.path.is_some() {
+            files.extend(self.scenario.plant.urdf_path(&self.location()));
+        }
+        files
     }
 
     /// Parses TOML text; unknown keys, missing keys, wrong types and arrays of the wrong length
@@ -197,6 +224,7 @@ impl LoadedScenario {
             scenario,
             source,
             stem: stem.into(),
+            path: None,
         })
     }
 
@@ -259,6 +287,7 @@ impl LoadedScenario {
                 layout: Layout::paper(),
                 faults,
                 campaign,
+                warnings: Vec::new(),
             },
         )
     }
@@ -301,6 +330,7 @@ impl LoadedScenario {
             every: timing.every,
             faults: parts.faults,
             campaign: parts.campaign,
+            warnings: parts.warnings,
         })
     }
 
@@ -324,7 +354,7 @@ impl LoadedScenario {
     /// Validates every value and prepares whichever arm `[plant]` describes: the paper's
     /// two-link arm, or a URDF robot of 2 to 7 joints tracked along 2 or 3 task axes.
     pub fn prepare_any(&self) -> Result<AnyPrepared, ScenarioError> {
-        self.prepare_any_with(&Source::read)
+        self.prepare_any_with(&crate::source::read_robot_file)
     }
 
     /// [`prepare_any`](Self::prepare_any) with a URDF file read by `read`.
@@ -335,15 +365,12 @@ impl LoadedScenario {
         let src = &self.source;
         let s = &self.scenario;
         if s.campaign.is_some() {
-            return Err(ScenarioError {
-                file: src.file.clone(),
-                line: locate_section(&src.text, "campaign"),
-                message: "[campaign] is not available for a URDF robot yet: it draws the paper's two-link arm".into(),
-            });
+            return Err(src.section_error(
+                "campaign",
+                "Monte Carlo campaigns are not supported for URDF robots yet: `[campaign]` draws the paper's two-link arm (its `[plant] mass`, `com` and `inertia`)",
+            ));
         }
-        let plant = s
-            .plant
-            .validate_urdf_with(src, Path::new(&src.file), read)?;
+        let plant = s.plant.validate_urdf_with(src, &self.location(), read)?;
         let chain = chains::prepare(self, &plant)?;
         Ok(AnyPrepared::Chain(chain))
     }
@@ -363,18 +390,79 @@ impl LoadedScenario {
         let axes: [usize; P] = core::array::from_fn(|i| plant.axes.get(i).map_or(0, |a| a.index()));
         let arm = ChainTask::new(chain, axes).map_err(|e| src.error("plant", "task_axes", e))?;
         let path = s.trajectory.validate(src, P)?;
-        // The start, solved now so that a path the robot cannot reach is a located error (the
-        // run solves it again from this solution, which it returns as it is).
+        // The start and the whole path, solved now so that a path the robot cannot follow is a
+        // located error (the run solves the start again from this solution, which it returns as
+        // it is).
         let seed = SVector::from_fn(|i, _| plant.q0.get(i).copied().unwrap_or(0.0));
-        let start = path.start_point::<P>();
-        let q0 = arm
-            .start(&start, &seed)
-            .map_err(|e| src.error("plant", "q0", e))?;
+        let axes_names: Vec<&str> = plant.axes.iter().map(|a| a.name()).collect();
+        let robot = crate::source::shown(&plant.robot.name).into_owned();
+        let found = reach::check(&arm, &path, s.trajectory.period, &seed).map_err(|e| {
+            use reach::{ReachError, coordinates, direction_in_words};
+            match e {
+                ReachError::Immobile {
+                    direction,
+                    along_path,
+                } => {
+                    let dir = direction_in_words(&direction, &axes_names);
+                    let wherever = if along_path {
+                        "anywhere along the path (the task Jacobian is rank-deficient at every sampled point)".to_string()
+                    } else {
+                        format!(
+                            "in any configuration (the task Jacobian is rank-deficient at all {} probed configurations)",
+                            reach::PROBES + 1
+                        )
+                    };
+                    src.error(
+                        "plant",
+                        "task_axes",
+                        format!(
+                            "robot `{robot}` cannot move its tip along {dir} {wherever}: track only axes it can move along"
+                        ),
+                    )
+                }
+                ReachError::Seed {
+                    point,
+                    residual,
+                    solution,
+                } => {
+                    let q: Vec<String> = solution.iter().map(|v| format!("{v:.3}")).collect();
+                    src.error(
+                        "plant",
+                        "q0",
+                        format!(
+                            "from this seed the solver does not put the tip on the path's start {} (it stops {residual:.3e} m away), but the start is within reach: a seed near a solution, e.g. q0 = [{}], starts there",
+                            coordinates(&point),
+                            q.join(", ")
+                        ),
+                    )
+                }
+                ReachError::Unreachable { t, point, residual } => {
+                    let when = if t == 0.0 {
+                        format!("the path's start {} (t = 0 s)", coordinates(&point))
+                    } else {
+                        format!(
+                            "the path leaves the robot's reach at t = {t:.3} s, at {} (of {} points sampled a lap); that point",
+                            coordinates(&point),
+                            reach::SAMPLES
+                        )
+                    };
+                    src.error(
+                        "trajectory",
+                        "center",
+                        format!(
+                            "{when} is out of reach of robot `{robot}`: its tip comes no nearer than {residual:.3e} m; move `center` or make the path smaller"
+                        ),
+                    )
+                }
+            }
+        })?;
+        let q0 = found.q0;
         let faults = s
             .faults
             .as_ref()
             .map(|f| f.validate(src, &arm, &path, timing.steps))
             .transpose()?;
+        let warnings = found.warning().into_iter().collect();
         self.assemble(
             timing,
             Parts {
@@ -387,32 +475,37 @@ impl LoadedScenario {
                 },
                 faults,
                 campaign: None,
+                warnings,
             },
         )
     }
 
     /// Refuses a run of `controllers` controllers whose CSV logs would exceed
-    /// [`MAX_CSV_BYTES`], with the estimate and the `[output] every` that would fit.
+    /// [`MAX_CSV_BYTES`], with the bound and the `[output] every` that would fit. The bound is
+    /// the run's own layout at its worst ([`Layout::max_log_bytes`]: every number the longest
+    /// the writer prints), so no accepted run writes more.
     pub fn check_output_size<A: SimArm<N, P>, const N: usize, const P: usize>(
         &self,
         prepared: &Prepared<A, N, P>,
         controllers: usize,
     ) -> Result<(), ScenarioError> {
-        let bytes = prepared
-            .logged_rows()
-            .saturating_mul(controllers as u64)
-            .saturating_mul(CSV_BYTES_PER_ROW);
+        let layout = &prepared.layout;
+        let bytes = layout
+            .max_log_bytes(prepared.logged_rows())
+            .saturating_mul(controllers as u64);
         if bytes <= MAX_CSV_BYTES {
             return Ok(());
         }
-        let per_run = u64::from(prepared.steps)
+        let per_row = layout.max_row_bytes();
+        let all_steps = u64::from(prepared.steps)
             .saturating_mul(controllers as u64)
-            .saturating_mul(CSV_BYTES_PER_ROW);
-        let every = per_run.div_ceil(MAX_CSV_BYTES).max(2);
+            .saturating_mul(per_row);
+        let every = all_steps.div_ceil(MAX_CSV_BYTES).max(2);
         let mut message = format!(
-            "the CSV logs of {controllers} controller(s) would take about {:.1} GB ({} rows each at ~{CSV_BYTES_PER_ROW} bytes), more than the limit of {:.1} GB",
+            "the CSV logs of {controllers} controller(s) could take up to {:.1} GB ({} rows each of {} columns, at most {per_row} bytes a row), more than the limit of {:.1} GB",
             bytes as f64 / 1e9,
             prepared.logged_rows(),
+            layout.columns(),
             MAX_CSV_BYTES as f64 / 1e9
         );
         let _ = write!(
@@ -436,6 +529,7 @@ struct Parts<A: SimArm<N, P>, const N: usize, const P: usize> {
     layout: Layout,
     faults: Option<FaultPlan<A, N>>,
     campaign: Option<CampaignSpec>,
+    warnings: Vec<String>,
 }
 
 /// Something to do with a prepared scenario whatever its arm: the one place where the arm's N
@@ -528,13 +622,6 @@ pub mod chains {
         N6P3 = (6, 3),
         N7P3 = (7, 3),
     );
-}
-
-/// The line of the header `[section]`.
-fn locate_section(text: &str, section: &str) -> Option<usize> {
-    text.lines()
-        .position(|l| l.split('#').next().unwrap_or_default().trim() == format!("[{section}]"))
-        .map(|i| i + 1)
 }
 
 /// A bound on a scenario value: `lo` to `hi` (each end open or closed) in `unit`.
@@ -642,16 +729,6 @@ fn number_or_raw(v: f64) -> String {
 /// The error of a builder `ParamError` in `section`.
 pub fn param_error(src: &Source, section: &str, e: ParamError) -> ScenarioError {
     src.error(section, e.field(), e)
-}
-
-/// `[section] key` with its line, for a message about two keys that names the second one
-/// (the error's own line is the first's): `` `[plant] length`, line 16 ``, or the key alone
-/// where it is not written in the file.
-pub fn key_line(src: &Source, section: &str, key: &str) -> String {
-    match crate::source::locate(&src.text, section, key) {
-        Some(line) => format!("`[{section}] {key}`, line {line}"),
-        None => format!("`[{section}] {key}`"),
-    }
 }
 
 #[cfg(test)]

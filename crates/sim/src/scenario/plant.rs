@@ -5,11 +5,11 @@ use std::path::{Path, PathBuf};
 use sac_plant::{ArmParams, Elbow, TwoLinkArm};
 use serde::Deserialize;
 
-use super::{Bounds, ScenarioError, Source, key_line, param_error};
+use super::{Bounds, ScenarioError, Source, param_error};
 use crate::limits::{MAX_GRAVITY, MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG};
 use crate::log::{MAX_AXES, MAX_JOINTS};
 use crate::robot::urdf::{UrdfError, UrdfOptions, UrdfRobot};
-use crate::source::{Fixed, ReadFile, Upto};
+use crate::source::{FileKind, Fixed, ReadFile, Upto, read_robot_file, shown};
 
 /// A base-frame position axis of a URDF robot's tip: `"x"`, `"y"` or `"z"`.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -110,8 +110,8 @@ pub fn check_arm_from<'s>(
             let message = format!(
                 "link {}'s centre of mass at {c} m ({}) is beyond its length of {l} m ({})",
                 i + 1,
-                key_line(src, com, "com"),
-                key_line(src, length, "length"),
+                src.key_line(com, "com"),
+                src.key_line(length, "length"),
             );
             // A `[faults.plant]` length over `[plant]`'s com is the override's fault.
             return Err(if com == length || com == "faults.plant" {
@@ -213,7 +213,14 @@ impl PlantSection {
     /// The validated URDF robot: its file (relative to the scenario file `scenario`) read and
     /// parsed, its chain from `base_link` to `tip_link`, the task axes, gravity and `q0`.
     pub fn validate_urdf(&self, src: &Source, scenario: &Path) -> Result<UrdfPlant, ScenarioError> {
-        self.validate_urdf_with(src, scenario, &Source::read)
+        self.validate_urdf_with(src, scenario, &read_robot_file)
+    }
+
+    /// The robot file `urdf` names, found beside the scenario file `scenario` (path components
+    /// joined as they are: a directory whose name is not UTF-8 works).
+    pub fn urdf_path(&self, scenario: &Path) -> Option<PathBuf> {
+        let name = self.urdf.as_ref()?;
+        Some(scenario.parent().unwrap_or(Path::new("")).join(name))
     }
 
     /// [`validate_urdf`](Self::validate_urdf) with the URDF file read by `read` (the browser,
@@ -233,7 +240,7 @@ impl PlantSection {
             ));
         }
         let name = self.urdf.clone().unwrap_or_default();
-        let file = scenario.parent().unwrap_or(Path::new("")).join(&name);
+        let file = self.urdf_path(scenario).unwrap_or_default();
         let tip_link = self.tip_link.clone().ok_or_else(|| {
             src.error(
                 sec,
@@ -273,7 +280,13 @@ impl PlantSection {
         let gravity = self.gravity.map_or([0.0; 3], |g| g.0);
         Bounds::closed(-MAX_GRAVITY, MAX_GRAVITY, "m/s²").check(src, sec, "gravity", &gravity)?;
         let urdf = read(&file).map_err(|mut e| {
-            e.message = format!("[plant] urdf = {name:?}: {}", e.message);
+            e.kind = FileKind::Robot;
+            e.message = format!(
+                "{} (the robot file of `[plant] urdf = {:?}`, {})",
+                e.message,
+                shown(&name),
+                src.place(sec, "urdf")
+            );
             e
         })?;
         let options = UrdfOptions {
@@ -283,6 +296,18 @@ impl PlantSection {
         };
         let robot =
             UrdfRobot::parse(&urdf.text, &options).map_err(|e| urdf_error(src, &urdf.file, e))?;
+        if robot.dof() < axes.len() {
+            return Err(src.error(
+                sec,
+                "task_axes",
+                format!(
+                    "robot `{}` has {} moving joint(s) and cannot track {} task axes: a tip moves along at most as many independent directions as it has joints",
+                    shown(&robot.name),
+                    robot.dof(),
+                    axes.len()
+                ),
+            ));
+        }
         let q0 = self
             .q0
             .map_or_else(|| vec![0.0; robot.dof()], |q| q.as_slice().to_vec());
@@ -293,7 +318,7 @@ impl PlantSection {
                 format!(
                     "has {} values; robot `{}` has {} joints",
                     q0.len(),
-                    robot.name,
+                    shown(&robot.name),
                     robot.dof()
                 ),
             ));
@@ -309,16 +334,22 @@ impl PlantSection {
     }
 }
 
-/// A URDF fault: an option's is the scenario's `[plant]` key, anything else the URDF file's,
-/// at its line.
+/// A URDF fault: an option's is the scenario's `[plant]` key, anything else the robot file's,
+/// at its line, with the scenario line that names the file.
 pub fn urdf_error(src: &Source, urdf_file: &str, e: UrdfError) -> ScenarioError {
     match e.key.as_str() {
         "base_link" | "tip_link" | "tip_offset" => src.error("plant", &e.key, e.message),
         "gravity" => src.error("plant", "gravity", e.message),
         _ => ScenarioError {
+            kind: FileKind::Robot,
             file: urdf_file.to_string(),
             line: e.line,
-            message: format!("`{}`: {}", e.key, e.message),
+            message: format!(
+                "`{}`: {} (the robot of `[plant] urdf`, {})",
+                shown(&e.key),
+                e.message,
+                src.place("plant", "urdf")
+            ),
         },
     }
 }

@@ -2,7 +2,7 @@
 
 use serde::Deserialize;
 
-use super::{Bounds, ScenarioError, Source, key_line};
+use super::{Bounds, ScenarioError, Source};
 use crate::limits::{DT, MAX_DURATION_S, MAX_STEPS};
 
 /// `[sim]`
@@ -51,7 +51,7 @@ impl SimSection {
                 "duration",
                 format!(
                     "duration / dt = {steps:.3e} steps is more than the harness's limit of {MAX_STEPS:e} ({})",
-                    key_line(src, "sim", "dt")
+                    src.key_line("sim", "dt")
                 ),
             ));
         }
@@ -63,8 +63,8 @@ impl SimSection {
                 "every",
                 format!(
                     "must be a whole number from 1 to the run's {steps} steps (got {every}; the steps are {} over {})",
-                    key_line(src, "sim", "duration"),
-                    key_line(src, "sim", "dt")
+                    src.key_line("sim", "duration"),
+                    src.key_line("sim", "dt")
                 ),
             ));
         }

@@ -44,7 +44,7 @@ pub struct TrajectorySection {
     pub center: Upto<3>,
     /// Optional, three task axes only: the plane of the path, `[u, v]` (orthonormal; "right" is
     /// u, "up" is v). Default: the x–y plane.
-    pub plane: Option<[Fixed<3>; 2]>,
+    pub plane: Option<Fixed<2, Fixed<3>>>,
     /// One lap \[s\].
     pub period: f64,
     /// Direction round the path: `"ccw"` or `"cw"` (seen with u to the right and v up).
@@ -146,9 +146,11 @@ impl TrajectorySection {
             refuse_plane(src, self.plane.is_some())?;
             return Ok(TaskPath::planar(shape));
         }
-        let [u, v] = self.plane.map_or([Vector3::x(), Vector3::y()], |[u, v]| {
-            [Vector3::from(u.0), Vector3::from(v.0)]
-        });
+        let [u, v] = self
+            .plane
+            .map_or([Vector3::x(), Vector3::y()], |Fixed([u, v])| {
+                [Vector3::from(u.0), Vector3::from(v.0)]
+            });
         for (key, w) in [("plane", u), ("plane", v)] {
             Bounds::closed(-1.0 - PLANE_TOLERANCE, 1.0 + PLANE_TOLERANCE, "").check(
                 src,
