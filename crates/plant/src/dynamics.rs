@@ -61,3 +61,14 @@ impl<T: Real> Dynamics<T> for TwoLinkArm<T> {
         TwoLinkArm::rk4_step(self, s, tau, dt)
     }
 }
+
+/// The closed form's M(q) (eq. 5) and b = C(q, q̇) q̇ (eq. 6; no gravity).
+impl<T: Real> crate::RigidBody<T, 2> for TwoLinkArm<T> {
+    fn mass_matrix(&self, q: &Vector2<T>) -> nalgebra::Matrix2<T> {
+        TwoLinkArm::mass_matrix(self, q)
+    }
+
+    fn bias(&self, q: &Vector2<T>, q_dot: &Vector2<T>) -> Vector2<T> {
+        self.coriolis(q, q_dot) * q_dot
+    }
+}

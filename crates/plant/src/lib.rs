@@ -49,6 +49,7 @@ use core::fmt;
 mod chain;
 mod dynamics;
 mod ik;
+mod joints;
 mod planar;
 
 pub use chain::{
@@ -57,6 +58,7 @@ pub use chain::{
 };
 pub use dynamics::Dynamics;
 pub use ik::{IkError, IkOptions, inverse_kinematics, inverse_kinematics_with};
+pub use joints::{JointPlant, JointTerms, RigidBody};
 use nalgebra::{Matrix2, SVector, Vector2};
 pub use planar::PlanarArm;
 pub use sac_kinematics::{Channels, Kinematics};

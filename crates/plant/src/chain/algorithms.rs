@@ -364,6 +364,17 @@ impl<T: Real, const N: usize> Dynamics<T, N> for SerialChain<T, N> {
     }
 }
 
+/// M(q) by CRBA and b(q, q̇) by RNEA, as [`SerialChain::acceleration`] combines them.
+impl<T: Real, const N: usize> crate::RigidBody<T, N> for SerialChain<T, N> {
+    fn mass_matrix(&self, q: &SVector<T, N>) -> SMatrix<T, N, N> {
+        SerialChain::mass_matrix(self, q)
+    }
+
+    fn bias(&self, q: &SVector<T, N>, q_dot: &SVector<T, N>) -> SVector<T, N> {
+        SerialChain::bias(self, q, q_dot)
+    }
+}
+
 /// The tip's full base-frame position (P = 3) and the chain's gravity torque; [`ChainTask`]
 /// selects fewer axes.
 ///

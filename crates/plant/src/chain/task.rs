@@ -80,3 +80,14 @@ impl<T: Real, const N: usize, const P: usize> Dynamics<T, N> for ChainTask<T, N,
         self.chain.rk4_step(s, tau, dt)
     }
 }
+
+/// The chain's M(q) and b(q, q̇).
+impl<T: Real, const N: usize, const P: usize> crate::RigidBody<T, N> for ChainTask<T, N, P> {
+    fn mass_matrix(&self, q: &SVector<T, N>) -> nalgebra::SMatrix<T, N, N> {
+        self.chain.mass_matrix(q)
+    }
+
+    fn bias(&self, q: &SVector<T, N>, q_dot: &SVector<T, N>) -> SVector<T, N> {
+        self.chain.bias(q, q_dot)
+    }
+}
