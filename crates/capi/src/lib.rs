@@ -31,6 +31,9 @@ mod paper;
 mod status;
 mod types;
 
+#[cfg(test)]
+mod tests;
+
 pub use exports::*;
 pub use status::SacStatus;
 pub use types::*;

@@ -5,7 +5,10 @@
 use core::ffi::{c_void, CStr};
 use core::ptr::{null, null_mut};
 
-use sac_capi::*;
+use std::vec::Vec;
+use std::{println, vec};
+
+use crate::*;
 
 #[repr(C, align(8))]
 struct Storage([u8; 8192]);
