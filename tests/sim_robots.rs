@@ -288,13 +288,17 @@ fn bad_robot_keys_are_refused_with_key_and_line() {
         m.contains("task_axes") && m.contains(&format!("line {}", line_of(&toml, "\"w\""))),
         "{m}"
     );
-    // [campaign] draws the paper's arm only (for now), and says so.
-    let toml = format!("{}\n[campaign]\nbound_m = 1.0\n", planar3_variant("", ""));
+    // [campaign] draws a URDF robot's links: an extreme draw that is no valid robot is refused
+    // at its key's line (a zero inertia is not positive definite).
+    let toml = format!(
+        "{}\n[campaign]\ninertia_scale = [0.0, 1.0]\n",
+        planar3_variant("", "")
+    );
     let m = rejected("campaign", &toml, &[]);
     assert!(
-        m.contains("[campaign]")
-            && m.contains("Monte Carlo campaigns are not supported for URDF robots yet")
-            && m.contains(&format!("line {}", line_of(&toml, "[campaign]"))),
+        m.contains("[campaign] inertia_scale")
+            && m.contains("the low end of the range gives an invalid robot")
+            && m.contains(&format!("line {}", line_of(&toml, "inertia_scale ="))),
         "{m}"
     );
     // [faults] has one number per joint (2N for the noise) and scales a URDF robot's links.

@@ -11,14 +11,24 @@ use nalgebra::SVector;
 use sac_plant::{ChainTask, Dynamics, Elbow, IkError, Kinematics, TwoLinkArm};
 
 use crate::inject::{Actuator, Sensor};
+use crate::plan::draw::Drawable;
 use crate::plan::{FaultPlan, Payload};
 
 /// An arm the harness can simulate for N joints and P task axes: the controllers' model (its
 /// kinematics), the simulated plant (its dynamics), and what `[faults]` does to it (a payload at
-/// its tip; [`FaultPlan`]). Arms are plain, owned data (`'static`), shared by the threads of
-/// campaigns and tuning and held by the Python package's controllers.
+/// its tip; [`FaultPlan`]), and what a campaign draws of it ([`Drawable`]). Arms are plain, owned
+/// data (`'static`), shared by the threads of campaigns and tuning and held by the Python
+/// package's controllers.
 pub trait SimArm<const N: usize, const P: usize>:
-    Kinematics<f64, N, P> + Dynamics<f64, N> + Payload + Clone + Debug + Send + Sync + 'static
+    Kinematics<f64, N, P>
+    + Dynamics<f64, N>
+    + Payload
+    + Drawable<N>
+    + Clone
+    + Debug
+    + Send
+    + Sync
+    + 'static
 {
     /// How the start configuration is chosen (the paper's elbow, or a seed for the solver).
     type Start: Clone + Debug + Send + Sync;

@@ -35,7 +35,7 @@ use crate::plot::{write_figures, write_membership_figure, write_tune_figures};
 use crate::report::{report, table};
 use crate::run::{ControllerName, Run, RunOptions, configured, simulate_named};
 use crate::scenario::tune::TuneSpec;
-use crate::scenario::{AnyPrepared, LoadedScenario, Prepared, Visit};
+use crate::scenario::{LoadedScenario, Prepared, Visit};
 use crate::tune::Tuning;
 use crate::tune::files::{CandidateReport, TuneReport, parameter_reports, tuned_toml};
 use crate::tune::search::best;
@@ -238,9 +238,9 @@ fn read(path: Option<&Path>) -> Result<LoadedScenario, String> {
 }
 
 /// The scenario's `[campaign]`, or an error saying that `what` needs one.
-fn campaign_spec<'a>(
+fn campaign_spec<'a, A: SimArm<N, P>, const N: usize, const P: usize>(
     scenario: &LoadedScenario,
-    prepared: &'a Prepared,
+    prepared: &'a Prepared<A, N, P>,
     what: &str,
 ) -> Result<&'a CampaignSpec, String> {
     prepared.campaign.as_ref().ok_or_else(|| {
@@ -278,53 +278,38 @@ fn claim_for(out: &Path, scenario: &LoadedScenario) -> Result<OutputDir, String>
 
 fn run(args: RunArgs) -> Result<i32, String> {
     let scenario = read(args.scenario.as_deref())?;
-    let prepared = match scenario.prepare_any().map_err(|e| e.to_string())? {
-        AnyPrepared::Paper(p) => p,
-        chain @ AnyPrepared::Chain(_) => {
-            if args.replay_seed.is_some() {
-                return Err(format!(
-                    "--replay-seed: scenario {} has no [campaign] (campaigns apply to the paper's two-link arm)",
-                    scenario.file()
-                ));
-            }
-            return chain.visit(RunChain {
-                args: &args,
-                scenario: &scenario,
-            });
-        }
-    };
-    let (plan, stem) = match args.replay_seed {
-        None => (prepared.faults.clone(), scenario.stem.clone()),
-        Some(seed) => {
-            let spec = campaign_spec(&scenario, &prepared, "--replay-seed")?;
-            (
-                Some(draw_plan(&prepared, spec, seed)?),
-                format!("{}-seed-{seed}", scenario.stem),
-            )
-        }
-    };
-    run_prepared(&args, &scenario, prepared.as_ref(), plan.as_ref(), &stem)
+    let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
+    prepared.visit(RunAny {
+        args: &args,
+        scenario: &scenario,
+    })
 }
 
-/// `run` for a URDF robot, with its `[faults]`.
-struct RunChain<'a> {
+/// `run` for any arm: with its `[faults]`, or with `--replay-seed` the `[campaign]` draw of
+/// that run seed.
+struct RunAny<'a> {
     args: &'a RunArgs,
     scenario: &'a LoadedScenario,
 }
 
-impl Visit for RunChain<'_> {
+impl Visit for RunAny<'_> {
     type Output = Result<i32, String>;
     fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
         self,
         prepared: &Prepared<A, N, P>,
     ) -> Self::Output {
-        run_prepared(
-            self.args,
-            self.scenario,
-            prepared,
-            prepared.faults.as_ref(),
-            &self.scenario.stem,
-        )
+        let scenario = self.scenario;
+        let (plan, stem) = match self.args.replay_seed {
+            None => (prepared.faults.clone(), scenario.stem.clone()),
+            Some(seed) => {
+                let spec = campaign_spec(scenario, prepared, "--replay-seed")?;
+                (
+                    Some(draw_plan(prepared, spec, seed)?),
+                    format!("{}-seed-{seed}", scenario.stem),
+                )
+            }
+        };
+        run_prepared(self.args, scenario, prepared, plan.as_ref(), &stem)
     }
 }
 
@@ -411,19 +396,38 @@ fn run_prepared<A: SimArm<N, P>, const N: usize, const P: usize>(
 
 fn campaign(args: CampaignArgs) -> Result<i32, String> {
     let scenario = read(Some(&args.scenario))?;
-    if scenario.scenario.plant.is_urdf() {
-        return Err(scenario
-            .source
-            .error(
-                "plant",
-                "urdf",
-                "Monte Carlo campaigns are not supported for URDF robots yet: `sac-sim campaign` draws the paper's two-link arm (its `[plant] mass`, `com` and `inertia`)",
-            )
-            .to_string());
+    let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
+    prepared.visit(CampaignJob {
+        args: &args,
+        scenario: &scenario,
+    })
+}
+
+/// A campaign over a prepared scenario of any arm.
+struct CampaignJob<'a> {
+    args: &'a CampaignArgs,
+    scenario: &'a LoadedScenario,
+}
+
+impl Visit for CampaignJob<'_> {
+    type Output = Result<i32, String>;
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        prepared: &Prepared<A, N, P>,
+    ) -> Self::Output {
+        run_campaign_job(self.args, self.scenario, prepared)
     }
-    let prepared = scenario.prepare().map_err(|e| e.to_string())?;
-    let names = select(&scenario, &prepared, &args.controllers)?;
-    let spec = campaign_spec(&scenario, &prepared, "a campaign")?;
+}
+
+/// Runs the campaign (or its shard) of `args` over `prepared` and writes its outputs.
+fn run_campaign_job<A: SimArm<N, P>, const N: usize, const P: usize>(
+    args: &CampaignArgs,
+    scenario: &LoadedScenario,
+    prepared: &Prepared<A, N, P>,
+) -> Result<i32, String> {
+    warn(scenario, &prepared.warnings);
+    let names = select(scenario, prepared, &args.controllers)?;
+    let spec = campaign_spec(scenario, prepared, "a campaign")?;
     let jobs = match args.jobs {
         Some(j) => j as usize,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -436,7 +440,7 @@ fn campaign(args: CampaignArgs) -> Result<i32, String> {
         jobs,
         progress: true,
     };
-    let meta = meta(&scenario, spec, &names, &options);
+    let meta = meta(scenario, spec, &names, &options);
     let sharded = args.shard.is_some();
     let out = args.out.clone().unwrap_or_else(|| {
         default_root().join(if sharded {
@@ -449,7 +453,7 @@ fn campaign(args: CampaignArgs) -> Result<i32, String> {
         })
     });
     // Refuse an output that must not be replaced before hours of simulation, not after.
-    let out = claim_for(&out, &scenario)?;
+    let out = claim_for(&out, scenario)?;
     let staging = out.stage()?;
     let started = std::time::Instant::now();
     if sharded {
@@ -461,7 +465,7 @@ fn campaign(args: CampaignArgs) -> Result<i32, String> {
             &meta,
             shard,
         )?;
-        run_campaign(&prepared, spec, &names, &options, &mut |r| writer.push(r))?;
+        run_campaign(prepared, spec, &names, &options, &mut |r| writer.push(r))?;
         writer.finish()?;
         staging.commit()?;
         println!(
@@ -477,7 +481,7 @@ fn campaign(args: CampaignArgs) -> Result<i32, String> {
         );
     } else {
         let mut files = CampaignFiles::create(staging.path(), &meta)?;
-        run_campaign(&prepared, spec, &names, &options, &mut |r| files.push(r))?;
+        run_campaign(prepared, spec, &names, &options, &mut |r| files.push(r))?;
         let summary = files.finish(staging.path())?;
         staging.commit()?;
         println!("{}", campaign_table(&summary));
@@ -550,18 +554,7 @@ fn tune(args: TuneArgs) -> Result<i32, String> {
         spec,
         out: &out,
     };
-    match &prepared {
-        AnyPrepared::Paper(p) => {
-            let conditions = match (&p.campaign, job.spec.robust_runs) {
-                (Some(c), runs) if runs > 0 => (0..u64::from(runs))
-                    .map(|i| draw_plan(p, c, run_seed(args.seed, i)).map(Some))
-                    .collect::<Result<Vec<_>, String>>()?,
-                _ => vec![p.faults.clone()],
-            };
-            job.run(p, conditions)
-        }
-        AnyPrepared::Chain(c) => c.visit(job),
-    }
+    prepared.visit(job)
 }
 
 /// The controllers a scenario of any arm configures among `requested` (all when empty).
@@ -611,7 +604,13 @@ impl Visit for TuneJob<'_> {
         self,
         prepared: &Prepared<A, N, P>,
     ) -> Self::Output {
-        let conditions = vec![prepared.faults.clone()];
+        // Robust mode: the campaign's runs 0 to robust_runs − 1 of the tuning's seed.
+        let conditions = match (&prepared.campaign, self.spec.robust_runs) {
+            (Some(c), runs) if runs > 0 => (0..u64::from(runs))
+                .map(|i| draw_plan(prepared, c, run_seed(self.args.seed, i)).map(Some))
+                .collect::<Result<Vec<_>, String>>()?,
+            _ => vec![prepared.faults.clone()],
+        };
         self.run(prepared, conditions)
     }
 }

@@ -349,7 +349,9 @@ fn refusals_name_the_robot_file_the_scenario_line_and_what_is_supported() {
         "{} bytes",
         m.len()
     );
-    // A campaign of a URDF robot: the words are about campaigns, at the `urdf` line.
+    // A campaign of a URDF robot whose heaviest draw is beyond the bounds: the key's line, and
+    // nothing written.
+    let toml = format!("{toml}\n[campaign]\nmass_scale = [1.0, 1e6]\n");
     fs::write(&scenario, &toml).unwrap();
     let c = dir.join("c");
     let args = [
@@ -367,8 +369,9 @@ fn refusals_name_the_robot_file_the_scenario_line_and_what_is_supported() {
         &dir,
         &args,
         &[
-            "Monte Carlo campaigns are not supported for URDF robots yet",
-            &urdf_line(&toml),
+            "[campaign] mass_scale",
+            "the high end of the range gives link 1 a mass of",
+            &format!("line {}", line_of(&toml, "mass_scale =")),
         ],
     );
     fs::remove_dir_all(&dir).unwrap();

@@ -21,6 +21,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::arm::SimArm;
 use crate::limits::CAMPAIGN_CHUNK;
 use crate::output::interrupt::{self, Watch};
 use crate::plan::FaultPlan;
@@ -153,20 +154,24 @@ pub fn result_of(run: &Run, bound_m: f64) -> ControllerResult {
     }
 }
 
-/// The fault plan of the run with seed `seed`.
-pub fn draw_plan(prepared: &Prepared, spec: &CampaignSpec, seed: u64) -> Result<FaultPlan, String> {
+/// The fault plan of the run with seed `seed`, for any arm.
+pub fn draw_plan<A: SimArm<N, P>, const N: usize, const P: usize>(
+    prepared: &Prepared<A, N, P>,
+    spec: &CampaignSpec,
+    seed: u64,
+) -> Result<FaultPlan<A, N>, String> {
     let base = prepared
         .faults
         .clone()
-        .unwrap_or_else(|| FaultPlan::none(prepared.arm));
+        .unwrap_or_else(|| FaultPlan::none(prepared.arm.clone()));
     spec.draw(&base, seed)
         .map_err(|e| format!("run seed {seed}: the drawn plant is invalid: {e}"))
 }
 
 /// Runs the controllers `names` of run `seed`: the plan drawn from `spec` around the scenario's
 /// faults. No rows are kept; a caught signal stops the run ([`Watch`]).
-pub fn simulate_seed(
-    prepared: &Prepared,
+pub fn simulate_seed<A: SimArm<N, P>, const N: usize, const P: usize>(
+    prepared: &Prepared<A, N, P>,
     spec: &CampaignSpec,
     names: &[ControllerName],
     seed: u64,
@@ -230,8 +235,8 @@ pub fn progress_bar(len: u64, unit: &str) -> ProgressBar {
 /// Runs the shard `options.shard` of the campaign on `options.jobs` threads and hands every
 /// record to `sink` in index order, chunk by chunk. A caught signal stops it: no run starts
 /// after it, and the runs under way stop within [`POLL_STEPS`](crate::log::POLL_STEPS) steps.
-pub fn run_campaign(
-    prepared: &Prepared,
+pub fn run_campaign<A: SimArm<N, P>, const N: usize, const P: usize>(
+    prepared: &Prepared<A, N, P>,
     spec: &CampaignSpec,
     names: &[ControllerName],
     options: &CampaignOptions,
@@ -253,8 +258,8 @@ pub fn run_campaign(
 }
 
 /// [`run_campaign`]'s chunks.
-fn run_chunks(
-    prepared: &Prepared,
+fn run_chunks<A: SimArm<N, P>, const N: usize, const P: usize>(
+    prepared: &Prepared<A, N, P>,
     spec: &CampaignSpec,
     names: &[ControllerName],
     options: &CampaignOptions,

@@ -364,12 +364,6 @@ impl LoadedScenario {
         }
         let src = &self.source;
         let s = &self.scenario;
-        if s.campaign.is_some() {
-            return Err(src.section_error(
-                "campaign",
-                "Monte Carlo campaigns are not supported for URDF robots yet: `[campaign]` draws the paper's two-link arm (its `[plant] mass`, `com` and `inertia`)",
-            ));
-        }
         let plant = s.plant.validate_urdf_with(src, &self.location(), read)?;
         let chain = chains::prepare(self, &plant)?;
         Ok(AnyPrepared::Chain(chain))
@@ -462,6 +456,11 @@ impl LoadedScenario {
             .as_ref()
             .map(|f| f.validate(src, &arm, &path, timing.steps))
             .transpose()?;
+        let campaign = s
+            .campaign
+            .as_ref()
+            .map(|c| c.validate(src, faults.as_ref().unwrap_or(&FaultPlan::none(arm))))
+            .transpose()?;
         let warnings = found.warning().into_iter().collect();
         self.assemble(
             timing,
@@ -474,7 +473,7 @@ impl LoadedScenario {
                     axes: plant.axes.iter().map(|a| a.name()).collect(),
                 },
                 faults,
-                campaign: None,
+                campaign,
                 warnings,
             },
         )
