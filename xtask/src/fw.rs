@@ -38,7 +38,7 @@ const DSAC_STATE_BUDGET: u64 = 256;
 const QEMU_TIMEOUT: Duration = Duration::from_secs(600);
 
 /// Substrings of symbol names that only the panic machinery has.
-const PANIC_SYMBOLS: [&str; 8] = [
+pub(super) const PANIC_SYMBOLS: [&str; 8] = [
     "panic",
     "rust_begin_unwind",
     "unwrap_failed",
@@ -129,6 +129,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
     }
     let qemu = ensure_qemu()?;
     let output = run_firmware(&qemu, &firmware_elf)?;
+    // Kept for `cargo xtask capi`, which compares the C firmware with these counts.
+    save_output(&target_dir, &output)?;
     check_output(&output)?;
     let math = run_firmware(&qemu, &elf_path(&target_dir, MATH_BIN))?;
     rtic::check_math(&math)?;
@@ -137,12 +139,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-const FIRMWARE_PACKAGE: &str = "sac-firmware";
-const FIRMWARE_BIN: &str = "sac-firmware";
+pub(super) const FIRMWARE_PACKAGE: &str = "sac-firmware";
+pub(super) const FIRMWARE_BIN: &str = "sac-firmware";
 const NOPANIC_BIN: &str = "sac-firmware-steps";
 const MATH_BIN: &str = "sac-firmware-math";
 
-fn firmware_dir() -> PathBuf {
+pub(super) fn firmware_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .unwrap_or(Path::new(".."))
@@ -150,13 +152,13 @@ fn firmware_dir() -> PathBuf {
         .join("firmware")
 }
 
-fn elf_path(target_dir: &Path, bin: &str) -> PathBuf {
+pub(super) fn elf_path(target_dir: &Path, bin: &str) -> PathBuf {
     target_dir.join(EMBEDDED_TARGET).join("release").join(bin)
 }
 
 /// `cargo <cmd> --release` of the firmware crate, run from its own folder so that its
 /// `.cargo/config.toml` applies.
-fn build(dir: &Path, target_dir: &Path, cmd: &str, args: &[&str]) -> Result<(), String> {
+pub(super) fn build(dir: &Path, target_dir: &Path, cmd: &str, args: &[&str]) -> Result<(), String> {
     let mut c = cargo();
     c.current_dir(dir)
         .args([
@@ -169,6 +171,16 @@ fn build(dir: &Path, target_dir: &Path, cmd: &str, args: &[&str]) -> Result<(), 
         .arg(target_dir)
         .args(args);
     super::run(c)
+}
+
+/// Where `run` keeps what the firmware (`FIRMWARE_BIN`) printed, beside its ELF.
+pub(super) fn saved_output_path(target_dir: &Path) -> PathBuf {
+    elf_path(target_dir, FIRMWARE_BIN).with_extension("out")
+}
+
+fn save_output(target_dir: &Path, output: &str) -> Result<(), String> {
+    let path = saved_output_path(target_dir);
+    fs::write(&path, output).map_err(|e| format!("fw: cannot write {}: {e}", path.display()))
 }
 
 /// Names of the symbols in `elf` that belong to the panic machinery.
@@ -229,7 +241,7 @@ fn report_sections(bin: &str, elf: &Elf) {
 }
 
 /// Finds `qemu-system-arm` with the mps2-an386 machine, installing it with apt when missing.
-fn ensure_qemu() -> Result<String, String> {
+pub(super) fn ensure_qemu() -> Result<String, String> {
     let qemu = env::var("QEMU_SYSTEM_ARM").unwrap_or_else(|_| "qemu-system-arm".into());
     if !has_mps2_an386(&qemu) {
         if env::var_os("QEMU_SYSTEM_ARM").is_some() {
@@ -274,7 +286,7 @@ fn install_qemu() -> Result<(), String> {
 }
 
 /// Runs the firmware in QEMU with instruction counting, echoing and returning what it prints.
-fn run_firmware(qemu: &str, elf: &Path) -> Result<String, String> {
+pub(super) fn run_firmware(qemu: &str, elf: &Path) -> Result<String, String> {
     let mut c = Command::new(qemu);
     c.args([
         "-cpu",

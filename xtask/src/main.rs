@@ -4,6 +4,7 @@
 //! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build,
 //!   the firmware in QEMU, the playground in headless Chromium, and compile the benches.
 //! * `fw [--no-run]` — the firmware on an emulated Cortex-M4F (see `fw.rs`).
+//! * `capi [--bless]` — the C ABI from C and C++, on the desktop and in C firmware (see `capi.rs`).
 //! * `cluster-test` — a Slurm job-array campaign on a single-node cluster (see `cluster.rs`).
 //! * `bench [--quick]` — the criterion benches and a table against the C baseline.
 //! * `campaign ARGS`, `campaign-merge DIR...` — Monte Carlo campaigns of the harness.
@@ -14,6 +15,7 @@
 //!   headless Chromium (see `web.rs`).
 
 mod bench;
+mod capi;
 mod cluster;
 mod fuzz;
 mod fw;
@@ -25,12 +27,13 @@ use std::env;
 use std::process::{Command, ExitCode};
 
 /// The no_std crates that must cross-build for the microcontroller without `alloc`.
-const NO_STD_CRATES: [&str; 5] = [
+const NO_STD_CRATES: [&str; 6] = [
     "sac-scalar",
     "sac-plant",
     "sac-refmodel",
     "sac-adapt",
     "sac-scenario",
+    "sac-capi",
 ];
 const EMBEDDED_TARGET: &str = "thumbv7em-none-eabihf";
 
@@ -44,6 +47,7 @@ fn main() -> ExitCode {
         "sim" => sim(rest),
         "ci" => ci(),
         "fw" => fw::run(rest),
+        "capi" => capi::run(rest),
         "cluster-test" => cluster::run(rest),
         "bench" => bench::run(rest),
         "campaign" => harness::campaign(rest),
@@ -58,6 +62,7 @@ fn main() -> ExitCode {
                  \n  sim [--scenario FILE] [--controller NAME]... [--out DIR]   reproduce the paper (or your scenario)\
                  \n  ci                                                      the full test gate (what CI runs)\
                  \n  fw [--no-run]                                           the controllers on an emulated Cortex-M4F\
+                 \n  capi [--bless]                                          the C ABI: header, C/C++ tests, C firmware in QEMU\
                  \n  cluster-test                                            a Slurm array campaign on a local single-node cluster\
                  \n  bench [--quick]                                         criterion benches vs the C baseline\
                  \n  campaign --scenario FILE --runs N --seed S [--jobs J] [--shard K/N] [--out DIR]\
@@ -232,6 +237,7 @@ fn ci() -> Result<(), String> {
     }
     run(cross)?;
     fw::run(&[])?;
+    capi::run(&[])?;
     cluster::run(&[])?;
     py::run_py(&[])?;
     web::run(&["--test".into()])?;

@@ -436,7 +436,8 @@ typedef struct SacArm_f32 SacArmF32;
 
 /*
  What a step saw besides τ. Channel arrays hold `axes` positions then `axes` velocities
- (for P = 2: `[x, y, ẋ, ẏ]`); unused elements are 0.
+ (for P = 2: `[x, y, ẋ, ẏ]`); the step writes only those (`axes` forces, `2 axes` channels)
+ and leaves the elements after them as they were.
  */
 typedef struct SacStepInfo_f32 {
   /*
@@ -652,7 +653,8 @@ typedef struct SacArm_f64 SacArmF64;
 
 /*
  What a step saw besides τ. Channel arrays hold `axes` positions then `axes` velocities
- (for P = 2: `[x, y, ẋ, ẏ]`); unused elements are 0.
+ (for P = 2: `[x, y, ẋ, ẏ]`); the step writes only those (`axes` forces, `2 axes` channels)
+ and leaves the elements after them as they were.
  */
 typedef struct SacStepInfo_f64 {
   /*

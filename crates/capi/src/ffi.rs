@@ -97,8 +97,16 @@ impl<T: Real, const N: usize, const P: usize> Kinematics<T, N, P> for CallbackAr
 }
 
 /// Steps the controller in `slot`: the monomorphic part of `sac_*_step`.
-type StepFn<T> =
-    unsafe fn(*mut u8, *const T, *const T, *const T, *mut T, *mut SacStepInfo<T>) -> SacStatus;
+/// The exported step's own signature and calling convention, so that the exported function can
+/// end in a plain jump to it (no second call frame).
+type StepFn<T> = unsafe extern "C" fn(
+    *mut c_void,
+    *const T,
+    *const T,
+    *const T,
+    *mut T,
+    *mut SacStepInfo<T>,
+) -> SacStatus;
 /// `reset_adaptation` of the controller in `slot`.
 type ResetFn = unsafe fn(*mut u8);
 /// `reseed` of the controller in `slot`.
@@ -195,7 +203,7 @@ macro_rules! family {
                 params: &Self::Params,
                 q0: *const T,
             ) -> Result<(), SacStatus> {
-                let params = params.to_rust::<N, P>()?;
+                let params = params.rust::<N, P>()?;
                 let controller = Tracker::<T, K, $law<T, N, P>, N, P>::new(kinematics, &params)
                     .map_err(SacStatus::of_param)?;
                 // SAFETY: the caller's contract (`place`'s).
@@ -394,26 +402,6 @@ unsafe fn header<T: Precision, F: Family<T>>(
     Ok((h.step, h.reset, h.reseed))
 }
 
-/// `sac_*_step` once its pointers are checked.
-///
-/// # Safety
-/// `storage` as for [`header`]; `q`, `q_dot`, `u_m`, `tau` non-null and aligned, `info` NULL or
-/// aligned, each array as long as the controller's arm needs.
-pub(crate) unsafe fn dispatch_step<T: Precision, F: Family<T>>(
-    storage: *mut u8,
-    q: *const T,
-    q_dot: *const T,
-    u_m: *const T,
-    tau: *mut T,
-    info: *mut SacStepInfo<T>,
-) -> SacStatus {
-    // SAFETY: the caller's contract, passed on; `step` is the one `init` stored for this slot.
-    match unsafe { header::<T, F>(storage) } {
-        Ok((step, _, _)) => unsafe { step(storage, q, q_dot, u_m, tau, info) },
-        Err(e) => e,
-    }
-}
-
 /// `sac_*_reset_adaptation` once its pointer is checked.
 ///
 /// # Safety
@@ -452,14 +440,26 @@ pub(crate) unsafe fn dispatch_reseed<T: Precision, F: Family<T>>(
 ///
 /// # Safety
 /// `slot` holds a `Slot<T, C, N, P>` that `place` wrote; the arrays as [`dispatch_step`] says.
-unsafe fn step<T: Real, C: Controller<T, N, P>, const N: usize, const P: usize>(
-    slot: *mut u8,
+unsafe extern "C" fn step<T: Real, C: Controller<T, N, P>, const N: usize, const P: usize>(
+    slot: *mut c_void,
     q: *const T,
     q_dot: *const T,
     u_m: *const T,
     tau: *mut T,
     info: *mut SacStepInfo<T>,
 ) -> SacStatus {
+    // The fast path tests every array pointer at once (a few instructions, one branch); only a
+    // call that fails it is diagnosed, argument by argument.
+    let bits = q as usize | q_dot as usize | u_m as usize | tau as usize;
+    let all_fine = !q.is_null()
+        & !q_dot.is_null()
+        & !u_m.is_null()
+        & !tau.is_null()
+        & (bits % align_of::<T>() == 0)
+        & ((info as usize) % align_of::<SacStepInfo<T>>() == 0);
+    if !all_fine {
+        return step_argument_error(q, q_dot, u_m, tau);
+    }
     // SAFETY: the caller's contract.
     let slot = unsafe { &mut *slot.cast::<Slot<T, C, N, P>>() };
     // SAFETY (the three reads): non-null, aligned, N, N and 2P values.
@@ -470,23 +470,28 @@ unsafe fn step<T: Real, C: Controller<T, N, P>, const N: usize, const P: usize>(
     // SAFETY: non-null, aligned, N values.
     unsafe { write_array::<T, N>(tau, out.tau.into()) };
     if !info.is_null() {
-        let mut i = SacStepInfo {
-            force: [T::zero(); SAC_MAX_AXES],
-            e_y: [T::zero(); SAC_MAX_CHANNELS],
-            y_m: [T::zero(); SAC_MAX_CHANNELS],
-            saturated: u8::from(out.saturated),
+        // Written straight into the caller's struct: the `P` forces and the `2P` channels of
+        // e_y and y_m (the elements after them are left as they were).
+        let info = info.cast::<T>();
+        let force: [T; P] = out.force.into();
+        let e_y: [[T; P]; 2] = out.e_y.into();
+        let y_m: [[T; P]; 2] = out.y_m.into();
+        // SAFETY (the three writes): `SacStepInfo<T>` is `repr(C)`: `force` (`SAC_MAX_AXES` ≥ P
+        // values), `e_y` and `y_m` (`SAC_MAX_CHANNELS` ≥ 2P each) are its first values of `T`,
+        // contiguous; `info` is non-null and aligned.
+        unsafe {
+            write_array(info, force);
+            write_array(info.add(SAC_MAX_AXES).cast::<[T; P]>(), e_y);
+            write_array(
+                info.add(SAC_MAX_AXES + SAC_MAX_CHANNELS).cast::<[T; P]>(),
+                y_m,
+            );
+        }
+        // SAFETY: as above; `saturated` follows the arrays.
+        unsafe {
+            core::ptr::addr_of_mut!((*info.cast::<SacStepInfo<T>>()).saturated)
+                .write(u8::from(out.saturated))
         };
-        for (d, s) in i.force.iter_mut().zip(out.force.iter()) {
-            *d = *s;
-        }
-        for (d, s) in i.e_y.iter_mut().zip(out.e_y.iter()) {
-            *d = *s;
-        }
-        for (d, s) in i.y_m.iter_mut().zip(out.y_m.iter()) {
-            *d = *s;
-        }
-        // SAFETY: non-null (just tested) and aligned (checked by the caller).
-        unsafe { info.write(i) };
     }
     match out.fault {
         None => SacStatus::Ok,
@@ -592,22 +597,33 @@ pub(crate) unsafe fn step_c<T: Precision, F: Family<T>>(
     tau_out: *mut T,
     info_out: *mut SacStepInfo<T>,
 ) -> SacStatus {
-    let checked = (|| {
-        let storage = check_storage(storage)?;
+    let storage_fine = !storage.is_null() & ((storage as usize) % SAC_STORAGE_ALIGN == 0);
+    if !storage_fine {
+        return status(check_storage(storage).map(|_| ()));
+    }
+    // SAFETY: checked; what it holds is the tag's to say.
+    match unsafe { header::<T, F>(storage.cast::<u8>()) } {
+        // SAFETY: `step` is the one `init` stored for this slot; it checks the arrays.
+        Ok((step, _, _)) => unsafe { step(storage, q, q_dot, u_m, tau_out, info_out) },
+        Err(e) => e,
+    }
+}
+
+/// What is wrong with the array arguments of a step that failed the fast check.
+#[cold]
+#[inline(never)]
+fn step_argument_error<T>(q: *const T, q_dot: *const T, u_m: *const T, tau: *mut T) -> SacStatus {
+    status((|| {
         check(q, SacStatus::NullQ, SacStatus::MisalignedQ)?;
         check(q_dot, SacStatus::NullQDot, SacStatus::MisalignedQDot)?;
         check(u_m, SacStatus::NullUM, SacStatus::MisalignedUM)?;
-        check(tau_out, SacStatus::NullTau, SacStatus::MisalignedTau)?;
-        if !info_out.is_null() && (info_out as usize) % align_of::<SacStepInfo<T>>() != 0 {
-            return Err(SacStatus::MisalignedInfo);
-        }
-        Ok(storage)
-    })();
-    match checked {
-        // SAFETY: every pointer checked; array lengths are the caller's contract.
-        Ok(storage) => unsafe { dispatch_step::<T, F>(storage, q, q_dot, u_m, tau_out, info_out) },
-        Err(e) => e,
-    }
+        check(
+            tau.cast_const(),
+            SacStatus::NullTau,
+            SacStatus::MisalignedTau,
+        )?;
+        Err(SacStatus::MisalignedInfo)
+    })())
 }
 
 /// `sac_*_reset_adaptation`.

@@ -137,7 +137,8 @@ pub struct SacFuzzyParams<T> {
 }
 
 /// What a step saw besides τ. Channel arrays hold `axes` positions then `axes` velocities
-/// (for P = 2: `[x, y, ẋ, ẏ]`); unused elements are 0.
+/// (for P = 2: `[x, y, ẋ, ẏ]`); the step writes only those (`axes` forces, `2 axes` channels)
+/// and leaves the elements after them as they were.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct SacStepInfo<T> {
@@ -203,7 +204,7 @@ impl<T: Real> SacTracking<T> {
     }
 
     /// The Rust frame for `N` joints.
-    pub(crate) fn to_rust<const N: usize>(&self) -> Result<TrackingParams<T, N>, SacStatus> {
+    pub(crate) fn rust<const N: usize>(&self) -> Result<TrackingParams<T, N>, SacStatus> {
         let gravity_feedforward = match self.gravity_feedforward {
             0 => false,
             1 => true,
@@ -248,11 +249,11 @@ impl<T: Real> SacDsacParams<T> {
     }
 
     /// The Rust parameters for N joints and P axes.
-    pub(crate) fn to_rust<const N: usize, const P: usize>(
+    pub(crate) fn rust<const N: usize, const P: usize>(
         &self,
     ) -> Result<DsacParams<T, N, P>, SacStatus> {
         Ok(DsacParams {
-            tracking: self.tracking.to_rust()?,
+            tracking: self.tracking.rust()?,
             gamma_pe: channels(&self.gamma_pe),
             gamma_ie: channels(&self.gamma_ie),
             sigma_e: channels(&self.sigma_e),
@@ -279,11 +280,11 @@ impl<T: Real> SacDmsacParams<T> {
     }
 
     /// The Rust parameters for N joints and P axes.
-    pub(crate) fn to_rust<const N: usize, const P: usize>(
+    pub(crate) fn rust<const N: usize, const P: usize>(
         &self,
     ) -> Result<DmsacParams<T, N, P>, SacStatus> {
         Ok(DmsacParams {
-            tracking: self.tracking.to_rust()?,
+            tracking: self.tracking.rust()?,
             gamma_pe: channels(&self.gamma_pe),
             gamma_ie: channels(&self.gamma_ie),
             sigma_e: channels(&self.sigma_e),
@@ -307,7 +308,7 @@ impl<T: Real> SacFuzzyParams<T> {
     }
 
     /// The Rust parameters for N joints and P axes.
-    pub(crate) fn to_rust<const N: usize, const P: usize>(
+    pub(crate) fn rust<const N: usize, const P: usize>(
         &self,
     ) -> Result<FuzzyParams<T, N, P>, SacStatus> {
         let evaluation = match self.evaluation {
@@ -316,7 +317,7 @@ impl<T: Real> SacFuzzyParams<T> {
             _ => return Err(SacStatus::InvalidEvaluation),
         };
         Ok(FuzzyParams {
-            tracking: self.tracking.to_rust()?,
+            tracking: self.tracking.rust()?,
             input_range: channels(&self.input_range),
             output_scale: channels(&self.output_scale),
             evaluation,

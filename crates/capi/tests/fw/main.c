@@ -30,7 +30,18 @@ static int semihost(int op, const void *arg) {
     __asm__ volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
     return r0;
 }
-static void put(const char *s) { semihost(0x04, s); /* SYS_WRITE0 */ }
+/* Standard output: SYS_OPEN of ":tt" for writing (mode 4), then SYS_WRITE to that handle. */
+static int stdout_handle = -1;
+static void put(const char *s) {
+    if (stdout_handle < 0) {
+        const void *open_args[3] = {":tt", (const void *)4, (const void *)3};
+        stdout_handle = semihost(0x01, open_args);
+    }
+    unsigned n = 0;
+    while (s[n]) n++;
+    const void *write_args[3] = {(const void *)stdout_handle, s, (const void *)n};
+    semihost(0x05, write_args);
+}
 static __attribute__((noreturn)) void exit_with(int ok) {
     /* SYS_EXIT: ADP_Stopped_ApplicationExit (exit code 0) or ADP_Stopped_RunTimeError (1). */
     semihost(0x18, (const void *)(ok ? 0x20026 : 0x20023));
