@@ -5,9 +5,23 @@ The arm is the paper's two-link arm (an MJCF model written here) or the scenario
 
 The plant is MuJoCo's; the controller is ours, stepped once per sample through ``sac``. The loop
 is the harness's closed loop (README, "Simulation"): at t_n = n dt the controller sees the arm's
-state and the path's command u_m(t_n), and its torque is held over one RK4 step of the plant.
-The log has the CSV's columns, so ``Scenario.metrics`` scores it with the harness's own
-definitions and the result can be set beside ``sac.simulate``'s.
+state and the path's command u_m(t_n), and its torque (clamped to ``Scenario.torque_limit`` when
+the scenario has one) is held over ``plant_substeps`` RK4 steps of dt / plant_substeps. The log
+has the CSV's columns, so ``Scenario.metrics`` scores it with the harness's own definitions and
+the result can be set beside ``sac.simulate``'s.
+
+The joint side of the scenario's plant (``[plant] damping``, ``armature``) is MuJoCo's joint
+``damping`` and ``armature`` (``model.dof_damping``, ``model.dof_armature``): under RK4 MuJoCo
+evaluates the damper at every stage and adds the armature to M's diagonal, as our plant does, so
+the two agree to round-off. Two terms have no MuJoCo counterpart and are refused or checked:
+
+* Coulomb friction (``[plant] friction``): ours is the smooth f tanh(q̇ / v_s), a force of the
+  state; MuJoCo's ``frictionloss`` is a constraint that its solver resolves each step (dry
+  friction up to f, with its own regularisation), another model. A scenario with friction is
+  refused here; the friction is tested against energy and deceleration in the Rust plant's tests.
+* Stops (a URDF robot's position limits, ``Scenario.stops``): ours are spring–dampers, MuJoCo's
+  limits constraints again. The model has none, and the loop raises if a joint passes a stop of
+  ours, where the two plants would part.
 
 The model reproduces the closed-form arm of docs/model.md §1 (eqs. 1-7): planar links along x,
 hinges about z, each link's mass at its centre of mass lc_i with inertia I_i about it. Known traps
@@ -15,8 +29,10 @@ avoided:
 
 * ``inertiafromgeom="false"``: the geoms (drawn only) never replace the explicit ``<inertial>``;
 * principal inertias obey the triangle inequality: a rod along x has (ε, I, I), not (0, 0, I);
-* ``integrator="RK4"`` at the scenario's dt, the only integrator that matches our RK4 plant;
-* no damping, armature, friction, joint limits or contacts (contacts are disabled);
+* ``integrator="RK4"`` at dt / plant_substeps, the only integrator that matches our RK4 plant
+  (the others treat damping implicitly);
+* the scenario's damping and armature, and no friction, joint limits or contacts (contacts are
+  disabled);
 * the tip is read after ``mj_kinematics`` on the current qpos: ``site_xpos`` after ``mj_step`` is
   that of the state before the step.
 
@@ -40,17 +56,23 @@ import sac
 ROD_AXIS_INERTIA = 1e-6
 
 
+def plant_step(sc: sac.Scenario) -> float:
+    """The plant's RK4 step: dt / plant_substeps, as our plant divides it."""
+    return sc.dt / sc.plant_substeps
+
+
 def mjcf(sc: sac.Scenario) -> str:
     """The MJCF text of the scenario's two-link arm."""
     arm = sc.two_link
     if arm is None:
         raise ValueError(f"{sc.file}: [plant] is a URDF robot; this example builds the two-link arm")
     (m1, m2), (l1, l2), (c1, c2), (i1, i2) = (arm[k] for k in ("mass", "length", "com", "inertia"))
+    (b1, b2), (j1, j2) = sc.damping, sc.armature
     eps = ROD_AXIS_INERTIA
     return f"""
 <mujoco model="sac-two-link">
   <compiler angle="radian" inertiafromgeom="false"/>
-  <option timestep="{sc.dt!r}" integrator="RK4" gravity="0 0 0">
+  <option timestep="{plant_step(sc)!r}" integrator="RK4" gravity="0 0 0">
     <flag contact="disable"/>
   </option>
   <default>
@@ -59,11 +81,11 @@ def mjcf(sc: sac.Scenario) -> str:
   </default>
   <worldbody>
     <body name="link1" pos="0 0 0">
-      <joint name="q1"/>
+      <joint name="q1" damping="{b1!r}" armature="{j1!r}"/>
       <inertial pos="{c1!r} 0 0" mass="{m1!r}" diaginertia="{eps!r} {i1!r} {i1!r}"/>
       <geom fromto="0 0 0 {l1!r} 0 0"/>
       <body name="link2" pos="{l1!r} 0 0">
-        <joint name="q2"/>
+        <joint name="q2" damping="{b2!r}" armature="{j2!r}"/>
         <inertial pos="{c2!r} 0 0" mass="{m2!r}" diaginertia="{eps!r} {i2!r} {i2!r}"/>
         <geom fromto="0 0 0 {l2!r} 0 0"/>
         <site name="tip" pos="{l2!r} 0 0"/>
@@ -76,8 +98,9 @@ def mjcf(sc: sac.Scenario) -> str:
 
 def urdf_model(sc: sac.Scenario) -> mujoco.MjModel:
     """MuJoCo's model of the scenario's URDF robot: the URDF loaded by MuJoCo itself, with the
-    same settings as the two-link arm's MJCF (RK4 at dt, the scenario's gravity, no damping,
-    armature, friction, limits or contacts) and a site ``tip`` at ``tip_offset`` in the tip link.
+    same settings as the two-link arm's MJCF (RK4 at dt / plant_substeps, the scenario's gravity,
+    damping and armature, no friction, limits or contacts) and a site ``tip`` at ``tip_offset`` in
+    the tip link.
     Fixed links are kept (``fusestatic`` off) so that the tip link exists as a body."""
     urdf = sc.urdf
     if urdf is None:
@@ -87,12 +110,15 @@ def urdf_model(sc: sac.Scenario) -> mujoco.MjModel:
     spec = mujoco.MjSpec.from_file(urdf["file"])
     spec.compiler.fusestatic = False
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
-    spec.option.timestep = sc.dt
+    spec.option.timestep = plant_step(sc)
     spec.option.gravity = urdf["gravity"]
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
-    for joint in spec.joints:
-        joint.damping = [0.0, 0.0, 0.0]
-        joint.armature = 0.0
+    joints = list(spec.joints)
+    if len(joints) != sc.joints:
+        raise ValueError(f"{sc.file}: MuJoCo's model has {len(joints)} joints, the chain {sc.joints}")
+    for joint, b, j in zip(joints, sc.damping, sc.armature):
+        joint.damping = [b, 0.0, 0.0]
+        joint.armature = j
         joint.frictionloss = 0.0
         joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
     tip = spec.body(urdf["tip_link"]).add_site()
@@ -121,7 +147,17 @@ def closed_loop(
     """
     if sc.has_faults:
         raise ValueError(f"{sc.file}: [faults] are applied by sac.simulate only, not in this loop")
+    if any(sc.friction):
+        raise ValueError(
+            f"{sc.file}: Coulomb friction is our smooth f tanh(q̇ / v_s); MuJoCo's frictionloss is a"
+            " constraint of its solver, another model: not compared in this loop"
+        )
     model = model or model_of(sc)
+    substeps = sc.plant_substeps
+    if model.opt.timestep != plant_step(sc):
+        raise ValueError(f"{sc.file}: the model's timestep is not dt / plant_substeps = {plant_step(sc)!r}")
+    limit = None if sc.torque_limit is None else np.asarray(sc.torque_limit)
+    lower, upper = (None, None) if sc.stops is None else map(np.asarray, sc.stops)
     axes = [0, 1] if sc.urdf is None else sc.urdf["task_axes"]
     data = mujoco.MjData(model)
     tip = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tip")
@@ -132,12 +168,18 @@ def closed_loop(
     ctrl.reset(q0)
     n, dt = sc.steps, sc.dt
     columns = sc.columns
+    applied = "tau_applied1" in columns
     log = np.empty((n, len(columns)))
     jac = np.zeros((3, model.nv))
     start = time.perf_counter()
     for k in range(n):
         t = k * dt
         q, q_dot = data.qpos.copy(), data.qvel.copy()
+        if lower is not None and ((q < lower) | (q > upper)).any():
+            raise RuntimeError(
+                f"{sc.file}: {name} takes a joint beyond its stop at t = {t} s (q = {q}): MuJoCo's"
+                " model has no stops, the two plants part here"
+            )
         # The tip of the current state (site_xpos is stale after mj_step).
         mujoco.mj_kinematics(model, data)
         mujoco.mj_jacSite(model, data, jac, None, tip)
@@ -147,9 +189,13 @@ def closed_loop(
         tau = ctrl.step(q, q_dot, u_m)
         y_m = ctrl.last["y_m"]
         log[k, 0] = t
-        log[k, 1:] = np.concatenate((q, q_dot, p, p_dot, y_m[0], y_m[1], u_m[0], u_m[1], tau))
-        data.qfrc_applied[:] = tau
-        mujoco.mj_step(model, data)
+        # The actuator's clamp, as the harness applies it (its command is what the log's tau keeps).
+        tau_in = tau if limit is None else np.clip(tau, -limit, limit)
+        row = [q, q_dot, p, p_dot, y_m[0], y_m[1], u_m[0], u_m[1], tau]
+        log[k, 1:] = np.concatenate(row + [tau_in] if applied else row)
+        data.qfrc_applied[:] = tau_in
+        for _ in range(substeps):
+            mujoco.mj_step(model, data)
     rate = n / (time.perf_counter() - start)
     return sac.structured(log, columns), sc.metrics(log), rate
 

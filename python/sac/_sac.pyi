@@ -24,7 +24,10 @@ class Scenario:
     def file(self) -> str: ...
     @property
     def dt(self) -> float:
-        """``[sim] dt``: the controller sample time and plant step [s]."""
+        """``[sim] dt``: the controller sample time [s] (the plant steps dt / plant_substeps)."""
+    @property
+    def plant_substeps(self) -> int:
+        """``[sim] plant_substeps``: RK4 steps of the plant per sample, the torque held (1 if unset)."""
     @property
     def duration(self) -> float:
         """``[sim] duration`` [s]."""
@@ -53,6 +56,26 @@ class Scenario:
     def urdf(self) -> Optional[Dict[str, Any]]:
         """A URDF robot: ``file``, ``base_link``, ``tip_link``, ``tip_offset``, ``gravity``,
         ``task_axes``; None for the two-link arm."""
+    @property
+    def damping(self) -> List[float]:
+        """The plant's viscous damping b_i per joint [N·m·s/rad]."""
+    @property
+    def friction(self) -> List[float]:
+        """The plant's Coulomb friction f_i per joint [N·m], acting as f tanh(q̇ / v_s)."""
+    @property
+    def friction_velocity(self) -> List[float]:
+        """The Coulomb term's smoothing speed v_s per joint [rad/s]."""
+    @property
+    def armature(self) -> List[float]:
+        """The plant's armature J_i per joint [kg·m²], added to M(q)'s diagonal."""
+    @property
+    def stops(self) -> Optional[Tuple[List[float], List[float]]]:
+        """The plant's stops, (lower, upper) per joint [rad] (±inf for a joint without); None
+        when no joint has one."""
+    @property
+    def torque_limit(self) -> Optional[List[float]]:
+        """The actuator's clamp per joint [N·m] (URDF effort limits, ``[faults] torque_limit``,
+        the smaller of each); None when the torque is not clamped."""
     def controller(self, name: str) -> Controller:
         """Controller ``name`` built from the file's section, at rest at ``start_joints()``."""
     def desired(self, t: float) -> npt.NDArray[np.float64]:

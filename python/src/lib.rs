@@ -194,6 +194,40 @@ impl Visit for StartJoints {
     }
 }
 
+/// The simulated plant's joint side, per joint: what a plant of one's own needs to be ours.
+#[derive(Clone, Debug, Default)]
+struct JointSide {
+    damping: Vec<f64>,
+    friction: Vec<f64>,
+    friction_velocity: Vec<f64>,
+    armature: Vec<f64>,
+    /// The stops' lower and upper positions, when any joint has one (±∞ for the others).
+    stops: Option<(Vec<f64>, Vec<f64>)>,
+    /// The actuator's clamp per joint, when there is one.
+    torque_limit: Option<Vec<f64>>,
+    substeps: u32,
+}
+
+impl Visit for JointSide {
+    type Output = Self;
+    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
+        self,
+        p: &Prepared<A, N, P>,
+    ) -> Self::Output {
+        let j = &p.joints;
+        let stops = j.lower.iter().chain(&j.upper).any(|l| l.is_finite());
+        Self {
+            damping: j.damping.to_vec(),
+            friction: j.friction.to_vec(),
+            friction_velocity: j.friction_velocity.to_vec(),
+            armature: j.armature.to_vec(),
+            stops: stops.then(|| (j.lower.to_vec(), j.upper.to_vec())),
+            torque_limit: p.torque_limit.map(|l| l.to_vec()),
+            substeps: p.substeps,
+        }
+    }
+}
+
 /// What every method needs, taken once at load.
 struct Common;
 
@@ -314,18 +348,36 @@ fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py
     })
 }
 
-/// A run's metrics exactly as `metrics.json` holds them (`fault_steps` added when the scenario
-/// injects faults).
+/// The metrics as `metrics.json` holds them, with a run's `extra` keys (`fault_steps`,
+/// `limit_steps`, `velocity_limit_steps`) added.
 fn metrics_dict<'py>(
     py: Python<'py>,
     metrics: &sac_sim::metrics::Metrics,
-    fault_steps: Option<u64>,
+    extra: Vec<(&str, serde_json::Value)>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let mut v = serde_json::to_value(metrics).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    if let (Some(steps), Some(o)) = (fault_steps, v.as_object_mut()) {
-        o.insert("fault_steps".into(), steps.into());
+    if let Some(o) = v.as_object_mut() {
+        for (key, value) in extra {
+            o.insert(key.into(), value);
+        }
     }
     json_to_py(py, &v)
+}
+
+/// The keys `metrics.json` adds to a run's metrics: `fault_steps` when the scenario injects
+/// faults, `limit_steps` and `velocity_limit_steps` (per joint) when the robot has such limits.
+fn run_extra(run: &Run, faulted: bool) -> Vec<(&'static str, serde_json::Value)> {
+    let mut extra = Vec::new();
+    if faulted {
+        extra.push(("fault_steps", run.fault_steps.into()));
+    }
+    if let Some(steps) = &run.limit_steps {
+        extra.push(("limit_steps", steps.clone().into()));
+    }
+    if let Some(steps) = &run.velocity_limit_steps {
+        extra.push(("velocity_limit_steps", steps.clone().into()));
+    }
+    extra
 }
 
 /// The values of a row in the CSV's column order.
@@ -338,6 +390,7 @@ fn row_values(r: &Row, out: &mut Vec<f64>) {
         out.extend_from_slice(v.as_slice());
     }
     out.extend_from_slice(r.tau.as_slice());
+    out.extend_from_slice(r.tau_applied.as_slice());
 }
 
 /// The row of `values` (the CSV's column order) for `layout`.
@@ -363,6 +416,7 @@ fn row_of(values: &[f64], layout: &Layout) -> Row {
         pd: sac_sim::log::Axes::from_slice(xd),
         pd_dot: sac_sim::log::Axes::from_slice(xd_dot),
         tau: sac_sim::log::Joints::from_slice(take(n)),
+        tau_applied: sac_sim::log::Joints::from_slice(if layout.applied { take(n) } else { &[] }),
     }
 }
 
@@ -395,6 +449,7 @@ struct Loaded {
     dt: f64,
     steps: u32,
     faulted: bool,
+    joint_side: JointSide,
 }
 
 impl Loaded {
@@ -407,6 +462,7 @@ impl Loaded {
             })
             .map_err(|e| scenario_error(py, &e))?;
         let (names, path, layout, dt, steps, faulted) = prepared.visit(Common);
+        let joint_side = prepared.visit(JointSide::default());
         Ok(Arc::new(Self {
             scenario,
             prepared,
@@ -416,6 +472,7 @@ impl Loaded {
             dt,
             steps,
             faulted,
+            joint_side,
         }))
     }
 
@@ -457,7 +514,7 @@ impl Scenario {
         self.inner.scenario.file().to_string()
     }
 
-    /// `[sim] dt`: the controller sample time and plant step [s].
+    /// `[sim] dt`: the controller sample time [s] (the plant's step is dt / `plant_substeps`).
     #[getter]
     fn dt(&self) -> f64 {
         self.inner.dt
@@ -554,6 +611,56 @@ impl Scenario {
         Ok(Some(d))
     }
 
+    /// `[sim] plant_substeps`: the plant's RK4 steps per sample, each of dt / plant_substeps with
+    /// the torque held (1 when not set).
+    #[getter]
+    fn plant_substeps(&self) -> u32 {
+        self.inner.joint_side.substeps
+    }
+
+    /// The simulated plant's viscous damping b_i per joint [N·m·s/rad] (`[plant] damping`, a
+    /// URDF robot's `<dynamics damping>` by default, else zeros).
+    #[getter]
+    fn damping(&self) -> Vec<f64> {
+        self.inner.joint_side.damping.clone()
+    }
+
+    /// The simulated plant's Coulomb friction f_i per joint [N·m], acting as f tanh(q̇ / v_s)
+    /// (`[plant] friction`, a URDF robot's `<dynamics friction>` by default, else zeros).
+    #[getter]
+    fn friction(&self) -> Vec<f64> {
+        self.inner.joint_side.friction.clone()
+    }
+
+    /// The Coulomb term's smoothing speed v_s per joint [rad/s] (`[plant] friction_velocity`).
+    #[getter]
+    fn friction_velocity(&self) -> Vec<f64> {
+        self.inner.joint_side.friction_velocity.clone()
+    }
+
+    /// The simulated plant's armature J_i per joint [kg·m²], added to M(q)'s diagonal
+    /// (`[plant] armature`, else zeros).
+    #[getter]
+    fn armature(&self) -> Vec<f64> {
+        self.inner.joint_side.armature.clone()
+    }
+
+    /// The simulated plant's stops: (lower, upper) per joint [rad] (±inf for a joint without),
+    /// or None when no joint has one (the paper's arm; a URDF robot without position limits or
+    /// with `joint_limits = "off"`).
+    #[getter]
+    fn stops(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        self.inner.joint_side.stops.clone()
+    }
+
+    /// The actuator's clamp per joint [N·m], |τ_i| ≤ limit_i, the controllers' torque limit too
+    /// (a URDF robot's effort limits under `joint_limits = "urdf"`, `[faults] torque_limit`, the
+    /// smaller of each); None when the torque is not clamped.
+    #[getter]
+    fn torque_limit(&self) -> Option<Vec<f64>> {
+        self.inner.joint_side.torque_limit.clone()
+    }
+
     /// Controller `name` ("dsac", "dmsac" or "fuzzy") built from the file's section, at rest at
     /// `start_joints()`. Raises KeyError for a controller the file does not configure.
     fn controller(&self, name: &str) -> PyResult<Controller> {
@@ -585,9 +692,10 @@ impl Scenario {
         Ok(PyArray1::from_vec(py, q))
     }
 
-    /// The metrics (the dict of `metrics.json`, without `fault_steps`) of a log of one's own: a
-    /// float64 array of shape (rows, columns) in the order of `columns`, or the structured
-    /// array `Run.log` has. The figures are the harness's own definitions (README, Metrics).
+    /// The metrics (the dict of `metrics.json`, without `fault_steps` and the limit counts) of a
+    /// log of one's own: a float64 array of shape (rows, columns) in the order of `columns`, or
+    /// the structured array `Run.log` has. The figures are the harness's own definitions
+    /// (README, Metrics).
     fn metrics<'py>(
         &self,
         py: Python<'py>,
@@ -615,7 +723,7 @@ impl Scenario {
         for chunk in values.chunks_exact(cols) {
             acc.push(&row_of(chunk, layout));
         }
-        metrics_dict(py, &acc.finish(None), None)
+        metrics_dict(py, &acc.finish(None), Vec::new())
     }
 
     fn __repr__(&self) -> String {
@@ -800,8 +908,7 @@ fn _simulate<'py>(
         .map_err(run_error)?;
     runs.into_iter()
         .map(|(run, n, values)| {
-            let metrics =
-                metrics_dict(py, &run.metrics, loaded.faulted.then_some(run.fault_steps))?;
+            let metrics = metrics_dict(py, &run.metrics, run_extra(&run, loaded.faulted))?;
             let log = PyArray1::from_vec(py, values).reshape([n, cols])?;
             Ok((run.controller.as_str().to_string(), metrics, log))
         })

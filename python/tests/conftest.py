@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Dict
 
 import pytest
 
@@ -14,6 +15,27 @@ SCENARIOS = ROOT / "crates" / "sim" / "scenarios"
 PAPER = SCENARIOS / "paper.toml"
 
 sys.path.insert(0, str(ROOT / "python" / "examples"))
+
+
+def shortened(tmp_path: Path, name: str, seconds: float, **sections: Dict[str, object]) -> Path:
+    """A copy of scenario `name` in tmp_path that runs `seconds`, its URDF path (if any) made
+    absolute, with the keys of `sections` (e.g. ``plant={"damping": [1.0, 2.0]}``) added at the
+    top of their sections."""
+    text = (SCENARIOS / name).read_text()
+    start = text.index("duration = ")
+    text = text[:start] + f"duration = {seconds}" + text[text.index("\n", start) :]
+    if 'urdf = "' in text:
+        start = text.index('urdf = "') + len('urdf = "')
+        end = text.index('"', start)
+        text = text[:start] + str((SCENARIOS / text[start:end]).resolve()) + text[end:]
+    for section, keys in sections.items():
+        header = f"[{section}]\n"
+        at = text.index(header) + len(header)
+        lines = "".join(f"{k} = {v!r}\n" for k, v in keys.items())
+        text = text[:at] + lines + text[at:]
+    path = tmp_path / name
+    path.write_text(text)
+    return path
 
 
 def sac_sim() -> Path:

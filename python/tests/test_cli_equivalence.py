@@ -11,7 +11,7 @@ import json
 import numpy as np
 
 import sac
-from conftest import PAPER
+from conftest import PAPER, run_cli, shortened
 
 
 def test_metrics_equal_the_cli_metrics_json(paper_cli):
@@ -33,6 +33,29 @@ def test_logs_equal_the_cli_csv(paper_cli):
         assert ours.shape == run.log.shape
         for column in header:
             np.testing.assert_array_equal(run.log[column], ours[column], err_msg=f"{name}.{column}")
+
+
+def test_a_robot_with_joint_limits_equals_the_cli(tmp_path):
+    # The Panda's URDF limits apply by default: metrics.json gains limit_steps and
+    # velocity_limit_steps per joint, the CSV logs the applied torques after the effort clamp.
+    path = shortened(tmp_path, "panda.toml", 0.5)
+    out = tmp_path / "out"
+    r = run_cli("--scenario", str(path), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    cli = json.loads((out / "metrics.json").read_text())
+    sc = sac.load_scenario(str(path))
+    assert sc.torque_limit == [87.0] * 4 + [12.0] * 3 and sc.stops is not None
+    runs = sac.simulate(str(path))
+    assert sorted(runs) == sorted(cli)
+    for name, run in runs.items():
+        assert run.metrics == cli[name], name
+        assert run.metrics["limit_steps"] == [0] * 7, name
+        csv = out / f"{name}.csv"
+        header = csv.read_text().splitlines()[0].split(",")
+        assert list(run.log.dtype.names) == header and header[-1] == "tau_applied7"
+        logged = sac.structured(np.loadtxt(csv, delimiter=",", skiprows=1), header)
+        for column in header:
+            np.testing.assert_array_equal(run.log[column], logged[column], err_msg=f"{name}.{column}")
 
 
 def test_simulate_runs_the_controllers_asked_for_in_the_order_asked():
