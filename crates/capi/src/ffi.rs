@@ -450,13 +450,15 @@ unsafe extern "C" fn step<T: Real, C: Controller<T, N, P>, const N: usize, const
 ) -> SacStatus {
     // The fast path tests every array pointer at once (a few instructions, one branch); only a
     // call that fails it is diagnosed, argument by argument.
-    let bits = q as usize | q_dot as usize | u_m as usize | tau as usize;
+    // `SacStepInfo<T>` has `T`'s alignment (numbers of `T` and a byte), and NULL is aligned:
+    // one test covers the four arrays and the optional info.
+    let bits = q as usize | q_dot as usize | u_m as usize | tau as usize | info as usize;
     let all_fine = !q.is_null()
         & !q_dot.is_null()
         & !u_m.is_null()
         & !tau.is_null()
         & (bits % align_of::<T>() == 0)
-        & ((info as usize) % align_of::<SacStepInfo<T>>() == 0);
+        & (align_of::<SacStepInfo<T>>() == align_of::<T>());
     if !all_fine {
         return step_argument_error(q, q_dot, u_m, tau);
     }
