@@ -210,21 +210,6 @@ fn every_extreme_draw_of_a_urdf_robot_is_checked_at_its_key() {
             "must be finite and in [0, 1e6] kg",
         ),
         ("mass_scale = [1.2, 0.8]", "mass_scale", "low ≤ high"),
-        (
-            "damping_scale = [-1.0, 1.0]",
-            "damping_scale",
-            "must be finite and in [0, 1e6]",
-        ),
-        (
-            "friction_scale = [1.0, 0.5]",
-            "friction_scale",
-            "low ≤ high",
-        ),
-        (
-            "armature_scale = [0.0, 1e7]",
-            "armature_scale",
-            "must be finite and in [0, 1e6]",
-        ),
     ] {
         let text = shipped("planar3", 1.0, &format!("[campaign]\n{campaign}\n"));
         let m = refusal(&text);
@@ -240,7 +225,7 @@ fn every_extreme_draw_of_a_urdf_robot_is_checked_at_its_key() {
     let text = shipped(
         "planar3",
         1.0,
-        "[campaign]\nmass_scale = [0.5, 2.0]\ncom_scale = [0.0, 1.5]\ninertia_scale = [0.1, 3.0]\npayload_mass = [0.0, 5.0]\ndamping_scale = [0.0, 2.0]\nfriction_scale = [0.0, 2.0]\narmature_scale = [0.0, 2.0]\n",
+        "[campaign]\nmass_scale = [0.5, 2.0]\ncom_scale = [0.0, 1.5]\ninertia_scale = [0.1, 3.0]\npayload_mass = [0.0, 5.0]\n",
     );
     let prepared = LoadedScenario::parse("s.toml", "s", &text)
         .and_then(|s| s.prepare_any())

@@ -14,7 +14,7 @@ use crate::plan::{FaultPlan, with_payload};
 use crate::source::Fixed;
 
 /// `[campaign]`: every range is `[low, high]`, drawn uniformly; an absent key does not vary. A
-/// per-link (per-joint) range applies to every link (joint), each drawing its own factor.
+/// per-link range applies to every link, each drawing its own factor.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CampaignSection {
@@ -32,12 +32,6 @@ pub struct CampaignSection {
     pub payload_time: Option<Fixed<2>>,
     /// Factor on every `[faults] noise_std`.
     pub noise_scale: Option<Fixed<2>>,
-    /// Factor on each joint's viscous damping (drawn per joint).
-    pub damping_scale: Option<Fixed<2>>,
-    /// Factor on each joint's Coulomb friction (drawn per joint).
-    pub friction_scale: Option<Fixed<2>>,
-    /// Factor on each joint's armature (drawn per joint).
-    pub armature_scale: Option<Fixed<2>>,
 }
 
 /// One end of the ranges: every link drawn at that end (the nominal value where a key is
@@ -261,24 +255,7 @@ impl CampaignSection {
                 self.noise_scale,
                 Bounds::non_negative(MAX_SCALE, ""),
             )?,
-            damping_scale: range(
-                "damping_scale",
-                self.damping_scale,
-                Bounds::non_negative(MAX_SCALE, ""),
-            )?,
-            friction_scale: range(
-                "friction_scale",
-                self.friction_scale,
-                Bounds::non_negative(MAX_SCALE, ""),
-            )?,
-            armature_scale: range(
-                "armature_scale",
-                self.armature_scale,
-                Bounds::non_negative(MAX_SCALE, ""),
-            )?,
         };
-        // TODO(joint terms): hold the high ends of damping_scale, friction_scale and
-        // armature_scale times the plan's joint terms to the plant's bounds and step size.
         for (end, high) in [("low", false), ("high", true)] {
             let at = |r: Option<[f64; 2]>, nominal: f64| {
                 r.map_or(nominal, |[lo, hi]| if high { hi } else { lo })

@@ -38,7 +38,6 @@
 //! | `[faults] gain_limit` | (0, 1e15] |
 //! | `[campaign]` ranges | `[low, high]`, low ≤ high, factors in [0, 1e6] (`mass_scale` > 0), `payload_mass` [0, 1e6] kg, `payload_time` [0, 1e9] s; the all-low and all-high draws a valid arm with and without the payload (two-link arm: `[plant]` bounds, com ≤ length, M(q) positive definite; URDF robot: a valid chain, each link's mass ≤ 1e6 kg, centre-of-mass coordinates within ±1e3 m, inertia entries within ±1e9), noise std ≤ 1e3 |
 //! | `[campaign] mass_scale`, `com_scale`, `inertia_scale` | one range for every link, one draw per link: mass (centre of mass kept), centre-of-mass distance from the joint (a URDF link's `<inertial> xyz`), inertia about the centre of mass (default: the link's mass factor) |
-//! | `[campaign] damping_scale`, `friction_scale`, `armature_scale` | one range for every joint, one draw per joint: factors on `[plant]`'s `damping`, `friction`, `armature` |
 
 pub mod campaign;
 pub mod controllers;
