@@ -8,6 +8,11 @@
 //! * `two_link_rk4`: one RK4 step of the closed-form `TwoLinkArm` on the same states as
 //!   `chain_rk4_n2`.
 //!
+//!
+//! Group `joint_terms`: one RK4 step through `JointPlant` of the closed-form arm and of the Panda
+//! chain with no terms (which is the model's own step), with damping and friction, with
+//! armature (M + diag J, a Cholesky solve of its own), with stops, and in two sub-steps.
+//!
 //! Each benchmark walks a ring of 1024 deterministic states and torques (every input and output
 //! `black_box`ed), so that no configuration is cached and the branch predictor sees real data.
 #![allow(clippy::expect_used, clippy::indexing_slicing)] // benchmark set-up on known-good fixtures
@@ -15,7 +20,8 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
 use sac_plant::{
-    ArmParams, ArmState, ChainSpec, Dynamics, Inertia, Joint, Link, Origin, SerialChain, TwoLinkArm,
+    ArmParams, ArmState, ChainSpec, Dynamics, Inertia, Joint, JointPlant, JointTerms, Link, Origin,
+    SerialChain, TwoLinkArm,
 };
 use sac_sim::robot::urdf::{UrdfOptions, UrdfRobot, shipped};
 use std::f64::consts::FRAC_PI_2;
@@ -163,5 +169,64 @@ fn plant(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, plant);
+/// What each joint term costs on top of the rigid-body step: the paper's arm and the Panda,
+/// through `JointPlant`, with no terms (the model's own step), damping and friction, armature,
+/// stops (every joint inside them, so the check and not the spring is timed), and two sub-steps.
+fn joint_terms(c: &mut Criterion) {
+    let arm = TwoLinkArm::new(ArmParams::<f64>::paper()).expect("the paper's arm is valid");
+    let seven = panda();
+    let ring2 = ring::<2>(2, 20.0);
+    let ring7 = ring::<7>(7, 20.0);
+    fn variants<const N: usize>() -> [(&'static str, JointTerms<f64, N>, u32); 5] {
+        let none = JointTerms::none();
+        [
+            ("none", none, 1),
+            (
+                "friction",
+                JointTerms {
+                    damping: [0.5; N],
+                    friction: [1.0; N],
+                    ..none
+                },
+                1,
+            ),
+            (
+                "armature",
+                JointTerms {
+                    armature: [0.1; N],
+                    ..none
+                },
+                1,
+            ),
+            (
+                "stops",
+                JointTerms {
+                    lower: [-1e3; N],
+                    upper: [1e3; N],
+                    stop_stiffness: [1e4; N],
+                    stop_damping: [10.0; N],
+                    ..none
+                },
+                1,
+            ),
+            ("substeps2", none, 2),
+        ]
+    }
+    let mut g = c.benchmark_group("joint_terms");
+    for (name, terms, k) in variants::<2>() {
+        let plant = JointPlant::new(&arm, &terms, k);
+        bench_ring(&mut g, &format!("two_link_{name}"), &ring2, |(s, tau)| {
+            plant.rk4_step(s, tau, black_box(DT))
+        });
+    }
+    for (name, terms, k) in variants::<7>() {
+        let plant = JointPlant::new(&seven, &terms, k);
+        bench_ring(&mut g, &format!("chain_n7_{name}"), &ring7, |(s, tau)| {
+            plant.rk4_step(s, tau, black_box(DT))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, plant, joint_terms);
 criterion_main!(benches);

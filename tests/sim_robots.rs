@@ -189,14 +189,32 @@ fn faults_apply_to_a_urdf_robot() {
         a.metrics
     );
     // A 10 N·m limit on joint 2 (which holds the arm up with about 20 N·m) saturates, and the
-    // arm sags.
-    let weak = run(
-        "torque_limit = [87.0, 10.0, 87.0, 87.0, 12.0, 12.0, 12.0]",
-        "limit",
-    );
+    // arm sags — without the URDF's joint limits far from the path; with them (the default) until
+    // joint 2 rests on its stop at 1.7628 rad.
+    let weak = "torque_limit = [87.0, 10.0, 87.0, 87.0, 12.0, 12.0, 12.0]";
+    let free = {
+        let file = dir.join("free.toml");
+        let text = base.replacen("[plant]\n", "[plant]\njoint_limits = \"off\"\n", 1);
+        std::fs::write(&file, format!("{text}\n[faults]\nseed = 3\n{weak}\n")).unwrap();
+        by_name(&run_file(&file).0, ControllerName::Dsac).clone()
+    };
     assert!(
-        weak.saturated_steps > 0 && weak.metrics.rms_error_m > 10.0 * nominal.metrics.rms_error_m
+        free.saturated_steps > 0 && free.metrics.rms_error_m > 10.0 * nominal.metrics.rms_error_m,
+        "{:?}",
+        free.metrics
     );
+    assert_eq!(free.limit_steps, None);
+    let stopped = run(weak, "limit");
+    let on_stop = stopped.limit_steps.as_ref().unwrap()[1];
+    assert!(
+        stopped.saturated_steps > 0
+            && on_stop > 1000
+            && stopped.metrics.rms_error_m > 2.0 * nominal.metrics.rms_error_m
+            && stopped.metrics.rms_error_m < free.metrics.rms_error_m,
+        "{on_stop} steps on the stop, {:?}",
+        stopped.metrics
+    );
+    assert_eq!(nominal.limit_steps, Some(vec![0; 7]));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -8,7 +8,7 @@
 use std::fmt::Debug;
 
 use nalgebra::SVector;
-use sac_plant::{ChainTask, Dynamics, Elbow, IkError, Kinematics, TwoLinkArm};
+use sac_plant::{ChainTask, Elbow, IkError, Kinematics, RigidBody, TwoLinkArm};
 
 use crate::inject::{Actuator, Sensor};
 use crate::plan::draw::Drawable;
@@ -21,7 +21,7 @@ use crate::plan::{FaultPlan, Payload};
 /// package's controllers.
 pub trait SimArm<const N: usize, const P: usize>:
     Kinematics<f64, N, P>
-    + Dynamics<f64, N>
+    + RigidBody<f64, N>
     + Payload
     + Drawable<N>
     + Clone

@@ -81,6 +81,23 @@ impl<'a, A: Payload + Clone, const N: usize> Sensor<'a, A, N> {
     }
 }
 
+/// Each joint's torque within ±`limit` (NaN passes through: the run's divergence check sees it).
+pub fn clamp<const N: usize>(tau: &SVector<f64, N>, limit: &[f64; N]) -> SVector<f64, N> {
+    SVector::from_fn(|i, _| {
+        let (v, l) = (
+            tau.get(i).copied().unwrap_or(0.0),
+            limit.get(i).copied().unwrap_or(f64::INFINITY),
+        );
+        if v > l {
+            l
+        } else if v < -l {
+            -l
+        } else {
+            v
+        }
+    })
+}
+
 /// The faulty actuator of a run: delay, saturation, disturbance.
 #[derive(Clone, Debug)]
 pub struct Actuator<'a, A, const N: usize = 2> {
@@ -112,21 +129,9 @@ impl<'a, A: Payload + Clone, const N: usize> Actuator<'a, A, N> {
                 SVector::zeros()
             }
         };
-        let limited = match self.plan.torque_limit {
+        let limited = match &self.plan.torque_limit {
             None => delayed,
-            Some(l) => SVector::from_fn(|i, _| {
-                let (v, l) = (
-                    delayed.get(i).copied().unwrap_or(0.0),
-                    l.get(i).copied().unwrap_or(f64::INFINITY),
-                );
-                if v > l {
-                    l
-                } else if v < -l {
-                    -l
-                } else {
-                    v
-                }
-            }),
+            Some(l) => clamp(&delayed, l),
         };
         limited + self.plan.disturbance(t)
     }

@@ -51,6 +51,9 @@ pub const MAX_INPUT_RANGE: f64 = 1e6;
 /// Largest torque: torque limits and disturbances \[N·m\].
 pub const MAX_TORQUE_NM: f64 = 1e9;
 
+/// Largest joint speed a limit may name \[rad/s or m/s\].
+pub const MAX_SPEED: f64 = 1e6;
+
 /// Largest gain bound `[faults] gain_limit`.
 pub const MAX_GAIN_LIMIT: f64 = 1e15;
 

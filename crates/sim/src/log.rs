@@ -110,11 +110,15 @@ pub struct Row {
     pub pd_dot: Axes,
     /// The commanded joint torques τ \[N·m, or N\].
     pub tau: Joints,
+    /// The torques that reached the joints after the actuator (its clamp, delay and
+    /// disturbance): logged only when the run has an actuator stage ([`Layout::applied`]), else
+    /// empty.
+    pub tau_applied: Joints,
 }
 
 impl Serialize for Row {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let columns = 1 + 3 * self.q.len() + 6 * self.p.len();
+        let columns = 1 + 3 * self.q.len() + 6 * self.p.len() + self.tau_applied.len();
         let mut seq = s.serialize_seq(Some(columns))?;
         seq.serialize_element(&self.t)?;
         for v in [&self.q, &self.q_dot] {
@@ -134,7 +138,12 @@ impl Serialize for Row {
                 seq.serialize_element(x)?;
             }
         }
-        for x in self.tau.as_slice() {
+        for x in self
+            .tau
+            .as_slice()
+            .iter()
+            .chain(self.tau_applied.as_slice())
+        {
             seq.serialize_element(x)?;
         }
         seq.end()
@@ -148,6 +157,9 @@ pub struct Layout {
     pub joints: usize,
     /// The task axes by name, in order (`["x", "y"]` for the paper).
     pub axes: Vec<&'static str>,
+    /// Whether the rows end with `tau_applied1..N`: the run has a torque limit or a faulty
+    /// actuator between the controller and the joints.
+    pub applied: bool,
 }
 
 impl Layout {
@@ -156,12 +168,14 @@ impl Layout {
         Self {
             joints: 2,
             axes: vec!["x", "y"],
+            applied: false,
         }
     }
 
-    /// The number of CSV columns: `t`, q, q̇ and τ per joint, six per task axis.
+    /// The number of CSV columns: `t`, q, q̇ and τ per joint (and the applied τ when
+    /// logged), six per task axis.
     pub fn columns(&self) -> usize {
-        1 + 3 * self.joints + 6 * self.axes.len()
+        1 + (3 + usize::from(self.applied)) * self.joints + 6 * self.axes.len()
     }
 
     /// The most bytes one CSV row can take: every column a number of the longest form the CSV
@@ -185,7 +199,10 @@ impl Layout {
             cols.extend(self.axes.iter().map(|a| format!("{a}{suffix}")));
             cols.extend(self.axes.iter().map(|a| format!("{a}{suffix}_dot")));
         }
-        cols.extend(n.map(|i| format!("tau{i}")));
+        cols.extend(n.clone().map(|i| format!("tau{i}")));
+        if self.applied {
+            cols.extend(n.map(|i| format!("tau_applied{i}")));
+        }
         cols.join(",")
     }
 }
@@ -263,6 +280,7 @@ mod tests {
         let spatial = Layout {
             joints: 3,
             axes: vec!["x", "y", "z"],
+            applied: false,
         };
         assert_eq!(
             spatial.header(),

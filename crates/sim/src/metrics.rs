@@ -167,6 +167,7 @@ mod tests {
             pd: Axes::from_slice(&[xd, yd]),
             pd_dot: zero,
             tau: Joints::from_slice(&[-t, t / 2.0]),
+            tau_applied: Joints::zeros(0),
         }
     }
 

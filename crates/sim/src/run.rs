@@ -9,7 +9,9 @@
 
 use std::fmt;
 
+use nalgebra::SVector;
 use sac_adapt::{Channels, Controller, DsacGains, FuzzyGains, GainElements};
+use sac_plant::{JointPlant, JointTerms};
 use sac_scenario::{ClosedLoop, Sample};
 
 use crate::arm::SimArm;
@@ -101,6 +103,47 @@ pub struct Run {
     pub fault_steps: u64,
     /// Steps at which a torque limit clipped the controller's output.
     pub saturated_steps: u64,
+    /// Per joint, the steps at which it was beyond a position limit (when the robot has one).
+    pub limit_steps: Option<Vec<u64>>,
+    /// Per joint, the steps at which its speed exceeded its velocity limit (when it has one).
+    pub velocity_limit_steps: Option<Vec<u64>>,
+}
+
+/// The steps each joint spends beyond its position limits and above its velocity limit.
+struct LimitCounts<'a, const N: usize> {
+    terms: &'a JointTerms<f64, N>,
+    speeds: Option<&'a [f64; N]>,
+    position: Option<Vec<u64>>,
+    velocity: Option<Vec<u64>>,
+}
+
+impl<'a, const N: usize> LimitCounts<'a, N> {
+    fn new(terms: &'a JointTerms<f64, N>, speeds: Option<&'a [f64; N]>) -> Self {
+        let stops = terms
+            .lower
+            .iter()
+            .chain(&terms.upper)
+            .any(|l| l.is_finite());
+        Self {
+            terms,
+            speeds,
+            position: stops.then(|| vec![0; N]),
+            velocity: speeds.map(|_| vec![0; N]),
+        }
+    }
+
+    fn count(&mut self, q: &SVector<f64, N>, q_dot: &SVector<f64, N>) {
+        if let Some(counts) = &mut self.position {
+            for ((i, c), qi) in counts.iter_mut().enumerate().zip(q.iter()) {
+                *c += u64::from(self.terms.beyond_stop(i, *qi));
+            }
+        }
+        if let (Some(counts), Some(limits)) = (&mut self.velocity, self.speeds) {
+            for ((c, v), l) in counts.iter_mut().zip(q_dot.iter()).zip(limits) {
+                *c += u64::from(v.abs() > *l);
+            }
+        }
+    }
 }
 
 impl Run {
@@ -199,8 +242,16 @@ pub fn metrics_json(runs: &[Run], faulted: bool) -> serde_json::Result<String> {
         .iter()
         .map(|r| {
             let mut v = serde_json::to_value(r.metrics)?;
-            if let (true, Some(o)) = (faulted, v.as_object_mut()) {
-                o.insert("fault_steps".into(), r.fault_steps.into());
+            if let Some(o) = v.as_object_mut() {
+                if faulted {
+                    o.insert("fault_steps".into(), r.fault_steps.into());
+                }
+                if let Some(steps) = &r.limit_steps {
+                    o.insert("limit_steps".into(), steps.clone().into());
+                }
+                if let Some(steps) = &r.velocity_limit_steps {
+                    o.insert("velocity_limit_steps".into(), steps.clone().into());
+                }
             }
             Ok::<_, serde_json::Error>((r.controller.as_str().to_string(), v))
         })
@@ -257,12 +308,19 @@ where
     A: SimArm<N, P>,
 {
     let faults = options.faults;
-    let plant = faults.map_or(&p.arm, |f| f.plant_at(0.0));
+    // The simulated plant: the arm (before and after a payload) with its joint terms.
+    let terms = faults.map_or(&p.joints, |f| &f.joints);
+    let unloaded = JointPlant::new(faults.map_or(&p.arm, |f| &f.plant), terms, p.substeps);
+    let loaded = faults.map(|f| JointPlant::new(&f.loaded_plant, terms, p.substeps));
+    let plant_at = |t: f64| match (faults, &loaded) {
+        (Some(f), Some(l)) if f.loaded_at(t) => l,
+        _ => &unloaded,
+    };
     let start = p.path.start_point::<P>();
-    let q0 = plant.start(&start, &p.start).map_err(|e| {
+    let q0 = plant_at(0.0).model.start(&start, &p.start).map_err(|e| {
         format!("{name}: the path's start is out of the simulated arm's reach: {e}")
     })?;
-    let mut sim = ClosedLoop::at_rest(controller, plant, &p.path, p.dt, q0);
+    let mut sim = ClosedLoop::at_rest(controller, plant_at(0.0), &p.path, p.dt, q0);
     let mut hooks = faults.map(|f| (f, crate::arm::hooks::<A, N, P>(f)));
     let figure_stride = if options.figure_rows == 0 {
         u32::MAX
@@ -276,15 +334,33 @@ where
     let mut acc = MetricsAccumulator::new(&p.path);
     let mut max_abs_gains = vec![0.0_f64; C::Gains::ELEMENTS];
     let (mut fault_steps, mut saturated_steps) = (0_u64, 0_u64);
+    let mut limits = LimitCounts::new(terms, p.velocity_limit.as_ref());
+    let logs_applied = p.layout.applied;
     let mut diverged_at = None;
     let every = p.every.max(1);
     for _ in 0..p.steps {
+        let mut applied = SVector::<f64, N>::zeros();
         let s = match &mut hooks {
-            None => sim.step(),
-            Some((plan, (sensor, actuator))) => {
+            None => match &p.torque_limit {
+                None => sim.step(),
+                Some(limit) => sim.step_with(
+                    |a| *a,
+                    |tau| {
+                        applied = crate::inject::clamp(tau, limit);
+                        applied
+                    },
+                ),
+            },
+            Some((_, (sensor, actuator))) => {
                 let t = f64::from(sim.n()) * p.dt;
-                sim.set_plant(plan.plant_at(t));
-                sim.step_with(|a| sensor.measure(t, a), |tau| actuator.apply(t, tau))
+                sim.set_plant(plant_at(t));
+                sim.step_with(
+                    |a| sensor.measure(t, a),
+                    |tau| {
+                        applied = actuator.apply(t, tau);
+                        applied
+                    },
+                )
             }
         };
         let t = f64::from(s.n) * p.dt;
@@ -292,8 +368,9 @@ where
             diverged_at = Some(t);
             break;
         }
+        limits.count(&s.arm.q, &s.arm.q_dot);
         // The true end-effector, by the simulated arm's own kinematics.
-        let y = sim.plant().output(&s.arm.q, &s.arm.q_dot);
+        let y = sim.plant().model.output(&s.arm.q, &s.arm.q_dot);
         s.out.gains.raise_max(&mut max_abs_gains);
         fault_steps += u64::from(s.out.fault.is_some());
         saturated_steps += u64::from(s.out.saturated);
@@ -308,6 +385,11 @@ where
             pd: axes(&s.u_m, 0),
             pd_dot: axes(&s.u_m, 1),
             tau: Joints::from_slice(s.out.tau.as_slice()),
+            tau_applied: if logs_applied {
+                Joints::from_slice(applied.as_slice())
+            } else {
+                Joints::zeros(0)
+            },
         };
         acc.push(&row);
         if let Some(log) = log.as_deref_mut() {
@@ -333,6 +415,8 @@ where
         metrics: acc.finish(diverged_at),
         fault_steps,
         saturated_steps,
+        limit_steps: limits.position,
+        velocity_limit_steps: limits.velocity,
     })
 }
 

@@ -210,6 +210,21 @@ fn every_extreme_draw_of_a_urdf_robot_is_checked_at_its_key() {
             "must be finite and in [0, 1e6] kg",
         ),
         ("mass_scale = [1.2, 0.8]", "mass_scale", "low ≤ high"),
+        (
+            "damping_scale = [-1.0, 1.0]",
+            "damping_scale",
+            "must be finite and in [0, 1e6]",
+        ),
+        (
+            "friction_scale = [1.0, 0.5]",
+            "friction_scale",
+            "low ≤ high",
+        ),
+        (
+            "armature_scale = [0.0, 1e7]",
+            "armature_scale",
+            "must be finite and in [0, 1e6]",
+        ),
     ] {
         let text = shipped("planar3", 1.0, &format!("[campaign]\n{campaign}\n"));
         let m = refusal(&text);
@@ -225,10 +240,134 @@ fn every_extreme_draw_of_a_urdf_robot_is_checked_at_its_key() {
     let text = shipped(
         "planar3",
         1.0,
-        "[campaign]\nmass_scale = [0.5, 2.0]\ncom_scale = [0.0, 1.5]\ninertia_scale = [0.1, 3.0]\npayload_mass = [0.0, 5.0]\n",
+        "[campaign]\nmass_scale = [0.5, 2.0]\ncom_scale = [0.0, 1.5]\ninertia_scale = [0.1, 3.0]\npayload_mass = [0.0, 5.0]\ndamping_scale = [0.0, 2.0]\nfriction_scale = [0.0, 2.0]\narmature_scale = [0.0, 2.0]\n",
     );
     let prepared = LoadedScenario::parse("s.toml", "s", &text)
         .and_then(|s| s.prepare_any())
         .unwrap();
     assert!(matches!(prepared, AnyPrepared::Chain(_)));
+}
+
+/// planar3 with joint friction, damping and armature, and a campaign over all of them.
+fn planar3_with_friction(campaign: &str) -> String {
+    let text = shipped(
+        "planar3",
+        2.0,
+        &format!(
+            "[faults]\nnoise_std = [1e-4, 1e-4, 1e-4, 1e-3, 1e-3, 1e-3]\n\n[campaign]\n{campaign}\n"
+        ),
+    );
+    text.replacen(
+        "[plant]\n",
+        "[plant]\ndamping = [0.5, 0.4, 0.2]\nfriction = [1.0, 0.8, 0.3]\narmature = [0.05, 0.04, 0.02]\n",
+        1,
+    )
+}
+
+#[test]
+fn a_urdf_campaign_with_friction_is_reproducible_and_draws_the_joint_terms() {
+    let dir = temp_dir("friction-campaign");
+    let scenario = write(
+        &dir,
+        "friction.toml",
+        &planar3_with_friction(
+            "mass_scale = [0.8, 1.2]\npayload_mass = [0.0, 1.0]\npayload_time = [0.5, 1.5]\ndamping_scale = [0.5, 1.5]\nfriction_scale = [0.7, 1.3]\narmature_scale = [0.5, 2.0]",
+        ),
+    );
+    let path = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    let campaign = |extra: &[&str]| {
+        let mut a = vec![
+            "campaign",
+            "--scenario",
+            &scenario,
+            "--runs",
+            "4",
+            "--seed",
+            "9",
+        ];
+        a.extend_from_slice(extra);
+        cli(&a)
+    };
+    let (two, s0, s1, merged) = (path("two"), path("s0"), path("s1"), path("merged"));
+    assert_eq!(campaign(&["--jobs", "2", "--out", &two]), 0);
+    assert_eq!(
+        campaign(&["--shard", "0/2", "--jobs", "1", "--out", &s0]),
+        0
+    );
+    assert_eq!(
+        campaign(&["--shard", "1/2", "--jobs", "1", "--out", &s1]),
+        0
+    );
+    assert_eq!(cli(&["campaign-merge", &s1, &s0, "--out", &merged]), 0);
+    for f in ["campaign.json", "runs.csv"] {
+        assert_eq!(
+            fs::read(dir.join("two").join(f)).unwrap(),
+            fs::read(dir.join("merged").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // The joint factors change the runs: the same campaign without them differs.
+    let plain = write(
+        &dir,
+        "plain.toml",
+        &planar3_with_friction(
+            "mass_scale = [0.8, 1.2]\npayload_mass = [0.0, 1.0]\npayload_time = [0.5, 1.5]",
+        ),
+    );
+    let other = path("plain");
+    assert_eq!(
+        cli(&[
+            "campaign",
+            "--scenario",
+            &plain,
+            "--runs",
+            "4",
+            "--seed",
+            "9",
+            "--out",
+            &other
+        ]),
+        0
+    );
+    assert_ne!(
+        fs::read(dir.join("two/runs.csv")).unwrap(),
+        fs::read(dir.join("plain/runs.csv")).unwrap()
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_joint_factors_are_held_to_the_plants_bounds_and_step() {
+    // Friction near rest is a damper of f / v_s: ten thousand times the friction is too stiff
+    // for one plant step of 1 ms on the wrist's inertia.
+    let text = planar3_with_friction("friction_scale = [1.0, 1e4]");
+    let m = refusal(&text);
+    assert!(
+        m.contains("[campaign] friction_scale")
+            && m.contains("too stiff for RK4")
+            && m.contains("plant_substeps =")
+            && m.contains(&format!("line {}", line_of(&text, "friction_scale ="))),
+        "{m}"
+    );
+    let text = planar3_with_friction("damping_scale = [1.0, 1e6]");
+    let m = refusal(&text);
+    assert!(m.contains("[campaign] damping_scale"), "{m}");
+    let text = planar3_with_friction("armature_scale = [0.0, 1e6]").replacen(
+        "armature = [0.05, 0.04, 0.02]",
+        "armature = [2000.0, 0.04, 0.02]",
+        1,
+    );
+    let m = refusal(&text);
+    assert!(
+        m.contains("[campaign] armature_scale")
+            && m.contains("the high end of the range gives joint 1 an armature of"),
+        "{m}"
+    );
+    // Within one plant step, the same ranges pass.
+    let text = planar3_with_friction(
+        "friction_scale = [0.0, 10.0]\ndamping_scale = [0.0, 10.0]\narmature_scale = [0.0, 10.0]\nmass_scale = [0.5, 1.5]",
+    );
+    LoadedScenario::parse("s.toml", "s", &text)
+        .and_then(|s| s.prepare_any())
+        .unwrap();
 }

@@ -452,7 +452,8 @@ fn the_size_check_bounds_the_csv_logs_a_run_writes() {
     let paper_every = sac_sim::scenario::PAPER_TOML.replace("duration = 60.0", "duration = 0.5")
         + "\n[output]\nevery = 3\n";
     for (name, toml, columns) in [
-        ("panda", panda.clone(), 1 + 3 * 7 + 6 * 3),
+        // The Panda's URDF has effort limits: its rows end with the applied torques.
+        ("panda", panda.clone(), 1 + 4 * 7 + 6 * 3),
         ("paper", paper_every, 1 + 3 * 2 + 6 * 2),
     ] {
         let file = dir.join(format!("{name}.toml"));
@@ -476,7 +477,7 @@ fn the_size_check_bounds_the_csv_logs_a_run_writes() {
             }
         }
     }
-    // A Panda run of 3 million steps: 40 columns at up to 25 bytes is more than 2 GiB, which
+    // A Panda run of 3 million steps: 47 columns at up to 25 bytes is more than 2 GiB, which
     // the check refuses before anything runs (320 bytes a row would have let it through).
     let long = panda.replace("duration = 0.3", "duration = 3000.0");
     let file = dir.join("long.toml");
@@ -494,7 +495,7 @@ fn the_size_check_bounds_the_csv_logs_a_run_writes() {
         ],
         &[
             "[sim] duration",
-            "at most 1000 bytes a row",
+            "at most 1175 bytes a row",
             "[output] every = 2",
         ],
     );

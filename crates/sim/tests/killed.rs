@@ -39,7 +39,7 @@ fn a_kill_during_the_write_keeps_the_old_output_and_the_next_run_cleans_up() {
     assert!(status.success());
     let before = fs::read(out.join("dsac.csv")).unwrap();
     // Long enough to be caught while it streams its logs (half an hour of simulated time).
-    let long = scenario(&dir, "long.toml", "1800.0");
+    let long = scenario(&dir, "long.toml", "1200.0");
     let mut child = Command::new(exe)
         .args(["--scenario", &long, "--out", out.to_str().unwrap()])
         .stdout(Stdio::null())
@@ -203,7 +203,7 @@ fn each_caught_signal_stops_a_run_removes_its_staging_and_changes_nothing() {
     let o = out.to_str().unwrap();
     let short = scenario(&dir, "short.toml", "0.5");
     assert!(sac_sim(&["--scenario", &short, "--out", o]).success());
-    let long = scenario(&dir, "long.toml", "1800.0");
+    let long = scenario(&dir, "long.toml", "1200.0");
     let before = tree(&dir);
     for signal in ["INT", "TERM", "HUP"] {
         let mut child = start(&["--scenario", &long, "--out", o]);
@@ -228,7 +228,7 @@ fn signals_during_the_cleanup_do_not_cut_it_short() {
     let o = out.to_str().unwrap();
     let short = scenario(&dir, "short.toml", "0.5");
     assert!(sac_sim(&["--scenario", &short, "--out", o]).success());
-    let long = scenario(&dir, "long.toml", "1800.0");
+    let long = scenario(&dir, "long.toml", "1200.0");
     let before = tree(&dir);
     let mut child = start(&["--scenario", &long, "--out", o]);
     let partial = dir.join(format!(".out.partial-{}", child.id()));
@@ -277,7 +277,7 @@ fn a_signal_at_any_moment_leaves_the_old_output_or_the_new_one_whole() {
     // `out` holds a's; each round writes the other one and is signalled somewhere in its run,
     // from its start to past its end (the swap included).
     let mut current = a.clone();
-    let (mut stopped, mut completed) = (0, 0);
+    let (mut stopped, mut completed, mut early) = (0, 0, 0);
     let rounds = 12_u32;
     for round in 0..rounds {
         let next = if current == a { b.clone() } else { a.clone() };
@@ -304,10 +304,20 @@ fn a_signal_at_any_moment_leaves_the_old_output_or_the_new_one_whole() {
                 );
                 stopped += 1;
             }
+            // Signalled before it could install its handler (the default action ends it): that
+            // is before it touched anything.
+            None if std::os::unix::process::ExitStatusExt::signal(&status) == Some(2) => {
+                assert_eq!(
+                    tree(&dir),
+                    whole[&current],
+                    "round {round}: ended by the signal, not the old output"
+                );
+                early += 1;
+            }
             other => panic!("round {round}: {other:?}: {err}"),
         }
     }
-    eprintln!("{stopped} rounds stopped, {completed} completed");
+    eprintln!("{stopped} rounds stopped, {completed} completed, {early} ended before start-up");
     assert!(stopped > 0, "no round was stopped");
     fs::remove_dir_all(&dir).unwrap();
 }

@@ -67,6 +67,7 @@ fn the_csv_log_holds_every_step_and_gives_the_same_metrics() {
                 pd: axes(13),
                 pd_dot: axes(15),
                 tau: joints(17),
+                tau_applied: Joints::zeros(0),
             }
         })
         .collect();

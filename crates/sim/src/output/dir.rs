@@ -408,7 +408,7 @@ mod tests {
         );
         assert!(OutputDir::claim(Path::new("/dev/null"), &[]).is_err());
         let e = OutputDir::claim(&b, &[&notes.join("mine.txt")]).unwrap_err();
-        assert!(e.contains("an input"), "{e}");
+        assert!(e.contains("a file this command reads"), "{e}");
         assert!(OutputDir::claim(&b.join(".."), &[]).is_err());
         assert_eq!(fs::read_to_string(notes.join("mine.txt")).unwrap(), "keep");
         assert_eq!(fs::read_to_string(&file).unwrap(), "keep");

@@ -34,6 +34,12 @@ pub struct CampaignSpec {
     pub payload_time: Option<[f64; 2]>,
     /// Factor on every `[faults] noise_std`.
     pub noise_scale: Option<[f64; 2]>,
+    /// Factor on each joint's viscous damping (one draw per joint).
+    pub damping_scale: Option<[f64; 2]>,
+    /// Factor on each joint's Coulomb friction (one draw per joint).
+    pub friction_scale: Option<[f64; 2]>,
+    /// Factor on each joint's armature (one draw per joint).
+    pub armature_scale: Option<[f64; 2]>,
 }
 
 /// What one run of a campaign draws for an arm of N links and joints, in the order of
@@ -55,6 +61,12 @@ pub struct Draw<const N: usize> {
     pub noise: f64,
     /// The seed of the run's measurement noise.
     pub noise_seed: u64,
+    /// Factor on each joint's viscous damping.
+    pub damping: [f64; N],
+    /// Factor on each joint's Coulomb friction.
+    pub friction: [f64; N],
+    /// Factor on each joint's armature.
+    pub armature: [f64; N],
 }
 
 /// An arm whose links a campaign draws.
@@ -134,11 +146,13 @@ impl CampaignSpec {
     /// 2. the centre-of-mass factor of link 1, …, N;
     /// 3. the inertia factor of link 1, …, N;
     /// 4. the payload mass, the payload time, the noise factor;
-    /// 5. one 64-bit word: the seed of the run's measurement noise.
+    /// 5. one 64-bit word: the seed of the run's measurement noise;
+    /// 6. the damping factor of joint 1, …, N, the friction factor of joint 1, …, N, the
+    ///    armature factor of joint 1, …, N.
     ///
-    /// For the paper's two-link arm (N = 2) these are the draws of every campaign before URDF
-    /// robots could be drawn, in the same places, so those campaigns draw the same plants and
-    /// noise as they always did; a new draw must come after all of them.
+    /// For the paper's two-link arm (N = 2) steps 1 to 5 are the draws of every campaign before
+    /// the joint terms existed, in the same places: step 6 comes after all of them, so those
+    /// campaigns draw the same plants and noise as they always did.
     pub fn factors<const N: usize>(&self, payload: [f64; 2], seed: u64) -> Draw<N> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut uniform = |range: Option<[f64; 2]>, nominal: f64| {
@@ -154,6 +168,13 @@ impl CampaignSpec {
         let payload_time = uniform(self.payload_time, payload[1]);
         let noise = uniform(self.noise_scale, 1.0);
         let noise_seed = rng.next_u64();
+        let mut uniform = |range: Option<[f64; 2]>| {
+            let u: f64 = rng.random();
+            range.map_or(1.0, |[lo, hi]| lo + (hi - lo) * u)
+        };
+        let damping: [f64; N] = core::array::from_fn(|_| uniform(self.damping_scale));
+        let friction: [f64; N] = core::array::from_fn(|_| uniform(self.friction_scale));
+        let armature: [f64; N] = core::array::from_fn(|_| uniform(self.armature_scale));
         Draw {
             mass,
             com,
@@ -162,13 +183,17 @@ impl CampaignSpec {
             payload_time,
             noise,
             noise_seed,
+            damping,
+            friction,
+            armature,
         }
     }
 
     /// The plan of the run with seed `seed`, drawn around `base` (the scenario's `[faults]`, or no
     /// faults on the nominal plant) with [`factors`](Self::factors): the simulated arm's links
     /// scaled ([`Drawable::scaled`]), the payload, every noise standard deviation times the
-    /// noise factor and the noise seed.
+    /// noise factor, the noise seed, and each joint's damping, friction and armature scaled (its
+    /// stops as they are: sized on the nominal plant, they hold at any draw the scenario accepts).
     pub fn draw<A: Drawable<N>, const N: usize>(
         &self,
         base: &FaultPlan<A, N>,
@@ -181,6 +206,11 @@ impl CampaignSpec {
             .with_arm(plant, d.payload_mass, d.payload_time)?;
         plan.noise_std = base.noise_std.iter().map(|s| s * d.noise).collect();
         plan.seed = d.noise_seed;
+        // The stops keep their stiffness, sized on the nominal plant.
+        let scale = |v: &mut [f64; N], f: &[f64; N]| v.iter_mut().zip(f).for_each(|(v, f)| *v *= f);
+        scale(&mut plan.joints.damping, &d.damping);
+        scale(&mut plan.joints.friction, &d.friction);
+        scale(&mut plan.joints.armature, &d.armature);
         Ok(plan)
     }
 }
@@ -200,22 +230,28 @@ mod tests {
             payload_mass: r,
             payload_time: r,
             noise_scale: r,
+            damping_scale: r,
+            friction_scale: r,
+            armature_scale: r,
         }
     }
 
     /// The documented order, for N links: N masses, N centres of mass, N inertias, payload mass
-    /// and time, noise, the noise seed.
+    /// and time, noise, the noise seed, then N dampings, N frictions, N armatures.
     fn in_order<const N: usize>(seed: u64) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut u = |n: usize| -> Vec<f64> { (0..n).map(|_| rng.random()).collect() };
         let links = u(3 * N);
         let scalars = u(3);
         let noise_seed = rng.next_u64();
+        let mut u = |n: usize| -> Vec<f64> { (0..n).map(|_| rng.random()).collect() };
+        let joints = u(3 * N);
         let d = unit_spec().factors::<N>([0.0, 0.0], seed);
         let cat = |a: &[[f64; N]]| a.iter().flatten().copied().collect::<Vec<_>>();
         assert_eq!(cat(&[d.mass, d.com, d.inertia]), links);
         assert_eq!([d.payload_mass, d.payload_time, d.noise], scalars[..]);
         assert_eq!(d.noise_seed, noise_seed);
+        assert_eq!(cat(&[d.damping, d.friction, d.armature]), joints);
     }
 
     #[test]
@@ -277,6 +313,9 @@ mod tests {
             payload_mass: Some([0.0, 2.0]),
             payload_time: Some([10.0, 50.0]),
             noise_scale: Some([0.0, 2.0]),
+            damping_scale: Some([0.5, 1.5]),
+            friction_scale: None,
+            armature_scale: Some([0.0, 2.0]),
         };
         let every = CampaignSpec {
             com_scale: Some([0.8, 1.0]),
@@ -293,6 +332,41 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn each_joint_term_is_scaled_by_its_own_draw() {
+        let arm = TwoLinkArm::new(ArmParams::paper()).unwrap();
+        let mut base = FaultPlan::none(arm);
+        base.joints.damping = [1.0, 2.0];
+        base.joints.friction = [3.0, 4.0];
+        base.joints.armature = [0.5, 0.25];
+        let spec = unit_spec();
+        let plan = spec.draw(&base, 42).unwrap();
+        let d = spec.factors::<2>([0.0, 0.0], 42);
+        for i in 0..2 {
+            assert_eq!(
+                plan.joints.damping[i],
+                base.joints.damping[i] * d.damping[i]
+            );
+            assert_eq!(
+                plan.joints.friction[i],
+                base.joints.friction[i] * d.friction[i]
+            );
+            assert_eq!(
+                plan.joints.armature[i],
+                base.joints.armature[i] * d.armature[i]
+            );
+        }
+        assert_eq!(plan.joints.lower, base.joints.lower);
+        // Absent keys leave every term as it is, bit for bit.
+        let none = CampaignSpec {
+            damping_scale: None,
+            friction_scale: None,
+            armature_scale: None,
+            ..spec
+        };
+        assert_eq!(none.draw(&base, 42).unwrap().joints, base.joints);
     }
 
     #[test]

@@ -5,7 +5,7 @@
 pub mod draw;
 
 use nalgebra::SVector;
-use sac_plant::{ArmParams, ChainTask, ParamError, TwoLinkArm};
+use sac_plant::{ArmParams, ChainTask, JointTerms, ParamError, TwoLinkArm};
 
 /// An arm that can carry a payload: a point mass at its tip.
 pub trait Payload: Sized {
@@ -58,8 +58,12 @@ pub struct FaultPlan<A = TwoLinkArm<f64>, const N: usize = 2> {
     pub disturbance_frequency: [f64; N],
     /// Actuator delay in samples.
     pub delay_steps: u32,
-    /// Per-joint torque limit \[N·m\], if any.
+    /// Per-joint torque limit \[N·m\], if any: `[faults] torque_limit`, or the robot's effort
+    /// limits where they are smaller.
     pub torque_limit: Option<[f64; N]>,
+    /// The simulated arm's joint terms (friction, armature, stops): `[plant]`'s, scaled by a
+    /// campaign's draws.
+    pub joints: JointTerms<f64, N>,
 }
 
 /// The two-link arm's parameters with a point mass `mass` at the tip of link 2: link 2's mass,
@@ -100,6 +104,7 @@ impl<A: Payload + Clone, const N: usize> FaultPlan<A, N> {
             disturbance_frequency: [0.0; N],
             delay_steps: 0,
             torque_limit: None,
+            joints: JointTerms::none(),
         }
     }
 
@@ -139,11 +144,26 @@ impl<A: Payload + Clone, const N: usize> FaultPlan<A, N> {
 
     /// The simulated arm in use at time `t`.
     pub fn plant_at(&self, t: f64) -> &A {
-        if self.payload_mass > 0.0 && t >= self.payload_time {
+        if self.loaded_at(t) {
             &self.loaded_plant
         } else {
             &self.plant
         }
+    }
+
+    /// `true` when the actuator changes the controller's torque: a limit, a delay or a
+    /// disturbance.
+    pub fn has_actuator_stage(&self) -> bool {
+        let any = |v: &[f64; N]| v.iter().any(|x| *x != 0.0);
+        self.torque_limit.is_some()
+            || self.delay_steps > 0
+            || any(&self.disturbance_constant)
+            || any(&self.disturbance_amplitude)
+    }
+
+    /// `true` once the payload is on (at and after its time).
+    pub fn loaded_at(&self, t: f64) -> bool {
+        self.payload_mass > 0.0 && t >= self.payload_time
     }
 }
 

@@ -21,6 +21,9 @@
 //!   The links before the first moving joint (the root among them) are part of the base: their
 //!   inertials are not used.
 //!
+//! * **Limits and dynamics** of the moving joints: `<limit lower upper effort velocity>` and
+//!   `<dynamics damping friction>`, as [`JointSpec`] says (the scenario decides what applies).
+//!
 //! # Fixed joints
 //!
 //! A fixed joint's child link is rigidly attached to the nearest moving link before it (or to
@@ -62,8 +65,8 @@
 //!
 //! # What is ignored
 //!
-//! Visual and collision geometry, materials, joint `<limit>`s (so a `revolute` joint turns
-//! without end, as a `continuous` one), `<dynamics>` (damping, friction), `<calibration>`,
+//! Visual and collision geometry, materials, a `<limit>`'s `acceleration`, `deceleration` and
+//! `jerk`, `<calibration>`,
 //! `<mimic>` (each joint is independent), `<safety_controller>`, `<transmission>`, `<gazebo>`
 //! and any other extension, and branches off the path.
 //!
@@ -102,7 +105,7 @@ use nalgebra::{Matrix3, Vector3};
 use sac_plant::{ChainError, ChainErrorKind, ChainSpec, Inertia, Joint, Link, Origin, SerialChain};
 use urdf_rs::JointType;
 
-use crate::limits::{MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG};
+use crate::limits::{MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG, MAX_SPEED, MAX_TORQUE_NM};
 use crate::source::shown;
 
 /// The most moving joints a robot may have: the harness runs chains of 1 to 7 joints.
@@ -168,6 +171,27 @@ pub struct UrdfRobot {
     pub joints: Vec<Joint<f64>>,
     /// The tip point in the last moving link's frame \[m\].
     pub tip: [f64; 3],
+    /// Each moving joint's `<limit>` and `<dynamics>` (see [`JointSpec`]).
+    pub specs: Vec<JointSpec>,
+}
+
+/// What a moving joint's `<limit>` and `<dynamics>` say, as the harness uses them: a position
+/// range only for a `revolute` or `prismatic` joint whose `lower < upper` (URDF's defaults of 0
+/// for both would lock the joint: a joint that does not move is `fixed`); an effort or velocity
+/// limit only where it is > 0; damping and friction 0 where `<dynamics>` is absent. In the
+/// joint's units (rad or m, N·m or N, rad/s or m/s, N·m·s/rad or N·s/m).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointSpec {
+    /// `[lower, upper]`, if the joint has a range.
+    pub range: Option<[f64; 2]>,
+    /// The effort limit, if any.
+    pub effort: Option<f64>,
+    /// The velocity limit, if any.
+    pub velocity: Option<f64>,
+    /// `<dynamics damping>`.
+    pub damping: f64,
+    /// `<dynamics friction>` (Coulomb).
+    pub friction: f64,
 }
 
 /// A URDF that cannot be loaded: which element, attribute or option is wrong, where, and why.
@@ -673,6 +697,7 @@ impl Loader<'_> {
             merged_links: Vec::new(),
             joints: Vec::new(),
             tip: options.tip_offset,
+            specs: Vec::new(),
         };
         // The pose of the current link in the frame of the last moving link (or the base);
         // `None` while it is that frame itself.
@@ -763,7 +788,48 @@ impl Loader<'_> {
         robot.joint_names.push(joint.name.clone());
         robot.link_names.push(a.link);
         robot.merged_links.push(a.merged);
+        robot.specs.push(self.spec(joint)?);
         Ok(())
+    }
+
+    /// A moving joint's [`JointSpec`], each number finite and within the harness's bounds.
+    fn spec(&self, joint: &urdf_rs::Joint) -> Result<JointSpec, UrdfError> {
+        let key = format!("joint[{}]", joint.name);
+        let l = &joint.limit;
+        let limit = format!("{key}.limit");
+        self.check_vector(&limit, &[l.lower, l.upper], MAX_LENGTH_M)?;
+        self.check_vector(&limit, &[l.effort], MAX_TORQUE_NM)?;
+        self.check_vector(&limit, &[l.velocity], MAX_SPEED)?;
+        let ranged = matches!(joint.joint_type, JointType::Revolute | JointType::Prismatic);
+        if ranged && l.lower > l.upper {
+            return Err(self.error(
+                limit,
+                format!(
+                    "lower = {} is above upper = {}: the range is empty",
+                    l.lower, l.upper
+                ),
+            ));
+        }
+        let (damping, friction) = joint
+            .dynamics
+            .as_ref()
+            .map_or((0.0, 0.0), |d| (d.damping, d.friction));
+        let dynamics = format!("{key}.dynamics");
+        self.check_vector(&dynamics, &[damping, friction], MAX_TORQUE_NM)?;
+        if damping < 0.0 || friction < 0.0 {
+            return Err(self.error(
+                dynamics,
+                format!("damping = {damping} and friction = {friction} must not be negative"),
+            ));
+        }
+        let positive = |v: f64| (v > 0.0).then_some(v);
+        Ok(JointSpec {
+            range: (ranged && l.lower < l.upper).then_some([l.lower, l.upper]),
+            effort: positive(l.effort),
+            velocity: positive(l.velocity),
+            damping,
+            friction,
+        })
     }
 
     /// `link`'s inertial as a body in the frame of the moving link it is attached to, `at`

@@ -2,19 +2,22 @@
 //! every possible draw is a valid run (no campaign fails half-way on a bad draw), for the paper's
 //! two-link arm and for URDF robots alike ([`CampaignArm`]).
 
-use sac_plant::{ArmParams, ChainSpec, ChainTask, SerialChain, TwoLinkArm};
+use nalgebra::SVector;
+use sac_plant::{ArmParams, ChainSpec, ChainTask, RigidBody, SerialChain, TwoLinkArm};
 use serde::Deserialize;
 
+use super::joints::STIFFNESS_LIMIT;
 use super::{Bounds, ScenarioError, Source};
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG, MAX_NOISE_STD, MAX_SCALE,
+    MAX_TORQUE_NM,
 };
 use crate::plan::draw::{CampaignSpec, DEFAULT_BOUND_M, Drawable, scaled_spec};
 use crate::plan::{FaultPlan, with_payload};
 use crate::source::Fixed;
 
 /// `[campaign]`: every range is `[low, high]`, drawn uniformly; an absent key does not vary. A
-/// per-link range applies to every link, each drawing its own factor.
+/// per-link (per-joint) range applies to every link (joint), each drawing its own factor.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CampaignSection {
@@ -32,6 +35,12 @@ pub struct CampaignSection {
     pub payload_time: Option<Fixed<2>>,
     /// Factor on every `[faults] noise_std`.
     pub noise_scale: Option<Fixed<2>>,
+    /// Factor on each joint's viscous damping (drawn per joint).
+    pub damping_scale: Option<Fixed<2>>,
+    /// Factor on each joint's Coulomb friction (drawn per joint).
+    pub friction_scale: Option<Fixed<2>>,
+    /// Factor on each joint's armature (drawn per joint).
+    pub armature_scale: Option<Fixed<2>>,
 }
 
 /// One end of the ranges: every link drawn at that end (the nominal value where a key is
@@ -51,7 +60,7 @@ pub struct Extreme {
 }
 
 /// An arm a campaign can draw, whose extreme draws can be checked before any run.
-pub trait CampaignArm<const N: usize>: Drawable<N> {
+pub trait CampaignArm<const N: usize>: Drawable<N> + RigidBody<f64, N> {
     /// `Ok` when the arm drawn at `extreme` is valid within the bounds of [`crate::limits`],
     /// with and without its payload; the error names the `[campaign]` key responsible.
     fn check_extreme(&self, src: &Source, extreme: &Extreme) -> Result<(), ScenarioError>;
@@ -204,6 +213,7 @@ impl CampaignSection {
         &self,
         src: &Source,
         base: &FaultPlan<A, N>,
+        step: &PlantStep<N>,
     ) -> Result<CampaignSpec, ScenarioError> {
         let sec = "campaign";
         let bound_m = self.bound_m.unwrap_or(DEFAULT_BOUND_M);
@@ -255,6 +265,21 @@ impl CampaignSection {
                 self.noise_scale,
                 Bounds::non_negative(MAX_SCALE, ""),
             )?,
+            damping_scale: range(
+                "damping_scale",
+                self.damping_scale,
+                Bounds::non_negative(MAX_SCALE, ""),
+            )?,
+            friction_scale: range(
+                "friction_scale",
+                self.friction_scale,
+                Bounds::non_negative(MAX_SCALE, ""),
+            )?,
+            armature_scale: range(
+                "armature_scale",
+                self.armature_scale,
+                Bounds::non_negative(MAX_SCALE, ""),
+            )?,
         };
         for (end, high) in [("low", false), ("high", true)] {
             let at = |r: Option<[f64; 2]>, nominal: f64| {
@@ -285,6 +310,132 @@ impl CampaignSection {
                 ));
             }
         }
+        check_joint_terms(src, &spec, base, step)?;
         Ok(spec)
     }
+}
+
+/// Where the stiffness of a drawn plant is judged: its start configuration and the plant's step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantStep<const N: usize> {
+    /// The joint angles at the start (where the stops and friction were sized, [`super::joints`]).
+    pub q0: SVector<f64, N>,
+    /// The controller's sample time \[s\].
+    pub dt: f64,
+    /// Plant RK4 steps per sample.
+    pub substeps: u32,
+}
+
+/// The joint terms of every draw within their bounds, and resolved by RK4 at the plant's step.
+///
+/// Each factor only scales: the high ends of `damping_scale`, `friction_scale` and
+/// `armature_scale` hold the largest values. The stiffest draw near rest is the one with the
+/// most damping and friction on the least inertia: `damping_scale` and `friction_scale` at their
+/// high ends, `armature_scale`, `mass_scale` and `inertia_scale` at their low ends (M(q)'s
+/// diagonal grows with every mass and inertia), the centre of mass at each end of `com_scale`.
+/// There every joint must keep h (b + f / v_s + c) / I ≤ [`STIFFNESS_LIMIT`] (c: its stop's
+/// damping, I = M_ii(q0) + J_i) and its stop h √(k / I) ≤ [`STIFFNESS_LIMIT`] — the conditions
+/// the nominal plant was held to ([`super::joints`]); the stops keep their nominal stiffness.
+fn check_joint_terms<A: CampaignArm<N>, const N: usize>(
+    src: &Source,
+    spec: &CampaignSpec,
+    base: &FaultPlan<A, N>,
+    step: &PlantStep<N>,
+) -> Result<(), ScenarioError> {
+    let high = |r: Option<[f64; 2]>| r.map_or(1.0, |[_, hi]| hi);
+    let low = |r: Option<[f64; 2]>, nominal: f64| r.map_or(nominal, |[lo, _]| lo);
+    let j = &base.joints;
+    for (key, what, values, factor, max) in [
+        (
+            "damping_scale",
+            "a damping",
+            &j.damping,
+            high(spec.damping_scale),
+            MAX_TORQUE_NM,
+        ),
+        (
+            "friction_scale",
+            "a friction",
+            &j.friction,
+            high(spec.friction_scale),
+            MAX_TORQUE_NM,
+        ),
+        (
+            "armature_scale",
+            "an armature",
+            &j.armature,
+            high(spec.armature_scale),
+            MAX_INERTIA,
+        ),
+    ] {
+        if let Some((i, v)) = values
+            .iter()
+            .map(|v| v * factor)
+            .enumerate()
+            .find(|(_, v)| !(*v <= max))
+        {
+            return Err(campaign_error(
+                src,
+                key,
+                format!(
+                    "the high end of the range gives joint {} {what} of {v:e}, more than {max:e}",
+                    i + 1
+                ),
+            ));
+        }
+    }
+    if j.is_none() {
+        return Ok(());
+    }
+    let h = step.dt / f64::from(step.substeps.max(1));
+    let (d_hi, f_hi) = (high(spec.damping_scale), high(spec.friction_scale));
+    let a_lo = low(spec.armature_scale, 1.0);
+    let m_lo = low(spec.mass_scale, 1.0);
+    let i_lo = low(spec.inertia_scale, m_lo);
+    let coms = match spec.com_scale {
+        Some([lo, hi]) => vec![lo, hi],
+        None => vec![1.0],
+    };
+    for com in coms {
+        let Ok(light) = base.plant.scaled(&[m_lo; N], &[com; N], &[i_lo; N]) else {
+            // An invalid arm is the link checks' to name.
+            continue;
+        };
+        let m = RigidBody::mass_matrix(&light, &step.q0);
+        for i in 0..N {
+            let at = |v: &[f64; N]| v.get(i).copied().unwrap_or(0.0);
+            let seen = m.get((i, i)).copied().unwrap_or(0.0) + at(&j.armature) * a_lo;
+            let viscous = at(&j.damping) * d_hi;
+            let coulomb =
+                at(&j.friction) * f_hi / j.friction_velocity.get(i).copied().unwrap_or(1.0);
+            let rate = (viscous + coulomb + at(&j.stop_damping)) / seen;
+            let spring = (at(&j.stop_stiffness) / seen).sqrt();
+            let worst = rate.max(spring);
+            if !(h * worst <= STIFFNESS_LIMIT) {
+                let needed = (step.dt * worst / STIFFNESS_LIMIT).ceil();
+                let key = if spring > rate || (viscous == 0.0 && coulomb == 0.0) {
+                    if spec.mass_scale.is_some() {
+                        "mass_scale"
+                    } else {
+                        "armature_scale"
+                    }
+                } else if coulomb >= viscous && spec.friction_scale.is_some() {
+                    "friction_scale"
+                } else if spec.damping_scale.is_some() {
+                    "damping_scale"
+                } else {
+                    "mass_scale"
+                };
+                return Err(campaign_error(
+                    src,
+                    key,
+                    format!(
+                        "the campaign's stiffest draw (damping and friction at their highest, masses, inertias and armature at their lowest) gives joint {} a rate of {worst:.4e} /s on an inertia of {seen:.4e} kg·m², too stiff for RK4 at a plant step of {h:e} s; integrate with `[sim] plant_substeps = {needed}` or more, or narrow the ranges",
+                        i + 1
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }

@@ -16,6 +16,9 @@
 //! | `[sim] duration` | > 0 … 1e7 s, at most 1e8 steps of dt |
 //! | `[output] every` (optional, default 1) | 1 … steps: the CSV logs keep every k-th step; the logs of a run may take at most 2 GiB, counted at their worst (25 bytes a column a row: [`Layout::max_row_bytes`]) |
 //! | `[plant] urdf` … `q0` (a URDF robot instead of the two-link arm's keys) | 2 to 7 joints, at least one per task axis; `task_axes` 2 or 3 distinct of x, y, z, each one the tip can move along; `tip_offset` within ±1e3 m; `gravity` within ±1e3 m/s²; `q0` one value per joint within ±1e3; the robot file within the bounds of [`crate::robot::urdf`] (1 MiB, 32 levels, 20 000 elements); the whole path within reach ([`reach`]) |
+//! | `[plant] damping`, `friction`, `friction_velocity`, `armature` (optional, either form) | one per joint: [0, 1e9] N·m·s/rad, [0, 1e9] N·m, (0, 1e6] rad/s, [0, 1e9] kg·m²; (b + f / v_s) / I ≤ 2.5 / h on every joint ([`joints`]) |
+//! | `[plant] joint_limits` (optional, URDF robots) | `"urdf"` (default) or `"off"`; with `"urdf"` the start inside every joint's range |
+//! | `[sim] plant_substeps` (optional, default 1) | 1 … 1000 |
 //! | `[plant] mass`, `[faults] payload_mass` | (0, 1e6] kg (payload from 0) |
 //! | `[plant] length`, `[trajectory] side` | (0, 1e3] m |
 //! | `[plant] com` | [0, length] |
@@ -38,11 +41,13 @@
 //! | `[faults] gain_limit` | (0, 1e15] |
 //! | `[campaign]` ranges | `[low, high]`, low ≤ high, factors in [0, 1e6] (`mass_scale` > 0), `payload_mass` [0, 1e6] kg, `payload_time` [0, 1e9] s; the all-low and all-high draws a valid arm with and without the payload (two-link arm: `[plant]` bounds, com ≤ length, M(q) positive definite; URDF robot: a valid chain, each link's mass ≤ 1e6 kg, centre-of-mass coordinates within ±1e3 m, inertia entries within ±1e9), noise std ≤ 1e3 |
 //! | `[campaign] mass_scale`, `com_scale`, `inertia_scale` | one range for every link, one draw per link: mass (centre of mass kept), centre-of-mass distance from the joint (a URDF link's `<inertial> xyz`), inertia about the centre of mass (default: the link's mass factor) |
+//! | `[campaign] damping_scale`, `friction_scale`, `armature_scale` | one range for every joint, one draw per joint (drawn after the noise seed): factors on `[plant]`'s `damping`, `friction`, `armature`, the high ends within their bounds and the stiffest draw resolved by RK4 at dt / `plant_substeps` |
 
 pub mod campaign;
 pub mod controllers;
 pub mod edit;
 pub mod faults;
+pub mod joints;
 pub mod plant;
 pub mod reach;
 pub mod sim;
@@ -54,7 +59,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::SVector;
 use sac_adapt::{Dmsac, Dsac, Fuzzy};
-use sac_plant::{ChainTask, ParamError, TwoLinkArm};
+use sac_plant::{ChainTask, JointTerms, ParamError, TwoLinkArm};
 use serde::Deserialize;
 
 use crate::arm::SimArm;
@@ -67,7 +72,7 @@ use crate::plan::draw::CampaignSpec;
 use crate::source::ReadFile;
 pub use crate::source::{ScenarioError, Source};
 
-use self::campaign::CampaignSection;
+use self::campaign::{CampaignSection, PlantStep};
 use self::controllers::{
     ControllerSection, DmsacSection, DsacSection, FuzzySection, ReferenceModelSection,
     TrackingContext,
@@ -158,6 +163,16 @@ pub struct Prepared<A: SimArm<N, P> = TwoLinkArm<f64>, const N: usize = 2, const
     /// What the run may suffer from but does not stop it (a path near a singularity), for the
     /// user to read before the results.
     pub warnings: Vec<String>,
+    /// The simulated plant's joint terms (`[plant]` `damping`, `friction`, `armature`, the
+    /// stops of a URDF robot's position limits); a fault plan carries its own copy.
+    pub joints: JointTerms<f64, N>,
+    /// Plant RK4 steps per sample (`[sim] plant_substeps`).
+    pub substeps: u32,
+    /// The actuator's per-joint torque limit, if any: the robot's effort limits and
+    /// `[faults] torque_limit`, the smaller of each; the controllers' torque limit too.
+    pub torque_limit: Option<[f64; N]>,
+    /// The robot's velocity limits, if any (counted in the metrics, not enforced).
+    pub velocity_limit: Option<[f64; N]>,
 }
 
 impl<A: SimArm<N, P>, const N: usize, const P: usize> Prepared<A, N, P> {
@@ -269,15 +284,28 @@ impl LoadedScenario {
         let (arm, elbow) = s.plant.validate(src)?;
         let path = s.trajectory.validate(src, 2)?;
         s.trajectory.check_reach(src, &path, &arm)?;
+        let q0 = arm
+            .start(&path.start_point::<2>(), &elbow)
+            .unwrap_or_default();
+        let joints = self.joints(&arm, None, &q0, &timing)?;
         let faults = s
             .faults
             .as_ref()
             .map(|f| f.validate(src, &arm, &path, timing.steps))
-            .transpose()?;
+            .transpose()?
+            .map(|f| joints.onto(f));
         let campaign = s
             .campaign
             .as_ref()
-            .map(|c| c.validate(src, faults.as_ref().unwrap_or(&FaultPlan::none(arm))))
+            .map(|c| {
+                let base = joints.onto(FaultPlan::none(arm));
+                let step = PlantStep {
+                    q0,
+                    dt: timing.dt,
+                    substeps: timing.substeps,
+                };
+                c.validate(src, faults.as_ref().unwrap_or(&base), &step)
+            })
             .transpose()?;
         self.assemble(
             timing,
@@ -289,7 +317,30 @@ impl LoadedScenario {
                 faults,
                 campaign,
                 warnings: Vec::new(),
+                joints,
             },
+        )
+    }
+
+    /// The joint terms of `[plant]` for `arm` (its URDF joints' `specs`, if any), the stops sized
+    /// on its inertia at the start `q0` ([`joints::validate`]).
+    fn joints<A: SimArm<N, P>, const N: usize, const P: usize>(
+        &self,
+        arm: &A,
+        specs: Option<&[crate::robot::urdf::JointSpec]>,
+        q0: &SVector<f64, N>,
+        timing: &Timing,
+    ) -> Result<joints::JointSetup<N>, ScenarioError> {
+        let m = sac_plant::RigidBody::mass_matrix(arm, q0);
+        let inertia = core::array::from_fn(|i| m.get((i, i)).copied().unwrap_or(0.0));
+        joints::validate(
+            &self.source,
+            &self.scenario.plant,
+            specs,
+            (*q0).into(),
+            inertia,
+            timing.dt,
+            timing.substeps,
         )
     }
 
@@ -301,10 +352,12 @@ impl LoadedScenario {
         parts: Parts<A, N, P>,
     ) -> Result<Prepared<A, N, P>, ScenarioError> {
         let s = &self.scenario;
-        let context = self.tracking_context(
-            timing.dt,
-            parts.faults.as_ref().and_then(|f| f.torque_limit),
-        )?;
+        // The plan's limit already holds the robot's effort limits ([`JointSetup::onto`]).
+        let torque_limit = match &parts.faults {
+            Some(f) => f.torque_limit,
+            None => parts.joints.effort,
+        };
+        let context = self.tracking_context(timing.dt, torque_limit)?;
         let arm = parts.arm;
         Ok(Prepared {
             dsac: s
@@ -325,13 +378,25 @@ impl LoadedScenario {
             arm,
             start: parts.start,
             path: parts.path,
-            layout: parts.layout,
+            // The applied torque is logged where something stands between controller and joint.
+            layout: Layout {
+                applied: torque_limit.is_some()
+                    || parts
+                        .faults
+                        .as_ref()
+                        .is_some_and(FaultPlan::has_actuator_stage),
+                ..parts.layout
+            },
             dt: timing.dt,
             steps: timing.steps,
             every: timing.every,
             faults: parts.faults,
             campaign: parts.campaign,
             warnings: parts.warnings,
+            joints: parts.joints.terms,
+            substeps: timing.substeps,
+            torque_limit,
+            velocity_limit: parts.joints.velocity,
         })
     }
 
@@ -452,15 +517,25 @@ impl LoadedScenario {
             }
         })?;
         let q0 = found.q0;
+        let joints = self.joints(&arm, Some(&plant.robot.specs), &q0, &timing)?;
         let faults = s
             .faults
             .as_ref()
             .map(|f| f.validate(src, &arm, &path, timing.steps))
-            .transpose()?;
+            .transpose()?
+            .map(|f| joints.onto(f));
         let campaign = s
             .campaign
             .as_ref()
-            .map(|c| c.validate(src, faults.as_ref().unwrap_or(&FaultPlan::none(arm))))
+            .map(|c| {
+                let base = joints.onto(FaultPlan::none(arm));
+                let step = PlantStep {
+                    q0,
+                    dt: timing.dt,
+                    substeps: timing.substeps,
+                };
+                c.validate(src, faults.as_ref().unwrap_or(&base), &step)
+            })
             .transpose()?;
         let warnings = found.warning().into_iter().collect();
         self.assemble(
@@ -472,10 +547,12 @@ impl LoadedScenario {
                 layout: Layout {
                     joints: N,
                     axes: plant.axes.iter().map(|a| a.name()).collect(),
+                    applied: false,
                 },
                 faults,
                 campaign,
                 warnings,
+                joints,
             },
         )
     }
@@ -530,6 +607,7 @@ struct Parts<A: SimArm<N, P>, const N: usize, const P: usize> {
     faults: Option<FaultPlan<A, N>>,
     campaign: Option<CampaignSpec>,
     warnings: Vec<String>,
+    joints: joints::JointSetup<N>,
 }
 
 /// Something to do with a prepared scenario whatever its arm: the one place where the arm's N

@@ -70,6 +70,32 @@ pub struct PlantSection {
     /// Optional: the start configuration, or the seed of the solver that puts the tip on the
     /// path's start (one value per joint; default zeros).
     pub q0: Option<Upto<MAX_JOINTS>>,
+    /// Optional, either form: viscous damping per joint \[N·m·s/rad\] (a URDF robot's default:
+    /// its `<dynamics damping>`; else 0).
+    pub damping: Option<Upto<MAX_JOINTS>>,
+    /// Optional, either form: Coulomb friction per joint \[N·m\] (a URDF robot's default: its
+    /// `<dynamics friction>`; else 0).
+    pub friction: Option<Upto<MAX_JOINTS>>,
+    /// Optional, either form: the Coulomb term's smoothing speed v_s per joint \[rad/s\]
+    /// (default [`super::joints::DEFAULT_FRICTION_VELOCITY`]).
+    pub friction_velocity: Option<Upto<MAX_JOINTS>>,
+    /// Optional, either form: rotor inertia through the gears per joint \[kg·m²\] (default 0).
+    pub armature: Option<Upto<MAX_JOINTS>>,
+    /// Optional, a URDF robot: `"urdf"` (default: the URDF's `<limit>` position ranges, effort
+    /// and velocity limits apply) or `"off"` (none of them).
+    pub joint_limits: Option<JointLimits>,
+}
+
+/// `[plant] joint_limits`: whether a URDF robot's `<limit>`s apply.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum JointLimits {
+    /// The URDF's position ranges (as stops), effort limits (the actuator's clamp and the
+    /// controllers' torque limit) and velocity limits (counted).
+    #[default]
+    Urdf,
+    /// None of them.
+    Off,
 }
 
 /// A URDF robot as `[plant]` describes it, validated.
@@ -163,9 +189,10 @@ impl PlantSection {
         ]
     }
 
-    fn urdf_keys(&self) -> [(&'static str, bool); 7] {
+    fn urdf_keys(&self) -> [(&'static str, bool); 8] {
         [
             ("urdf", self.urdf.is_some()),
+            ("joint_limits", self.joint_limits.is_some()),
             ("base_link", self.base_link.is_some()),
             ("tip_link", self.tip_link.is_some()),
             ("tip_offset", self.tip_offset.is_some()),

@@ -13,7 +13,14 @@ pub struct SimSection {
     pub dt: f64,
     /// Simulated time \[s\].
     pub duration: f64,
+    /// Optional: RK4 steps of the plant per controller sample, each `dt / plant_substeps` with
+    /// the torque held (default 1): stiff friction and stops stay accurate at the controller's
+    /// period.
+    pub plant_substeps: Option<u32>,
 }
+
+/// The most plant sub-steps per sample.
+pub const MAX_SUBSTEPS: u32 = 1_000;
 
 /// `[output]`: optional.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -33,6 +40,8 @@ pub struct Timing {
     pub steps: u32,
     /// The CSV decimation.
     pub every: u32,
+    /// Plant RK4 steps per sample.
+    pub substeps: u32,
 }
 
 impl SimSection {
@@ -68,10 +77,19 @@ impl SimSection {
                 ),
             ));
         }
+        let substeps = self.plant_substeps.unwrap_or(1);
+        if !(1..=MAX_SUBSTEPS).contains(&substeps) {
+            return Err(src.error(
+                "sim",
+                "plant_substeps",
+                format!("must be a whole number from 1 to {MAX_SUBSTEPS} (got {substeps})"),
+            ));
+        }
         Ok(Timing {
             dt: self.dt,
             steps,
             every,
+            substeps,
         })
     }
 }
