@@ -287,26 +287,7 @@ impl LoadedScenario {
         let q0 = arm
             .start(&path.start_point::<2>(), &elbow)
             .unwrap_or_default();
-        let joints = self.joints(&arm, None, &q0, &timing)?;
-        let faults = s
-            .faults
-            .as_ref()
-            .map(|f| f.validate(src, &arm, &path, timing.steps))
-            .transpose()?
-            .map(|f| joints.onto(f));
-        let campaign = s
-            .campaign
-            .as_ref()
-            .map(|c| {
-                let base = joints.onto(FaultPlan::none(arm));
-                let step = PlantStep {
-                    q0,
-                    dt: timing.dt,
-                    substeps: timing.substeps,
-                };
-                c.validate(src, faults.as_ref().unwrap_or(&base), &step)
-            })
-            .transpose()?;
+        let (joints, faults, campaign) = self.plant_side(&arm, None, &path, &q0, &timing)?;
         self.assemble(
             timing,
             Parts {
@@ -320,6 +301,52 @@ impl LoadedScenario {
                 joints,
             },
         )
+    }
+
+    /// What a scenario does to the simulated plant of `arm` started at `q0`: its joint terms
+    /// ([`joints`](Self::joints)), its `[faults]` on that plant, and its `[campaign]` drawn around
+    /// them.
+    #[allow(clippy::type_complexity)]
+    fn plant_side<A, const N: usize, const P: usize>(
+        &self,
+        arm: &A,
+        specs: Option<&[crate::robot::urdf::JointSpec]>,
+        path: &TaskPath,
+        q0: &SVector<f64, N>,
+        timing: &Timing,
+    ) -> Result<
+        (
+            joints::JointSetup<N>,
+            Option<FaultPlan<A, N>>,
+            Option<CampaignSpec>,
+        ),
+        ScenarioError,
+    >
+    where
+        A: faults::Faultable<N, P> + campaign::CampaignArm<N>,
+    {
+        let (src, s) = (&self.source, &self.scenario);
+        let joints = self.joints(arm, specs, q0, timing)?;
+        let faults = s
+            .faults
+            .as_ref()
+            .map(|f| f.validate(src, arm, path, timing.steps))
+            .transpose()?
+            .map(|f| joints.onto(f));
+        let campaign = s
+            .campaign
+            .as_ref()
+            .map(|c| {
+                let base = joints.onto(FaultPlan::none(arm.clone()));
+                let step = PlantStep {
+                    q0: *q0,
+                    dt: timing.dt,
+                    substeps: timing.substeps,
+                };
+                c.validate(src, faults.as_ref().unwrap_or(&base), &step)
+            })
+            .transpose()?;
+        Ok((joints, faults, campaign))
     }
 
     /// The joint terms of `[plant]` for `arm` (its URDF joints' `specs`, if any), the stops sized
@@ -517,26 +544,8 @@ impl LoadedScenario {
             }
         })?;
         let q0 = found.q0;
-        let joints = self.joints(&arm, Some(&plant.robot.specs), &q0, &timing)?;
-        let faults = s
-            .faults
-            .as_ref()
-            .map(|f| f.validate(src, &arm, &path, timing.steps))
-            .transpose()?
-            .map(|f| joints.onto(f));
-        let campaign = s
-            .campaign
-            .as_ref()
-            .map(|c| {
-                let base = joints.onto(FaultPlan::none(arm));
-                let step = PlantStep {
-                    q0,
-                    dt: timing.dt,
-                    substeps: timing.substeps,
-                };
-                c.validate(src, faults.as_ref().unwrap_or(&base), &step)
-            })
-            .transpose()?;
+        let (joints, faults, campaign) =
+            self.plant_side(&arm, Some(&plant.robot.specs), &path, &q0, &timing)?;
         let warnings = found.warning().into_iter().collect();
         self.assemble(
             timing,
