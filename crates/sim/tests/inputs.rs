@@ -111,10 +111,17 @@ fn an_output_directory_holding_a_file_the_command_reads_is_refused() {
     let o = sac_sim(&run_args(&first, &out));
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     fs::write(out.join("robot.urdf"), planar3_urdf()).unwrap();
-    let tuned = planar3("out/robot.urdf", 0.02, &[("budget = 400", "budget = 2")]);
+    // A short run, a two-candidate tune, a two-run campaign of the same file.
+    let tuned = planar3("out/robot.urdf", 0.02, &[("budget = 400", "budget = 2")])
+        + "\n[campaign]\nmass_scale = [0.9, 1.1]\n";
     let scenario = dir.join("s.toml");
     fs::write(&scenario, &tuned).unwrap();
-    for command in [&[][..], &["tune", "--controller", "dsac"][..]] {
+    let commands: [&[&str]; 3] = [
+        &[],
+        &["tune", "--controller", "dsac"],
+        &["campaign", "--runs", "2", "--seed", "1"],
+    ];
+    for command in commands {
         let mut args: Vec<&OsStr> = command.iter().map(OsStr::new).collect();
         args.extend(run_args(&scenario, &out));
         refused(
