@@ -35,7 +35,9 @@ pub trait RigidBody<T: Real, const N: usize>: Dynamics<T, N> {
     fn bias(&self, q: &SVector<T, N>, q_dot: &SVector<T, N>) -> SVector<T, N>;
 }
 
-/// The joint terms of an arm of N joints (see the [module](self)), one value per joint.
+/// The joint terms of an arm of N joints, one value per joint: damping, smooth Coulomb friction,
+/// armature and push-only stops (their torque is [`torque`](Self::torque); [`JointPlant`] adds
+/// them to a rigid-body model).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointTerms<T, const N: usize> {
     /// Viscous damping b_i ≥ 0 \[N·m·s/rad\].
@@ -126,7 +128,7 @@ impl<T: Real, const N: usize> JointTerms<T, N> {
 }
 
 /// A rigid-body model `D` with joint terms, integrated in `substeps` RK4 steps per sample (see
-/// the [module](self)).
+/// [`JointTerms`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointPlant<'a, D, T, const N: usize> {
     /// The rigid-body model.

@@ -49,7 +49,7 @@ use core::fmt;
 mod chain;
 mod dynamics;
 mod ik;
-mod joints;
+pub mod joints;
 mod planar;
 
 pub use chain::{

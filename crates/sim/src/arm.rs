@@ -2,7 +2,7 @@
 //! serial chain loaded from a URDF file, tracked along P of its tip's base-frame axes.
 //!
 //! An arm is both the controllers' model (its [`Kinematics`]) and the simulated plant (its
-//! [`Dynamics`]); [`SimArm::start`] finds the joint angles that put its tip on the path's start,
+//! [`Dynamics`](sac_plant::Dynamics)); [`SimArm::start`] finds the joint angles that put its tip on the path's start,
 //! and a [`FaultPlan`] of it is what `[faults]` does to a run ([`hooks`]).
 
 use std::fmt::Debug;
