@@ -213,46 +213,101 @@ fn ensure_component(component: &str) -> Result<(), String> {
     run(c)
 }
 
-fn ci() -> Result<(), String> {
-    ensure_target(EMBEDDED_TARGET)?;
-    ensure_component("rustfmt")?;
-    ensure_component("clippy")?;
-    run(cargo_with(&["fmt", "--all", "--check"]))?;
-    run(cargo_with(&[
-        "clippy",
-        "--workspace",
-        "--all-targets",
-        "--",
-        "-D",
-        "warnings",
-    ]))?;
-    run(cargo_with(&["test", "--workspace"]))?;
-    // Every public item is documented (`missing_docs`); its links must resolve too.
-    let mut doc = cargo_with(&["doc", "--workspace", "--no-deps"]);
-    doc.env("RUSTDOCFLAGS", "-D warnings");
-    run(doc)?;
-    let mut cross = cargo_with(&["build", "--release", "--target", EMBEDDED_TARGET]);
-    for p in NO_STD_CRATES {
-        cross.args(["-p", p]);
+/// The stages of `cargo xtask ci`, timed: a summary of each stage's wall time is printed at the
+/// end (and when a stage fails), so a slow stage is seen in the CI log itself.
+struct Stages {
+    started: std::time::Instant,
+    times: Vec<(&'static str, std::time::Duration)>,
+}
+
+impl Stages {
+    fn new() -> Self {
+        Self {
+            started: std::time::Instant::now(),
+            times: Vec::new(),
+        }
     }
-    run(cross)?;
-    fw::run(&[])?;
-    capi::run(&[])?;
-    cluster::run(&[])?;
-    py::run_py(&[])?;
-    web::run(&["--test".into()])?;
+
+    /// Runs stage `name`, recording its wall time.
+    fn run(
+        &mut self,
+        name: &'static str,
+        stage: impl FnOnce() -> Result<(), String>,
+    ) -> Result<(), String> {
+        let t0 = std::time::Instant::now();
+        let result = stage();
+        self.times.push((name, t0.elapsed()));
+        if result.is_err() {
+            self.summary();
+        }
+        result
+    }
+
+    fn summary(&self) {
+        eprintln!("xtask ci: wall time per stage");
+        for (name, d) in &self.times {
+            eprintln!("  {name:<12} {:>7.1} s", d.as_secs_f64());
+        }
+        eprintln!(
+            "  {:<12} {:>7.1} s",
+            "total",
+            self.started.elapsed().as_secs_f64()
+        );
+    }
+}
+
+fn ci() -> Result<(), String> {
+    let mut stages = Stages::new();
+    stages.run("toolchain", || {
+        ensure_target(EMBEDDED_TARGET)?;
+        ensure_component("rustfmt")?;
+        ensure_component("clippy")
+    })?;
+    stages.run("fmt", || run(cargo_with(&["fmt", "--all", "--check"])))?;
+    stages.run("clippy", || {
+        run(cargo_with(&[
+            "clippy",
+            "--workspace",
+            "--all-targets",
+            "--",
+            "-D",
+            "warnings",
+        ]))
+    })?;
+    stages.run("test", || run(cargo_with(&["test", "--workspace"])))?;
+    // Every public item is documented (`missing_docs`); its links must resolve too.
+    stages.run("doc", || {
+        let mut doc = cargo_with(&["doc", "--workspace", "--no-deps"]);
+        doc.env("RUSTDOCFLAGS", "-D warnings");
+        run(doc)
+    })?;
+    stages.run("no_std", || {
+        let mut cross = cargo_with(&["build", "--release", "--target", EMBEDDED_TARGET]);
+        for p in NO_STD_CRATES {
+            cross.args(["-p", p]);
+        }
+        run(cross)
+    })?;
+    stages.run("fw", || fw::run(&[]))?;
+    stages.run("capi", || capi::run(&[]))?;
+    stages.run("cluster", || cluster::run(&[]))?;
+    stages.run("py", || py::run_py(&[]))?;
+    stages.run("web", || web::run(&["--test".into()]))?;
     // Each criterion bench once (criterion's test mode): the benches build, set up and run. The
     // criterion-only `--warm-up-time` keeps `cargo bench -- <criterion flags>` working: libtest
     // rejects it, so this fails if any member's lib or bin target loses `bench = false` (libtest
     // alone would accept `--test` and pass).
-    run(cargo_with(&[
-        "bench",
-        "--workspace",
-        "--",
-        "--test",
-        "--warm-up-time",
-        "1",
-    ]))?;
+    stages.run("bench", || {
+        run(cargo_with(&[
+            "bench",
+            "--workspace",
+            "--",
+            "--test",
+            "--warm-up-time",
+            "1",
+        ]))
+    })?;
+    stages.summary();
     eprintln!("xtask ci: all checks passed");
     Ok(())
 }
