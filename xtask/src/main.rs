@@ -27,8 +27,9 @@ use std::env;
 use std::process::{Command, ExitCode};
 
 /// The no_std crates that must cross-build for the microcontroller without `alloc`.
-const NO_STD_CRATES: [&str; 6] = [
+const NO_STD_CRATES: [&str; 7] = [
     "sac-scalar",
+    "sac-io",
     "sac-plant",
     "sac-refmodel",
     "sac-adapt",
