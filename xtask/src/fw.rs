@@ -10,6 +10,10 @@
 //! * QEMU exits 0 (the firmware exits 1 on a mismatch, an over-budget count or a panic);
 //! * every controller prints `max_abs_diff_vs_host <name> 0`, `state_fingerprint_vs_host <name> ok`,
 //!   `insns_per_step <name> N` and `within_budget <name> ok`; `size_of DsacState<f32>` ≤ 256 bytes;
+//! * so does the velocity estimator (`velocity_f32`: `sac_io::VelocityEstimator` over the DSAC
+//!   run's encoder angles, its budget per joint and sample in the firmware); the actuator model
+//!   (`actuator_f32`, no budget) prints its count, `outputs_vs_host actuator_f32 ok` and
+//!   `state_fingerprint_vs_host actuator_f32 ok`;
 //! * the board example (`sac-board-f407`) builds;
 //! * the maths measurements print every row, and our sin/cos stay accurate;
 //! * the RTIC application, per controller and overloaded (see `fw/rtic.rs`).
@@ -31,9 +35,12 @@ use super::{EMBEDDED_TARGET, cargo, ensure_target};
 
 mod rtic;
 
-/// Controllers the firmware must report. Every controller it reports (these or more) must also
-/// report its budget verdict `within_budget <name> ok`: a controller without a budget fails.
-const REQUIRED: [&str; 3] = ["dsac_f32", "dmsac_f32", "fuzzy_f32"];
+/// Controllers (and the velocity estimator) the firmware must report. Every one it reports (these
+/// or more) must also report its budget verdict `within_budget <name> ok`: one without a budget
+/// fails.
+const REQUIRED: [&str; 4] = ["dsac_f32", "dmsac_f32", "fuzzy_f32", "velocity_f32"];
+/// What the firmware times without a budget: the plant (the simulator) and the actuator model.
+const UNBUDGETED: [&str; 2] = ["rk4_f32", "actuator_f32"];
 const DSAC_STATE_BUDGET: u64 = 256;
 const QEMU_TIMEOUT: Duration = Duration::from_secs(600);
 
@@ -368,7 +375,7 @@ fn check_output(out: &str) -> Result<(), String> {
     }
     let controllers: Vec<&String> = facts
         .keys()
-        .filter(|(k, n)| k == "insns_per_step" && n != "rk4_f32")
+        .filter(|(k, n)| k == "insns_per_step" && !UNBUDGETED.contains(&n.as_str()))
         .map(|(_, n)| n)
         .collect();
     for r in REQUIRED {
@@ -401,6 +408,18 @@ fn check_output(out: &str) -> Result<(), String> {
         }
         if get("state_fingerprint_vs_host", c).map(String::as_str) != Some("ok") {
             problems.push(format!("{c}: the final state does not match the host's"));
+        }
+    }
+    let actuator = "actuator_f32";
+    if get("insns_per_step", actuator)
+        .and_then(|v| v.parse::<u64>().ok())
+        .is_none()
+    {
+        problems.push(format!("no readable `insns_per_step {actuator}` line"));
+    }
+    for key in ["outputs_vs_host", "state_fingerprint_vs_host"] {
+        if get(key, actuator).map(String::as_str) != Some("ok") {
+            problems.push(format!("{actuator}: no `{key} {actuator} ok` line"));
         }
     }
     match get("size_of", "DsacState<f32>").and_then(|v| v.parse::<u64>().ok()) {
@@ -612,7 +631,7 @@ mod tests {
     /// What a passing firmware prints, except that DMSAC's budget verdict is `dmsac_verdict`.
     fn output(dmsac_verdict: &str) -> String {
         let mut out = String::from("insns_per_systick_tick 40.00\n");
-        for c in ["dsac_f32", "dmsac_f32", "fuzzy_f32"] {
+        for c in ["dsac_f32", "dmsac_f32", "fuzzy_f32", "velocity_f32"] {
             out.push_str(&format!(
                 "insns_per_step {c} 500\nmax_abs_diff_vs_host {c} 0\n\
                  state_fingerprint_vs_host {c} ok\ninsns_budget {c} 600\n"
@@ -624,7 +643,11 @@ mod tests {
             };
             out.push_str(&format!("within_budget {c} {v}\n"));
         }
-        out.push_str("size_of DsacState<f32> 112\nresult pass\n");
+        out.push_str(
+            "insns_per_step rk4_f32 400\ninsns_per_step actuator_f32 186\n\
+             outputs_vs_host actuator_f32 ok\nstate_fingerprint_vs_host actuator_f32 ok\n\
+             size_of DsacState<f32> 112\nresult pass\n",
+        );
         out
     }
 
@@ -646,5 +669,17 @@ mod tests {
         // A new controller the firmware reports must bring its own verdict.
         let extra = format!("{}insns_per_step new_f32 100\n", output("ok"));
         assert!(check_output(&extra).unwrap_err().contains("new_f32"));
+        // The velocity estimator is required; the actuator's outputs must match the host's.
+        let no_velocity = output("ok").replace("insns_per_step velocity_f32 500\n", "");
+        assert!(
+            check_output(&no_velocity)
+                .unwrap_err()
+                .contains("no `insns_per_step velocity_f32` line")
+        );
+        let differ = output("ok").replace(
+            "outputs_vs_host actuator_f32 ok",
+            "outputs_vs_host actuator_f32 differ",
+        );
+        assert!(check_output(&differ).unwrap_err().contains("actuator_f32"));
     }
 }

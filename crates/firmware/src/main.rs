@@ -12,6 +12,12 @@
 //! max_abs_diff_vs_host dsac_f32 0         largest |chip − host| over τ, y_m, q, q̇, every step
 //! state_fingerprint_vs_host dsac_f32 ok   the whole final controller state, bit for bit
 //! insns_per_step rk4_f32 N                the plant's RK4 step (the simulator; no budget)
+//! insns_per_step velocity_f32 N           the velocity estimator's update of two joints, with
+//! insns_per_joint velocity_f32 N          its budget, verdict, max_abs_diff_vs_host and
+//!                                         state_fingerprint_vs_host lines as a controller's
+//! insns_per_call encoder_angles_f32 N     two encoders' counts to angles
+//! insns_per_step actuator_f32 N           the actuator model's update, every stage on (no
+//! outputs_vs_host actuator_f32 ok         budget), its outputs' digest and final state
 //! insns_per_call sincos_f32 N
 //! size_of DsacState<f32> 112              ...
 //! result pass | result FAIL: <reasons>
@@ -34,12 +40,15 @@ use sac_adapt::{
     Channels, Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacParams, DsacState, Fuzzy,
     FuzzyParams, FuzzyState, FuzzyTable, StepOutput, TABLE_INTERVALS,
 };
+use sac_io::{ActuatorModel, ActuatorState, Encoder, EstimatorState, VelocityEstimator};
 use sac_plant::{ArmState, Elbow};
 use sac_scenario::ClosedLoop;
 
 use sac_firmware::check::{Comparison, Verdict, host_array};
+use sac_firmware::host::VELOCITY_F32_REF;
 use sac_firmware::host::{self, DMSAC_F32_REF, DSAC_F32_REF, DSAC_N3_F32_REF, FUZZY_F32_REF};
-use sac_firmware::shared::{self, Arm, DT, RECORD, REFERENCE_BYTES, STEPS, Setup};
+use sac_firmware::shared::VELOCITY_RECORD;
+use sac_firmware::shared::{self, Arm, DT, Digest, RECORD, REFERENCE_BYTES, STEPS, Setup};
 use sac_firmware::timing::{INSNS_PER_TICK, Ticks, empty_window, timed};
 
 // Instruction budgets per controller step, reference model, kinematics and adaptation included.
@@ -55,6 +64,9 @@ const FUZZY_BUDGET: u32 = 450;
 /// Budget of the DSAC step of a redundant three-link planar arm with null-space damping
 /// \[instructions\].
 const DSAC_N3_BUDGET: u32 = 800;
+/// Budget of the velocity estimator (`sac_io::VelocityEstimator::update`) per joint and sample
+/// \[instructions\]: its update of the paper's two joints is checked against twice this.
+const VELOCITY_BUDGET_PER_JOINT: u32 = 28;
 
 /// One control step, not inlined: what a firmware's sample interrupt would call.
 #[inline(never)]
@@ -72,6 +84,32 @@ fn control_step<C: Controller<f32>>(
 #[inline(never)]
 fn plant_step(arm: &Arm, s: &ArmState<f32>, tau: &Vector2<f32>) -> ArmState<f32> {
     arm.rk4_step(s, tau, DT)
+}
+
+/// One velocity estimator update of two joints, not inlined: what a sample interrupt calls.
+#[inline(never)]
+fn velocity_step(
+    e: &VelocityEstimator<f32, 2>,
+    state: &mut EstimatorState<f32, 2>,
+    q: &Vector2<f32>,
+) -> Vector2<f32> {
+    e.update(state, q)
+}
+
+/// Two encoders' counts to angles, not inlined.
+#[inline(never)]
+fn encoder_angles(e: &Encoder<f32, 2>, counts: &[i32; 2]) -> Vector2<f32> {
+    e.angles(counts)
+}
+
+/// One actuator update of two joints, not inlined.
+#[inline(never)]
+fn actuator_step(
+    a: &ActuatorModel<f32, 2>,
+    state: &mut ActuatorState<f32, 2>,
+    command: &Vector2<f32>,
+) -> Vector2<f32> {
+    a.update(state, command)
 }
 
 /// One `sincos_f32`, not inlined.
@@ -250,6 +288,95 @@ fn check_dsac_n3(verdict: &mut Verdict) {
     check_budget(name, insns, DSAC_N3_BUDGET, verdict);
 }
 
+/// The velocity estimator over the DSAC run's angles, as a firmware feeds it (encoder counts →
+/// `Encoder::angles`, a lost sample or two as NaN: [`shared::run_velocity`]): every estimate
+/// compared with the host's bit for bit, the final state's fingerprint, and the update's cost
+/// against its budget. Then the cost of the counts-to-angles conversion.
+fn check_velocity(s: &Setup, verdict: &mut Verdict) {
+    let name = "velocity_f32";
+    let estimator = &s.io.estimator;
+    let mut records = VELOCITY_F32_REF.chunks_exact(VELOCITY_RECORD * 4);
+    let (mut ticks, mut comparison) = (Ticks::default(), Comparison::default());
+    let state = shared::run_velocity(
+        &s.io,
+        shared::recorded_q(DSAC_F32_REF),
+        |st, q| {
+            let args = (estimator, &mut *st, q);
+            let window = empty_window((args.0, &mut *args.1, args.2));
+            let (v, gross) = timed(args, |(e, st, q)| velocity_step(e, st, q));
+            ticks = ticks + Ticks { gross, window };
+            v
+        },
+        |n, v| comparison.record(n, v, records.next().unwrap_or(&[])),
+    );
+    let insns = ticks.per_call(u64::from(STEPS));
+    hprintln!("insns_per_step {} {}", name, insns);
+    hprintln!("insns_per_joint {} {}.{}", name, insns / 2, insns % 2 * 5);
+    comparison.report(name, &state, host::VELOCITY_F32_STATE, verdict);
+    check_budget(name, insns, 2 * VELOCITY_BUDGET_PER_JOINT, verdict);
+
+    let ticks: Ticks = shared::recorded_q(DSAC_F32_REF)
+        .map(|q| {
+            let counts = s.io.counts(&q);
+            Ticks {
+                window: empty_window((&s.io.encoder, &counts)),
+                gross: timed((&s.io.encoder, &counts), |(e, c)| encoder_angles(e, c)).1,
+            }
+        })
+        .sum();
+    hprintln!(
+        "insns_per_call encoder_angles_f32 {}",
+        ticks.per_call(u64::from(STEPS))
+    );
+}
+
+/// The actuator model with every stage on ([`shared::ACTUATOR`]) over the DSAC run's torques:
+/// its cost (no budget), a digest of every output and its final state against the host's.
+fn check_actuator(s: &Setup, verdict: &mut Verdict) {
+    let name = "actuator_f32";
+    let actuator = &s.io.actuator;
+    let (mut ticks, mut digest) = (Ticks::default(), Digest::default());
+    let state = shared::run_actuator(
+        &s.io,
+        shared::recorded_tau(DSAC_F32_REF),
+        |st, c| {
+            let args = (actuator, &mut *st, c);
+            let window = empty_window((args.0, &mut *args.1, args.2));
+            let (tau, gross) = timed(args, |(a, st, c)| actuator_step(a, st, c));
+            ticks = ticks + Ticks { gross, window };
+            tau
+        },
+        |_, tau| digest.feed(&[tau.x, tau.y]),
+    );
+    hprintln!(
+        "insns_per_step {} {}",
+        name,
+        ticks.per_call(u64::from(STEPS))
+    );
+    verdict.check(
+        digest.0 == host::ACTUATOR_F32_DIGEST,
+        "outputs_vs_host",
+        name,
+        ["ok", "differ"],
+        format_args!(
+            "{name}: outputs digest {:#018x}, host {:#018x}",
+            digest.0,
+            host::ACTUATOR_F32_DIGEST
+        ),
+    );
+    let fingerprint = shared::fingerprint(&state);
+    verdict.check(
+        fingerprint == host::ACTUATOR_F32_STATE,
+        "state_fingerprint_vs_host",
+        name,
+        ["ok", "differs"],
+        format_args!(
+            "{name}: final state fingerprint {fingerprint:#018x}, host {:#018x}",
+            host::ACTUATOR_F32_STATE
+        ),
+    );
+}
+
 /// The cost of `sincos_f32` on angles spread over the arm's range (−2π..2π).
 fn check_sincos() {
     const CALLS: u32 = 4096;
@@ -298,6 +425,22 @@ fn print_sizes() {
         "size_of FuzzyTable<f32> {}",
         size_of::<FuzzyTable<f32, TABLE_INTERVALS>>()
     );
+    hprintln!(
+        "size_of EstimatorState<f32,2> {}",
+        size_of::<EstimatorState<f32, 2>>()
+    );
+    hprintln!(
+        "size_of VelocityEstimator<f32,2> {}",
+        size_of::<VelocityEstimator<f32, 2>>()
+    );
+    hprintln!(
+        "size_of ActuatorState<f32,2> {}",
+        size_of::<ActuatorState<f32, 2>>()
+    );
+    hprintln!(
+        "size_of ActuatorModel<f32,2> {}",
+        size_of::<ActuatorModel<f32, 2>>()
+    );
 }
 
 #[entry]
@@ -345,6 +488,8 @@ fn main() -> ! {
             );
             check_rk4(&s, &mut verdict);
             check_dsac_n3(&mut verdict);
+            check_velocity(&s, &mut verdict);
+            check_actuator(&s, &mut verdict);
         }
         Err(e) => verdict.fail(format_args!("the paper scenario does not build: {e}")),
     }

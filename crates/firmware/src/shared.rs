@@ -4,15 +4,21 @@
 //! Both sides compile this same file against the same crates (`sac-scenario`'s [`ClosedLoop`] in
 //! `f32`, nalgebra with `libm-force`); the control and plant steps use only `+ − × ÷` and
 //! `sac_scalar::sincos_f32`, so IEEE-754 single precision gives the same bits everywhere.
+//!
+//! The board's signals (`sac-io`, [`Io`]) are here too: the encoders and the velocity estimator
+//! the chip runs over the DSAC run's angles ([`run_velocity`]) and the actuator model it runs
+//! over that run's torques ([`run_actuator`]). Their maths is `+ − × ÷`, comparisons and libm's
+//! `roundf`, the same bits on both sides too.
 
 use core::fmt::{self, Debug, Write};
 
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 use sac_adapt::{Channels, StepOutput, TrackingParams};
 use sac_adapt::{
     Controller, Dmsac, DmsacParams, Dsac, DsacGains, DsacParams, DsacState, Fuzzy, FuzzyParams,
     ParamError,
 };
+use sac_io::{ActuatorModel, ActuatorState, Axis, Encoder, EstimatorState, VelocityEstimator};
 use sac_plant::{ArmParams, ArmState, Elbow, PlanarArm, TwoLinkArm, Unreachable};
 use sac_scalar::{FNV1A64_OFFSET_BASIS, fnv1a64_update};
 use sac_scenario::{ClosedLoop, Corner, Direction, Sample, SquarePath};
@@ -41,6 +47,8 @@ pub struct Setup {
     pub dmsac: Dmsac<f32, Arm>,
     /// Case 2, the fuzzy controller with the project's h_i, table evaluation.
     pub fuzzy: Fuzzy<f32, Arm>,
+    /// The board's encoders, velocity estimator and actuator.
+    pub io: Io,
 }
 
 /// Why the scenario could not be set up.
@@ -82,6 +90,7 @@ pub fn setup() -> Result<Setup, SetupError> {
         dsac: DsacParams::paper().build(arm)?,
         dmsac: DmsacParams::paper().build(arm)?,
         fuzzy: FuzzyParams::paper().build(arm)?,
+        io: Io::new()?,
     })
 }
 
@@ -118,6 +127,150 @@ pub fn run<'a, C: Controller<f32>>(
         visit(sample.n, &record(&sample, &sim.arm));
     }
     Ok(sim.state)
+}
+
+/// Encoder counts per joint revolution: the board example's 2,048-line encoder in ×4 quadrature
+/// behind a 128:1 gear, 2²⁰ (Δ = 6.0 µrad, 27 µm at the end of a 4.5 m link). Direct drive (the
+/// board's 8,192 counts, 3.5 mm there) makes the paper's DSAC chatter: the estimate's ripple
+/// reaches τ through its velocity gains.
+pub const COUNTS_PER_REV: u32 = 4 * 2_048 * 128;
+/// The velocity estimator's cut-off \[Hz\], the board example's: far below the loop's Nyquist
+/// frequency (500 Hz), and 12 times the reference model's ωn = 10 rad/s (1.6 Hz), where its lag
+/// is 4.5°.
+pub const VELOCITY_CUTOFF_HZ: f64 = 20.0;
+/// The actuator the chip times: a slew limit of 5 000 N·m/s, a resolution of 0.05 N·m and a
+/// 200 Hz current loop on both joints (every stage on).
+pub const ACTUATOR: ([f64; 2], [f64; 2], [f64; 2]) = ([5_000.0; 2], [0.05; 2], [200.0; 2]);
+
+/// The board's signals in `f32` (`sac-io`), built once like the controllers.
+#[derive(Clone, Copy, Debug)]
+pub struct Io {
+    /// Two revolute joints' encoders of [`COUNTS_PER_REV`].
+    pub encoder: Encoder<f32, 2>,
+    /// The velocity estimator at [`VELOCITY_CUTOFF_HZ`], sampled every [`DT`].
+    pub estimator: VelocityEstimator<f32, 2>,
+    /// The drive of [`ACTUATOR`].
+    pub actuator: ActuatorModel<f32, 2>,
+}
+
+impl Io {
+    /// Builds the encoders, the estimator and the actuator.
+    pub fn new() -> Result<Self, ParamError> {
+        let dt = f64::from(DT);
+        let (slew, resolution, bandwidth) = ACTUATOR;
+        Ok(Self {
+            encoder: Encoder::new([COUNTS_PER_REV; 2], [Axis::Revolute; 2])?,
+            estimator: VelocityEstimator::new([VELOCITY_CUTOFF_HZ; 2], dt)?,
+            actuator: ActuatorModel::new(Some(slew), Some(resolution), Some(bandwidth), dt)?,
+        })
+    }
+
+    /// The counters of encoders at angles `q`: `round(q/Δ)` per joint (what a quadrature
+    /// counter holds, counted from q = 0).
+    pub fn counts(&self, q: &Vector2<f32>) -> [i32; 2] {
+        let step = self.encoder.step();
+        // `as` saturates (NaN → 0): a sample the counter cannot hold never panics.
+        [
+            libm::roundf(q.x / step.x) as i32,
+            libm::roundf(q.y / step.y) as i32,
+        ]
+    }
+}
+
+/// The values of each record of a reference (little-endian `f32`s, [`RECORD`] a record).
+pub fn records(reference: &[u8]) -> impl Iterator<Item = [f32; RECORD]> + '_ {
+    reference.chunks_exact(RECORD * 4).map(|bytes| {
+        let mut rec = [f32::NAN; RECORD];
+        for (r, b) in rec.iter_mut().zip(bytes.chunks_exact(4)) {
+            if let [a, b, c, d] = *b {
+                *r = f32::from_le_bytes([a, b, c, d]);
+            }
+        }
+        rec
+    })
+}
+
+/// The arm's angles q of a closed-loop reference, one a step (after the step).
+pub fn recorded_q(reference: &[u8]) -> impl Iterator<Item = Vector2<f32>> + '_ {
+    records(reference).map(|[_, _, _, _, _, _, q1, q2, _, _]| Vector2::new(q1, q2))
+}
+
+/// The controller's torques τ of a closed-loop reference, one a step.
+pub fn recorded_tau(reference: &[u8]) -> impl Iterator<Item = Vector2<f32>> + '_ {
+    records(reference).map(|[t1, t2, ..]| Vector2::new(t1, t2))
+}
+
+/// Samples at which a joint's angle is lost, `(step, joint)`: the estimator gets NaN there (a
+/// failed read) and must hold its estimate. One joint alone, then both in the same sample.
+pub const DROPOUTS: [(u32, usize); 3] = [(2_500, 0), (6_000, 0), (6_000, 1)];
+
+/// `f32` values recorded per sample of the velocity estimator: its estimate of q̇ (2).
+pub const VELOCITY_RECORD: usize = 2;
+/// Bytes of the velocity estimator's reference.
+pub const VELOCITY_REFERENCE_BYTES: usize = STEPS as usize * VELOCITY_RECORD * 4;
+
+/// The estimator's input at sample `n` for the arm at `q`: the encoders' counts turned into
+/// angles ([`Encoder::angles`]), as a firmware does, NaN at the [`DROPOUTS`].
+pub fn velocity_input(io: &Io, n: u32, q: &Vector2<f32>) -> Vector2<f32> {
+    let mut angles = io.encoder.angles(&io.counts(q));
+    for (i, a) in angles.iter_mut().enumerate() {
+        if DROPOUTS.contains(&(n, i)) {
+            *a = f32::NAN;
+        }
+    }
+    angles
+}
+
+/// Runs the velocity estimator over the angles `q` of a run (one per sample, [`STEPS`] at most,
+/// through [`velocity_input`]); `update` takes one estimator step (the host passes
+/// [`VelocityEstimator::update`], the firmware the same call between two SysTick reads),
+/// `visit(n, estimate)` sees each estimate. Returns the estimator's final state.
+pub fn run_velocity(
+    io: &Io,
+    q: impl IntoIterator<Item = Vector2<f32>>,
+    mut update: impl FnMut(&mut EstimatorState<f32, 2>, &Vector2<f32>) -> Vector2<f32>,
+    mut visit: impl FnMut(u32, &[f32; VELOCITY_RECORD]),
+) -> EstimatorState<f32, 2> {
+    let mut state = io.estimator.at_rest();
+    for (n, q) in (0..STEPS).zip(q) {
+        let v = update(&mut state, &velocity_input(io, n, &q));
+        visit(n, &[v.x, v.y]);
+    }
+    state
+}
+
+/// Runs the actuator model over the torques `tau` of a run; `update` takes one actuator step,
+/// `visit(n, τ on the joint)` sees each output. Returns the final state.
+pub fn run_actuator(
+    io: &Io,
+    tau: impl IntoIterator<Item = Vector2<f32>>,
+    mut update: impl FnMut(&mut ActuatorState<f32, 2>, &Vector2<f32>) -> Vector2<f32>,
+    mut visit: impl FnMut(u32, &Vector2<f32>),
+) -> ActuatorState<f32, 2> {
+    let mut state = io.actuator.at_rest();
+    for (n, tau) in (0..STEPS).zip(tau) {
+        visit(n, &update(&mut state, &tau));
+    }
+    state
+}
+
+/// The fingerprint of a stream of `f32`s: [`sac_scalar::fnv1a64`] of their little-endian bytes.
+#[derive(Clone, Copy, Debug)]
+pub struct Digest(pub u64);
+
+impl Default for Digest {
+    fn default() -> Self {
+        Self(FNV1A64_OFFSET_BASIS)
+    }
+}
+
+impl Digest {
+    /// Feeds `values`.
+    pub fn feed(&mut self, values: &[f32]) {
+        for v in values {
+            self.0 = fnv1a64_update(self.0, &v.to_le_bytes());
+        }
+    }
 }
 
 /// [`sac_scalar::fnv1a64`] over formatted text, fed piece by piece as `write!` produces it (no

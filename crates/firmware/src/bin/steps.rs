@@ -1,4 +1,5 @@
-//! The no-panic proof: the controllers' step functions, and nothing that formats or prints.
+//! The no-panic proof: the controllers' step functions and the board signals' updates (the
+//! velocity estimator, the actuator model), and nothing that formats or prints.
 //!
 //! Every input goes through `black_box`, so the optimiser cannot see values it could use to drop
 //! a bounds check or a division guard, and every output goes out through `black_box`, so no
@@ -11,8 +12,9 @@
 //!
 //! The builders are in the same ELF, so the check covers them too (they return errors instead).
 //!
-//! Each step sits in its own `#[inline(never)]` function (`sac_fw_step_<controller>`), so its
-//! code size can be read from the symbol table too.
+//! Each step sits in its own `#[inline(never)]` function (`sac_fw_step_<controller>`, and
+//! `sac_fw_step_velocity_f32`, `sac_fw_step_actuator_f32`), so its code size can be read from the
+//! symbol table too.
 #![no_std]
 #![no_main]
 
@@ -27,6 +29,7 @@ use sac_adapt::{
     Channels, Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacGains, DsacParams, DsacState,
     Fuzzy, FuzzyGains, FuzzyParams, FuzzyState, GainElements, StepOutput,
 };
+use sac_io::{ActuatorModel, ActuatorState, Axis, Encoder, EstimatorState, VelocityEstimator};
 use sac_plant::{ArmParams, PlanarArm, TwoLinkArm};
 
 type Arm = TwoLinkArm<f32>;
@@ -79,6 +82,27 @@ fn sac_fw_step_dsac_n3_f32(
     c.step(s, q, q_dot, u_m)
 }
 
+/// One velocity estimator update of two joints, from the encoders' counts.
+#[inline(never)]
+fn sac_fw_step_velocity_f32(
+    encoder: &Encoder<f32, 2>,
+    e: &VelocityEstimator<f32, 2>,
+    s: &mut EstimatorState<f32, 2>,
+    counts: &[i32; 2],
+) -> Vector2<f32> {
+    e.update(s, &encoder.angles(counts))
+}
+
+/// One actuator update of two joints, every stage on.
+#[inline(never)]
+fn sac_fw_step_actuator_f32(
+    a: &ActuatorModel<f32, 2>,
+    s: &mut ActuatorState<f32, 2>,
+    command: &Vector2<f32>,
+) -> Vector2<f32> {
+    a.update(s, command)
+}
+
 /// Builds the controllers; the builders return errors instead of panicking, and an error here
 /// just parks the core (a real firmware would report it).
 #[entry]
@@ -106,6 +130,20 @@ fn main() -> ! {
     let Ok(dsac_n3) = black_box(n3).build(planar3) else {
         park()
     };
+    let (Ok(encoder), Ok(estimator), Ok(actuator)) = (
+        Encoder::<f32, 2>::new(black_box([1 << 20; 2]), [Axis::Revolute; 2]),
+        VelocityEstimator::<f32, 2>::new(black_box([20.0; 2]), black_box(1e-3)),
+        ActuatorModel::<f32, 2>::new(
+            black_box(Some([5_000.0; 2])),
+            black_box(Some([0.05; 2])),
+            black_box(Some([200.0; 2])),
+            black_box(1e-3),
+        ),
+    ) else {
+        park()
+    };
+    let mut estimator_state = estimator.at_rest();
+    let mut actuator_state = actuator.at_rest();
     let q3 = black_box(Vector3::new(0.3_f32, 0.6, 0.4));
     let mut n3_state = dsac_n3.initial_state(&q3);
     let q0 = black_box(Vector2::new(-1.5_f32, 0.28));
@@ -142,6 +180,17 @@ fn main() -> ! {
             &q3,
             &q3_dot,
             &u_m,
+        ));
+        black_box(sac_fw_step_velocity_f32(
+            black_box(&encoder),
+            black_box(&estimator),
+            &mut estimator_state,
+            &black_box([-250_000, 46_000]),
+        ));
+        black_box(sac_fw_step_actuator_f32(
+            black_box(&actuator),
+            &mut actuator_state,
+            &black_box(Vector2::new(120.0, -35.0)),
         ));
         #[cfg(feature = "panic-canary")]
         #[allow(
