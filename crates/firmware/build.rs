@@ -6,8 +6,9 @@
 //!    `OUT_DIR/<controller>.bin` (every step's record, little-endian `f32`) and
 //!    `OUT_DIR/reference.rs` (the final-state fingerprints);
 //! 3. likewise for the board's signals (`sac-io`): the velocity estimator over the DSAC run's
-//!    angles (`velocity_f32.bin`, every estimate) and the actuator over its torques (a digest of
-//!    every output).
+//!    angles (`velocity_f32.bin`, every estimate), the actuator over its torques (a digest of
+//!    every output), and the closed loop of each controller sensing the arm through the encoders
+//!    and the estimator (`<controller>_sensed_f32.bin`: the RTIC application's reference).
 
 use std::env;
 use std::fmt::Write as _;
@@ -37,6 +38,9 @@ fn main() -> Result<(), String> {
     let dsac = reference(&out, &mut consts, "dsac_f32", &s.dsac, &s)?;
     reference(&out, &mut consts, "dmsac_f32", &s.dmsac, &s)?;
     reference(&out, &mut consts, "fuzzy_f32", &s.fuzzy, &s)?;
+    sensed_reference(&out, &mut consts, "dsac_f32", &s.dsac, &s)?;
+    sensed_reference(&out, &mut consts, "dmsac_f32", &s.dmsac, &s)?;
+    sensed_reference(&out, &mut consts, "fuzzy_f32", &s.fuzzy, &s)?;
     io_references(&out, &mut consts, &s, &dsac)?;
     let n3 = shared::n3_setup().map_err(|e| format!("the three-link case does not build: {e}"))?;
     let mut bytes = Vec::with_capacity(shared::N3_REFERENCE_BYTES);
@@ -83,6 +87,26 @@ where
     .map_err(|e| format!("{name}: the closed loop does not start: {e}"))?;
     write(out, consts, name, &bytes, shared::REFERENCE_BYTES, &state)?;
     Ok(bytes)
+}
+
+/// Runs `controller` on the host sensing the arm through the board's signals
+/// ([`shared::run_sensed`]) and writes `<controller>_sensed_f32.bin` and its fingerprint
+/// constant (of the controller's and the estimator's final states).
+fn sensed_reference<C: Controller<f32>>(
+    out: &Path,
+    consts: &mut String,
+    name: &str,
+    controller: &C,
+    s: &Setup,
+) -> Result<(), String>
+where
+    C::State: std::fmt::Debug,
+{
+    let mut bytes = Vec::with_capacity(shared::REFERENCE_BYTES);
+    let state = shared::run_sensed(controller, s, |_, rec| push(&mut bytes, rec))
+        .map_err(|e| format!("{name}: the sensed closed loop does not start: {e}"))?;
+    let name = format!("{}_sensed_f32", name.trim_end_matches("_f32"));
+    write(out, consts, &name, &bytes, shared::REFERENCE_BYTES, &state)
 }
 
 /// The board's signals on the host: the velocity estimator over the DSAC run's angles

@@ -32,4 +32,13 @@ pub mod host {
     /// The velocity estimator's estimates over the DSAC run's angles.
     pub static VELOCITY_F32_REF: &[u8; VELOCITY_REFERENCE_BYTES] =
         include_bytes!(concat!(env!("OUT_DIR"), "/velocity_f32.bin"));
+    /// DSAC's per-step records, sensing the arm through the encoders and the estimator.
+    pub static DSAC_SENSED_F32_REF: &[u8; REFERENCE_BYTES] =
+        include_bytes!(concat!(env!("OUT_DIR"), "/dsac_sensed_f32.bin"));
+    /// DMSAC's, likewise.
+    pub static DMSAC_SENSED_F32_REF: &[u8; REFERENCE_BYTES] =
+        include_bytes!(concat!(env!("OUT_DIR"), "/dmsac_sensed_f32.bin"));
+    /// The fuzzy controller's, likewise.
+    pub static FUZZY_SENSED_F32_REF: &[u8; REFERENCE_BYTES] =
+        include_bytes!(concat!(env!("OUT_DIR"), "/fuzzy_sensed_f32.bin"));
 }

@@ -6,8 +6,9 @@
 //! `sac_scalar::sincos_f32`, so IEEE-754 single precision gives the same bits everywhere.
 //!
 //! The board's signals (`sac-io`, [`Io`]) are here too: the encoders and the velocity estimator
-//! the chip runs over the DSAC run's angles ([`run_velocity`]) and the actuator model it runs
-//! over that run's torques ([`run_actuator`]). Their maths is `+ − × ÷`, comparisons and libm's
+//! the chip runs over the DSAC run's angles ([`run_velocity`]), the actuator model it runs over
+//! that run's torques ([`run_actuator`]), and the closed loop that senses the arm through both
+//! ([`run_sensed`], the RTIC application's). Their maths is `+ − × ÷`, comparisons and libm's
 //! `roundf`, the same bits on both sides too.
 
 use core::fmt::{self, Debug, Write};
@@ -175,6 +176,16 @@ impl Io {
             libm::roundf(q.y / step.y) as i32,
         ]
     }
+
+    /// What a sensed controller measures of the simulated `arm`: the encoders' angles
+    /// ([`Encoder::quantise`]) and the estimator's velocity from them.
+    pub fn sense(&self, state: &mut EstimatorState<f32, 2>, arm: &ArmState<f32>) -> ArmState<f32> {
+        let q = self.encoder.quantise(&arm.q);
+        ArmState {
+            q,
+            q_dot: self.estimator.update(state, &q),
+        }
+    }
 }
 
 /// The values of each record of a reference (little-endian `f32`s, [`RECORD`] a record).
@@ -252,6 +263,26 @@ pub fn run_actuator(
         visit(n, &update(&mut state, &tau));
     }
     state
+}
+
+/// The final state of a sensed run: the controller's and the velocity estimator's.
+pub type SensedState<S> = (S, EstimatorState<f32, 2>);
+
+/// [`run`] with the controller sensing the arm through the board's signals ([`Io::sense`]):
+/// encoder angles and estimated velocities instead of the true state. What the RTIC application
+/// runs; `visit(n, record)` sees every step's [`record`] (of the true arm).
+pub fn run_sensed<C: Controller<f32>>(
+    controller: &C,
+    s: &Setup,
+    mut visit: impl FnMut(u32, &[f32; RECORD]),
+) -> Result<SensedState<C::State>, SetupError> {
+    let mut sim = ClosedLoop::start(controller, &s.arm, &s.path, DT, Elbow::Positive)?;
+    let mut estimator = s.io.estimator.at_rest();
+    for _ in 0..STEPS {
+        let sample = sim.step_with(|arm| s.io.sense(&mut estimator, arm), |tau| *tau);
+        visit(sample.n, &record(&sample, &sim.arm));
+    }
+    Ok((sim.state, estimator))
 }
 
 /// The fingerprint of a stream of `f32`s: [`sac_scalar::fnv1a64`] of their little-endian bytes.

@@ -1,5 +1,6 @@
-//! The control task's work, one call per timer release ([`Control::tick`]): read the sensors,
-//! step the controller, write τ, advance the simulated arm; compare the sample with the host's,
+//! The control task's work, one call per timer release ([`Control::tick`]): read the sensors (the
+//! encoders' angles and the velocity estimator's q̇ from them, `sac-io`), step the controller,
+//! write τ, advance the simulated arm; compare the sample with the host's,
 //! hand a decimated telemetry record to the printer without blocking, and account for the
 //! task's own timing (instructions, deadline misses).
 //!
@@ -13,8 +14,9 @@
 use cortex_m::peripheral::SYST;
 use heapless::spsc::Producer;
 use sac_firmware::check::Comparison;
-use sac_firmware::shared::{self, DT, RECORD, STEPS, Setup};
+use sac_firmware::shared::{self, DT, Io, RECORD, STEPS, SensedState, Setup};
 use sac_firmware::timing::{INSNS_PER_TICK, elapsed};
+use sac_io::EstimatorState;
 use sac_mps2::{SYSCLK_HZ, Timer};
 use sac_plant::{Elbow, Unreachable};
 use sac_scenario::ClosedLoop;
@@ -24,7 +26,8 @@ use crate::telemetry::{self, DECIMATION, Record};
 #[cfg(all(feature = "dmsac", feature = "fuzzy"))]
 compile_error!("choose one controller: the feature `dmsac` or `fuzzy` (DSAC with neither)");
 
-/// The controller the build runs, its name and the host's reference for it.
+/// The controller the build runs, its name and the host's reference for it: the closed loop
+/// sensing the arm through the encoders and the estimator (`shared::run_sensed`).
 mod chosen {
     use sac_adapt::Controller;
     use sac_firmware::host;
@@ -37,9 +40,10 @@ mod chosen {
             pub type Law = sac_adapt::$law<f32, sac_firmware::shared::Arm>;
             /// Its name in the output.
             pub const NAME: &str = $name;
-            /// The host's per-step records for it.
+            /// The host's per-step records for it, sensing the arm through the encoders and
+            /// the velocity estimator.
             pub static REFERENCE: &[u8; REFERENCE_BYTES] = host::$reference;
-            /// The host's final-state fingerprint for it.
+            /// The host's fingerprint of its final state and the estimator's.
             pub const STATE_FINGERPRINT: u64 = host::$state;
             /// It, in the scenario.
             pub fn law(s: &Setup) -> &Law {
@@ -54,8 +58,8 @@ mod chosen {
         Dsac,
         dsac,
         "dsac_f32",
-        DSAC_F32_REF,
-        DSAC_F32_STATE
+        DSAC_SENSED_F32_REF,
+        DSAC_SENSED_F32_STATE
     );
     #[cfg(feature = "dmsac")]
     chosen!(
@@ -63,8 +67,8 @@ mod chosen {
         Dmsac,
         dmsac,
         "dmsac_f32",
-        DMSAC_F32_REF,
-        DMSAC_F32_STATE
+        DMSAC_SENSED_F32_REF,
+        DMSAC_SENSED_F32_STATE
     );
     #[cfg(all(feature = "fuzzy", not(feature = "dmsac")))]
     chosen!(
@@ -72,8 +76,8 @@ mod chosen {
         Fuzzy,
         fuzzy,
         "fuzzy_f32",
-        FUZZY_F32_REF,
-        FUZZY_F32_STATE
+        FUZZY_SENSED_F32_REF,
+        FUZZY_SENSED_F32_STATE
     );
 
     /// The chosen controller's state.
@@ -141,8 +145,9 @@ impl Stats {
 pub struct Summary {
     /// The samples against the host's.
     pub comparison: Comparison,
-    /// The controller's final state (its fingerprint is the printer's job: formatting).
-    pub state: State,
+    /// The controller's and the velocity estimator's final states (their fingerprint is the
+    /// printer's job: formatting).
+    pub state: SensedState<State>,
     /// The task's accounting.
     pub stats: Stats,
 }
@@ -150,6 +155,8 @@ pub struct Summary {
 /// The closed loop the control task runs, and its accounting.
 pub struct Control {
     sim: ClosedLoop<'static, f32, Law>,
+    io: &'static Io,
+    estimator: EstimatorState<f32, 2>,
     timer: Timer,
     reference: core::slice::ChunksExact<'static, u8>,
     comparison: Comparison,
@@ -178,6 +185,8 @@ impl Control {
         timer.start_periodic(PERIOD_TIMER_TICKS);
         Ok(Self {
             sim,
+            io: &setup.io,
+            estimator: setup.io.estimator.at_rest(),
             timer,
             reference: chosen::REFERENCE.chunks_exact(RECORD * 4),
             comparison: Comparison::default(),
@@ -194,9 +203,13 @@ impl Control {
             return Tick::Done;
         }
         // Sensors, controller, τ, plant: on a board the arm is real, `step_with`'s sense and
-        // actuate hooks read the encoders and write the PWM; here they are the simulator's, and
+        // actuate hooks read the encoders and write the PWM; here the sense hook rounds the
+        // simulated angles to encoder counts and estimates q̇ from them as a board would, and
         // the loop is the host's, sample for sample.
-        let sample = self.sim.step();
+        let (io, estimator) = (self.io, &mut self.estimator);
+        let sample = self
+            .sim
+            .step_with(|arm| io.sense(estimator, arm), |tau| *tau);
         let record = shared::record(&sample, &self.sim.arm);
         self.comparison
             .record(sample.n, &record, self.reference.next().unwrap_or(&[]));
@@ -250,7 +263,7 @@ impl Control {
     pub fn summary(&self) -> Option<Summary> {
         (self.stats.samples >= STEPS).then_some(Summary {
             comparison: self.comparison,
-            state: self.sim.state,
+            state: (self.sim.state, self.estimator),
             stats: self.stats,
         })
     }

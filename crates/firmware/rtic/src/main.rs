@@ -3,7 +3,8 @@
 //! prints; the README's "On a microcontroller" section shows the figures.
 //!
 //! * `control` (priority 2, the highest): bound to the CMSDK timer TIMER0, released at 1 kHz
-//!   (the scenario's T = 1 ms). Reads the (simulated) sensors, steps the controller (DSAC, or
+//!   (the scenario's T = 1 ms). Reads the (simulated) sensors — the arm's angles rounded to
+//!   encoder counts, q̇ from them by `sac_io::VelocityEstimator` —, steps the controller (DSAC, or
 //!   DMSAC / fuzzy with the `dmsac` / `fuzzy` feature), writes τ, advances the simulated arm (the
 //!   host's RK4 plant), compares the sample bit for bit with the host's, and queues a telemetry
 //!   record every 10 samples. It never waits: a full queue drops the record and counts it.
@@ -16,6 +17,7 @@
 //!
 //! ```text
 //! rtic_controller dsac_f32
+//! rtic_encoder_counts_per_rev 1048576 / rtic_velocity_cutoff_hz 20   what the controller senses
 //! rtic_board_clock_hz 25000000        the clock the load is stated at (one instruction a cycle)
 //! rtic_period_insns 25000             measured interval between releases
 //! rtic_deadline_misses 0
@@ -35,7 +37,7 @@ mod telemetry;
 use cortex_m_semihosting::hprintln;
 use panic_semihosting as _;
 use sac_firmware::check::Verdict;
-use sac_firmware::shared::STEPS;
+use sac_firmware::shared::{self, STEPS};
 
 use control::{BOARD_HZ, NAME, PERIOD_INSNS, STATE_FINGERPRINT, Summary};
 use telemetry::Printer;
@@ -45,6 +47,8 @@ fn finish(summary: &Summary, printer: &Printer) -> ! {
     let s = &summary.stats;
     let mut verdict = Verdict::default();
     hprintln!("rtic_controller {}", NAME);
+    hprintln!("rtic_encoder_counts_per_rev {}", shared::COUNTS_PER_REV);
+    hprintln!("rtic_velocity_cutoff_hz {}", shared::VELOCITY_CUTOFF_HZ);
     hprintln!("rtic_samples {}", s.samples);
     hprintln!("rtic_board_clock_hz {}", BOARD_HZ);
     hprintln!("rtic_period_insns {}", s.period_insns());
