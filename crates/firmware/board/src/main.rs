@@ -31,7 +31,16 @@ fn panic(_: &PanicInfo) -> ! {
 }
 
 /// Encoder counts per joint revolution: a 2,048-line encoder in ×4 quadrature, direct drive.
-pub const COUNTS_PER_REV: f32 = 4.0 * 2_048.0;
+pub const COUNTS_PER_REV: u32 = 4 * 2_048;
+/// The cut-off of the low-pass that filters the encoders' backward difference into q̇ \[Hz\]
+/// (`sac_io::VelocityEstimator`). Choose it below the loop's Nyquist frequency (`RATE_HZ` / 2 =
+/// 500 Hz; the estimator refuses more) and high enough that its phase lag, atan(f / f_c), stays
+/// small at the arm's bandwidth (the reference model's ωn = 10 rad/s, 1.6 Hz: 4.5° at 20 Hz).
+/// The lower it is, the less quantisation ripple reaches τ: one count is Δ·`RATE_HZ` = 0.77 rad/s
+/// of raw difference here. On the paper's 4.5 m arm 8,192 counts direct drive are coarse
+/// (simulated, DSAC's τ chatters at 20 Hz and the loop goes unstable at 50 Hz); behind a 128:1
+/// gear (2²⁰ counts, as the QEMU application senses) 20 Hz is clean.
+pub const VELOCITY_CUTOFF_HZ: f64 = 20.0;
 /// The torque of a 100 % duty cycle, per joint \[N·m\].
 pub const TAU_FULL_SCALE: [f32; 2] = [150.0, 80.0];
 /// Control rate \[Hz\]: the scenario's T = 1 ms.
@@ -102,11 +111,13 @@ mod app {
         let Ok(q0) = arm.inverse_kinematics(&path.corner(0), Elbow::Positive) else {
             crate::joints::halt(&mut drives)
         };
-        let encoders = Encoders::new(
+        let Ok(encoders) = Encoders::new(
             Qei::new(dp.TIM2, (gpioa.pa0, gpioa.pa1), &mut rcc),
             Qei::new(dp.TIM3, (gpioa.pa6, gpioa.pa7), &mut rcc),
             q0,
-        );
+        ) else {
+            crate::joints::halt(&mut drives)
+        };
         let plan: &'static Plan = cx.local.built.insert(Plan { law, path });
         let state = plan.law.initial_state(&q0);
 
