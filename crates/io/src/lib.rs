@@ -12,6 +12,9 @@
 //! (validated once, `Copy`, shared) and a state that a step updates, as the controllers of
 //! `sac-adapt` do. Their constants (`e^{−2π f dt}`, `2π/counts`) are computed once in `f64` and
 //! rounded to the working type, so the same configuration gives the same bits on every target.
+//! On a Cortex-M4F (QEMU `mps2-an386`, `cargo xtask fw`) the estimator's update of two joints is
+//! 51 instructions (25.5 per joint and sample), bit-identical to the host; `Encoder::angles` 16,
+//! the actuator's update with all three stages about 185.
 //!
 //! A non-finite input never enters a state: the estimator and the actuator hold their last
 //! output for a sample that is NaN or infinite, so one bad sample cannot poison the rest of a run.
