@@ -504,6 +504,19 @@ where
         sense: impl FnOnce(&ArmState<T, N>) -> ArmState<T, N>,
         actuate: impl FnOnce(&SVector<T, N>) -> SVector<T, N>,
     ) -> Sample<T, C::Gains, N, P> {
+        self.step_over(self.dt, sense, actuate)
+    }
+
+    /// [`step_with`](Self::step_with) over a control period of `interval` instead of T: the
+    /// plant integrates `interval` (a jittered period: the true time between two samples),
+    /// while the controller, the path and the step's time keep the nominal clock t = nT.
+    #[inline]
+    pub fn step_over(
+        &mut self,
+        interval: T,
+        sense: impl FnOnce(&ArmState<T, N>) -> ArmState<T, N>,
+        actuate: impl FnOnce(&SVector<T, N>) -> SVector<T, N>,
+    ) -> Sample<T, C::Gains, N, P> {
         let t = T::of_u32(self.n) * self.dt;
         let u_m = self.path.sample(t);
         let arm = self.arm;
@@ -512,7 +525,7 @@ where
             .controller
             .step(&mut self.state, &measured.q, &measured.q_dot, &u_m);
         let applied = actuate(&out.tau);
-        self.arm = self.plant.rk4_step(&arm, &applied, self.dt);
+        self.arm = self.plant.rk4_step(&arm, &applied, interval);
         let sample = Sample {
             n: self.n,
             t,
@@ -718,5 +731,16 @@ mod tests {
         assert_eq!(s.out, commanded(a.arm.q));
         assert_eq!(f.arm, heavy.rk4_step(&a.arm, &s.out.tau, DT));
         assert!((f.arm.q_dot - a.arm.q_dot).norm() < (driven.q_dot - a.arm.q_dot).norm());
+        // A longer control period: the plant integrates it, the controller and the clock do not.
+        let mut g = a.clone();
+        let s = g.step_over(1.3 * DT, |s| *s, |t| *t);
+        assert_eq!((s.t, s.out), (t, commanded(a.arm.q)));
+        assert_eq!(g.arm, arm.rk4_step(&a.arm, &s.out.tau, 1.3 * DT));
+        assert_eq!(g.n(), a.n() + 1);
+        assert_eq!(
+            g.step().t,
+            f64::from(a.n() + 1) * DT,
+            "the next step keeps the nominal clock"
+        );
     }
 }

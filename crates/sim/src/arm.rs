@@ -37,16 +37,23 @@ pub trait SimArm<const N: usize, const P: usize>:
     fn start(&self, target: &SVector<f64, P>, how: &Self::Start)
     -> Result<SVector<f64, N>, String>;
 
+    /// What each joint's encoder measures: an angle (revolute), or a displacement (prismatic).
+    fn encoder_axes(&self) -> [sac_io::Axis; N] {
+        [sac_io::Axis::Revolute; N]
+    }
+
     /// The arm drawn as a line at `q`: the base, each joint's origin and the tip (N + 2 points),
     /// in task coordinates (the P task axes of each point) — what an animation of the arm joins.
     fn skeleton(&self, q: &SVector<f64, N>) -> Vec<SVector<f64, P>>;
 }
 
-/// The sensor and actuator of a fault plan, to hook into a closed loop.
+/// The sensor and actuator of a fault plan sampled every `dt`, to hook into a closed loop.
+#[allow(clippy::type_complexity)]
 pub fn hooks<A: SimArm<N, P>, const N: usize, const P: usize>(
     plan: &FaultPlan<A, N>,
-) -> (Sensor<'_, A, N>, Actuator<'_, A, N>) {
-    (Sensor::new(plan), Actuator::new(plan))
+    dt: f64,
+) -> Result<(Sensor<'_, A, N>, Actuator<'_, A, N>), String> {
+    Ok((Sensor::new(plan, dt)?, Actuator::new(plan, dt)?))
 }
 
 impl SimArm<2, 2> for TwoLinkArm<f64> {
@@ -83,6 +90,15 @@ impl<const N: usize, const P: usize> SimArm<N, P> for ChainTask<f64, N, P> {
                 target.as_slice()
             ),
             e => format!("the start cannot be solved for: {e}"),
+        })
+    }
+
+    /// Each URDF joint's kind.
+    fn encoder_axes(&self) -> [sac_io::Axis; N] {
+        let joints = &self.chain().spec().joints;
+        core::array::from_fn(|i| match joints.get(i).map(|j| j.kind) {
+            Some(sac_plant::JointKind::Prismatic) => sac_io::Axis::Prismatic,
+            _ => sac_io::Axis::Revolute,
         })
     }
 

@@ -75,6 +75,16 @@ pub const MAX_ROBUST_RUNS: u32 = 10_000;
 /// The most extreme factor of `[tune] range`, 10⁻¹² to 10¹², and the largest objective weight.
 pub const MAX_FACTOR: f64 = 1e12;
 
+/// Largest `[sensor] delay_steps` (and `[campaign] sensor_delay_steps`) \[samples\]: the delay
+/// line holds this many measurements at most.
+pub const MAX_SENSOR_DELAY_STEPS: u32 = 100_000;
+
+/// Largest `[sensor] bias` \[rad or m\].
+pub const MAX_BIAS: f64 = 1e3;
+
+/// Largest `[actuator] slew_rate` \[N·m/s\].
+pub const MAX_SLEW_RATE: f64 = 1e15;
+
 /// Largest campaign factor (mass, com, inertia, noise scales).
 pub const MAX_SCALE: f64 = 1e6;
 

@@ -30,6 +30,11 @@ pub struct Metrics {
     /// The time of the step at which the run diverged and stopped \[s\]; `None` (`null`) when it
     /// ran to the end.
     pub diverged_at_s: Option<f64>,
+    /// With `[sensor] velocity = "estimated"`: per joint, the RMS over the run's steps of the
+    /// velocity estimate the controller used minus the true joint velocity \[rad/s, or m/s for a
+    /// prismatic joint\]. Absent from `metrics.json` otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rms_velocity_error: Option<Joints>,
 }
 
 impl Metrics {
@@ -143,6 +148,7 @@ impl<'a> MetricsAccumulator<'a> {
             peak_torque_nm: self.peak,
             steps: self.steps,
             diverged_at_s,
+            rms_velocity_error: None,
         }
     }
 }

@@ -146,6 +146,38 @@ impl<'a, const N: usize> LimitCounts<'a, N> {
     }
 }
 
+/// The squared velocity-estimation errors (estimate − true) summed per joint over the steps of a
+/// run.
+struct VelocityErrors<const N: usize> {
+    sum: [f64; N],
+    steps: u64,
+}
+
+impl<const N: usize> Default for VelocityErrors<N> {
+    fn default() -> Self {
+        Self {
+            sum: [0.0; N],
+            steps: 0,
+        }
+    }
+}
+
+impl<const N: usize> VelocityErrors<N> {
+    fn push(&mut self, estimate: &SVector<f64, N>, truth: &SVector<f64, N>) {
+        for ((s, e), t) in self.sum.iter_mut().zip(estimate.iter()).zip(truth.iter()) {
+            *s += (e - t) * (e - t);
+        }
+        self.steps += 1;
+    }
+
+    /// The RMS error per joint.
+    fn rms(&self) -> Joints {
+        let n = self.steps.max(1) as f64;
+        let rms: Vec<f64> = self.sum.iter().map(|s| (s / n).sqrt()).collect();
+        Joints::from_slice(&rms)
+    }
+}
+
 impl Run {
     /// The largest |gain element| of any gain (NaN if one was NaN).
     pub fn max_abs_gain(&self) -> f64 {
@@ -307,7 +339,17 @@ where
     C::Gains: GainSize,
     A: SimArm<N, P>,
 {
-    let faults = options.faults;
+    // The conditions of the run: its fault plan, or (a board without faults) the plan of no
+    // fault on the nominal plant with the board's stages.
+    let board_only;
+    let faults = match options.faults {
+        Some(f) => Some(f),
+        None if !p.board.is_ideal() => {
+            board_only = p.board_plan();
+            Some(&board_only)
+        }
+        None => None,
+    };
     // The simulated plant: the arm (before and after a payload) with its joint terms.
     let terms = faults.map_or(&p.joints, |f| &f.joints);
     let unloaded = JointPlant::new(faults.map_or(&p.arm, |f| &f.plant), terms, p.substeps);
@@ -321,7 +363,11 @@ where
         format!("{name}: the path's start is out of the simulated arm's reach: {e}")
     })?;
     let mut sim = ClosedLoop::at_rest(controller, plant_at(0.0), &p.path, p.dt, q0);
-    let mut hooks = faults.map(|f| (f, crate::arm::hooks::<A, N, P>(f)));
+    let mut hooks = faults
+        .map(|f| crate::arm::hooks::<A, N, P>(f, p.dt))
+        .transpose()
+        .map_err(|e| format!("{name}: {e}"))?;
+    let mut jitter = faults.map(|f| crate::inject::Jitter::new(&f.board, p.dt));
     let figure_stride = if options.figure_rows == 0 {
         u32::MAX
     } else {
@@ -335,13 +381,29 @@ where
     let mut max_abs_gains = vec![0.0_f64; C::Gains::ELEMENTS];
     let (mut fault_steps, mut saturated_steps) = (0_u64, 0_u64);
     let mut limits = LimitCounts::new(terms, p.velocity_limit.as_ref());
+    let mut velocity_errors = VelocityErrors::<N>::default();
     let logs_applied = p.layout.applied;
     let mut diverged_at = None;
     let every = p.every.max(1);
     for _ in 0..p.steps {
         let mut applied = SVector::<f64, N>::zeros();
-        let s = match &mut hooks {
-            None => match &p.torque_limit {
+        let mut estimate = None;
+        let s = match (&mut hooks, &mut jitter) {
+            (Some((sensor, actuator)), Some(jitter)) => {
+                let t = f64::from(sim.n()) * p.dt;
+                sim.set_plant(plant_at(t));
+                let s = sim.step_over(
+                    jitter.next_period(),
+                    |a| sensor.measure(t, a),
+                    |tau| {
+                        applied = actuator.apply(t, tau);
+                        applied
+                    },
+                );
+                estimate = sensor.estimate().copied();
+                s
+            }
+            _ => match &p.torque_limit {
                 None => sim.step(),
                 Some(limit) => sim.step_with(
                     |a| *a,
@@ -351,17 +413,6 @@ where
                     },
                 ),
             },
-            Some((_, (sensor, actuator))) => {
-                let t = f64::from(sim.n()) * p.dt;
-                sim.set_plant(plant_at(t));
-                sim.step_with(
-                    |a| sensor.measure(t, a),
-                    |tau| {
-                        applied = actuator.apply(t, tau);
-                        applied
-                    },
-                )
-            }
         };
         let t = f64::from(s.n) * p.dt;
         if diverged(&s) {
@@ -369,6 +420,9 @@ where
             break;
         }
         limits.count(&s.arm.q, &s.arm.q_dot);
+        if let Some(v) = &estimate {
+            velocity_errors.push(v, &s.arm.q_dot);
+        }
         // The true end-effector, by the simulated arm's own kinematics.
         let y = sim.plant().model.output(&s.arm.q, &s.arm.q_dot);
         s.out.gains.raise_max(&mut max_abs_gains);
@@ -405,6 +459,13 @@ where
             s.out.gains.push_totals(&mut gains);
         }
     }
+    let mut metrics = acc.finish(diverged_at);
+    if hooks
+        .as_ref()
+        .is_some_and(|(sensor, _)| sensor.estimate().is_some())
+    {
+        metrics.rms_velocity_error = Some(velocity_errors.rms());
+    }
     Ok(Run {
         controller: name,
         rows,
@@ -412,7 +473,7 @@ where
         gains,
         gain_groups: C::Gains::GROUPS,
         max_abs_gains,
-        metrics: acc.finish(diverged_at),
+        metrics,
         fault_steps,
         saturated_steps,
         limit_steps: limits.position,

@@ -86,6 +86,10 @@ pub struct CampaignMeta {
     pub controllers: Vec<String>,
     /// `[campaign] bound_m` \[m\].
     pub bound_m: f64,
+    /// The board's draws the campaign makes, by name ([`CampaignSpec::board_columns`]): the
+    /// extra columns of `runs.csv` (absent from the JSON when there are none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub board_columns: Vec<String>,
 }
 
 impl CampaignMeta {
@@ -127,6 +131,9 @@ pub struct RunRecord {
     pub seed: u64,
     /// Each controller's result, in the campaign's controller order.
     pub results: Vec<ControllerResult>,
+    /// The values of the meta's `board_columns` this run drew.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub board: Vec<f64>,
 }
 
 /// A finite value, or `None`.
@@ -222,6 +229,7 @@ pub fn meta(
         runs: options.runs,
         controllers: names.iter().map(|c| c.as_str().to_string()).collect(),
         bound_m: spec.bound_m,
+        board_columns: spec.board_columns(),
     }
 }
 
@@ -287,6 +295,7 @@ fn run_chunks<A: SimArm<N, P>, const N: usize, const P: usize>(
                         index,
                         seed,
                         results: runs.iter().map(|r| result_of(r, spec.bound_m)).collect(),
+                        board: spec.board_values::<N>(seed),
                     })
                 })
                 .collect::<Result<Vec<_>, String>>()

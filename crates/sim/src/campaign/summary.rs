@@ -211,18 +211,30 @@ pub fn summarize(meta: &CampaignMeta, records: &[RunRecord]) -> CampaignSummary 
     b.finish().0
 }
 
-/// The header of `runs.csv`.
+/// The columns of `runs.csv` every campaign has.
 pub const RUNS_CSV_HEADER: &str =
     "run,seed,controller,rms_error_m,max_overshoot_m,max_error_m,bounded,fault_steps,diverged_at_s";
+
+/// The header of `runs.csv`: [`RUNS_CSV_HEADER`], then one column per board draw of the
+/// campaign.
+pub fn runs_csv_header(meta: &CampaignMeta) -> String {
+    let mut s = RUNS_CSV_HEADER.to_string();
+    for c in &meta.board_columns {
+        s.push(',');
+        s.push_str(c);
+    }
+    s
+}
 
 /// The lines of `runs.csv` for one record (one per controller, each ending in a newline).
 pub fn runs_csv_lines(meta: &CampaignMeta, r: &RunRecord) -> String {
     let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    let board: String = r.board.iter().map(|v| format!(",{v}")).collect();
     let mut s = String::new();
     for (c, name) in r.results.iter().zip(&meta.controllers) {
         let _ = writeln!(
             s,
-            "{},{},{name},{},{},{},{},{},{}",
+            "{},{},{name},{},{},{},{},{},{}{board}",
             r.index,
             r.seed,
             cell(c.rms_error_m),

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use sac_adapt::FuzzyLaw;
 
-use crate::campaign::summary::{CampaignSummary, RUNS_CSV_HEADER, SummaryBuilder, runs_csv_lines};
+use crate::campaign::summary::{CampaignSummary, SummaryBuilder, runs_csv_header, runs_csv_lines};
 use crate::campaign::{CampaignMeta, RunRecord};
 use crate::log::{CsvRows, Layout, Row};
 use crate::run::{RowSink, Run, metrics_json};
@@ -85,7 +85,7 @@ impl CampaignFiles {
         let path = dir.join("runs.csv");
         let io = |e: io::Error| format!("cannot write {}: {e}", path.display());
         let mut runs_csv = BufWriter::with_capacity(1 << 16, File::create(&path).map_err(io)?);
-        writeln!(runs_csv, "{RUNS_CSV_HEADER}").map_err(io)?;
+        writeln!(runs_csv, "{}", runs_csv_header(meta)).map_err(io)?;
         Ok(Self {
             meta: meta.clone(),
             runs_csv,

@@ -40,6 +40,14 @@ pub struct CampaignSpec {
     pub friction_scale: Option<[f64; 2]>,
     /// Factor on each joint's armature (one draw per joint).
     pub armature_scale: Option<[f64; 2]>,
+    /// `[sensor] delay_steps` \[samples\], a whole number drawn uniformly from `[low, high]`.
+    pub sensor_delay_steps: Option<[u32; 2]>,
+    /// `[sim] jitter_s` \[s\].
+    pub jitter_s: Option<[f64; 2]>,
+    /// One factor on every joint's `[actuator] bandwidth_hz`.
+    pub bandwidth_scale: Option<[f64; 2]>,
+    /// `[sensor] counts_per_rev` of every joint: one draw, log-uniform, rounded.
+    pub counts_per_rev: Option<[u32; 2]>,
 }
 
 /// What one run of a campaign draws for an arm of N links and joints, in the order of
@@ -67,6 +75,16 @@ pub struct Draw<const N: usize> {
     pub friction: [f64; N],
     /// Factor on each joint's armature.
     pub armature: [f64; N],
+    /// The sensor delay \[samples\] (`None`: the scenario's).
+    pub sensor_delay_steps: Option<u32>,
+    /// The jitter's half-width \[s\] (`None`: the scenario's).
+    pub jitter_s: Option<f64>,
+    /// Factor on every joint's bandwidth.
+    pub bandwidth: f64,
+    /// Encoder counts per revolution of every joint (`None`: the scenario's).
+    pub counts_per_rev: Option<u32>,
+    /// The seed of the run's jitter stream.
+    pub jitter_seed: u64,
 }
 
 /// An arm whose links a campaign draws.
@@ -148,11 +166,15 @@ impl CampaignSpec {
     /// 4. the payload mass, the payload time, the noise factor;
     /// 5. one 64-bit word: the seed of the run's measurement noise;
     /// 6. the damping factor of joint 1, …, N, the friction factor of joint 1, …, N, the
-    ///    armature factor of joint 1, …, N.
+    ///    armature factor of joint 1, …, N;
+    /// 7. the board: the sensor delay (uniform over the whole numbers `low ..= high`:
+    ///    `low + ⌊u (high − low + 1)⌋`), the jitter, the bandwidth factor, the encoder counts
+    ///    (log-uniform: `round(low (high / low)^u)`);
+    /// 8. one 64-bit word: the seed of the run's jitter stream.
     ///
     /// For the paper's two-link arm (N = 2) steps 1 to 5 are the draws of every campaign before
-    /// the joint terms existed, in the same places: step 6 comes after all of them, so those
-    /// campaigns draw the same plants and noise as they always did.
+    /// the joint terms existed, in the same places: steps 6 to 8 come after all of them, so
+    /// those campaigns draw the same plants and noise as they always did.
     pub fn factors<const N: usize>(&self, payload: [f64; 2], seed: u64) -> Draw<N> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut uniform = |range: Option<[f64; 2]>, nominal: f64| {
@@ -175,6 +197,14 @@ impl CampaignSpec {
         let damping: [f64; N] = core::array::from_fn(|_| uniform(self.damping_scale));
         let friction: [f64; N] = core::array::from_fn(|_| uniform(self.friction_scale));
         let armature: [f64; N] = core::array::from_fn(|_| uniform(self.armature_scale));
+        let mut u = || -> f64 { rng.random() };
+        let sensor_delay_steps = whole_uniform(self.sensor_delay_steps, u());
+        let jitter_s = self.jitter_s.map(|[lo, hi]| lo + (hi - lo) * u());
+        let bandwidth = self
+            .bandwidth_scale
+            .map_or(1.0, |[lo, hi]| lo + (hi - lo) * u());
+        let counts_per_rev = log_uniform(self.counts_per_rev, u());
+        let jitter_seed = rng.next_u64();
         Draw {
             mass,
             com,
@@ -186,6 +216,11 @@ impl CampaignSpec {
             damping,
             friction,
             armature,
+            sensor_delay_steps,
+            jitter_s,
+            bandwidth,
+            counts_per_rev,
+            jitter_seed,
         }
     }
 
@@ -211,8 +246,67 @@ impl CampaignSpec {
         scale(&mut plan.joints.damping, &d.damping);
         scale(&mut plan.joints.friction, &d.friction);
         scale(&mut plan.joints.armature, &d.armature);
+        let board = &mut plan.board;
+        if let Some(delay) = d.sensor_delay_steps {
+            board.delay_steps = delay;
+        }
+        if let Some(j) = d.jitter_s {
+            board.jitter_s = j;
+        }
+        if board.jitter_s > 0.0 {
+            board.jitter_seed = d.jitter_seed;
+        }
+        if self.bandwidth_scale.is_some() {
+            board.bandwidth_hz = board.bandwidth_hz.map(|b| b.map(|f| f * d.bandwidth));
+        }
+        if let Some(c) = d.counts_per_rev {
+            board.counts_per_rev = Some([c; N]);
+        }
         Ok(plan)
     }
+
+    /// The names of the board's draws this campaign makes, as `runs.csv` heads their columns:
+    /// `sensor_delay_steps`, `jitter_s`, `bandwidth_scale`, `counts_per_rev`, those present.
+    pub fn board_columns(&self) -> Vec<String> {
+        [
+            ("sensor_delay_steps", self.sensor_delay_steps.is_some()),
+            ("jitter_s", self.jitter_s.is_some()),
+            ("bandwidth_scale", self.bandwidth_scale.is_some()),
+            ("counts_per_rev", self.counts_per_rev.is_some()),
+        ]
+        .into_iter()
+        .filter(|(_, present)| *present)
+        .map(|(name, _)| name.to_string())
+        .collect()
+    }
+
+    /// The values of [`board_columns`](Self::board_columns) that the run with seed `seed` draws.
+    pub fn board_values<const N: usize>(&self, seed: u64) -> Vec<f64> {
+        let d = self.factors::<N>([0.0, 0.0], seed);
+        let mut v = Vec::new();
+        v.extend(d.sensor_delay_steps.map(f64::from));
+        v.extend(d.jitter_s);
+        v.extend(self.bandwidth_scale.map(|_| d.bandwidth));
+        v.extend(d.counts_per_rev.map(f64::from));
+        v
+    }
+}
+
+/// A whole number drawn uniformly from `low ..= high` with the uniform `u` ∈ [0, 1).
+fn whole_uniform(range: Option<[u32; 2]>, u: f64) -> Option<u32> {
+    range.map(|[lo, hi]| {
+        let span = f64::from(hi - lo.min(hi)) + 1.0;
+        (lo + (u * span) as u32).min(hi)
+    })
+}
+
+/// A whole number drawn log-uniformly from `[low, high]` with the uniform `u` ∈ [0, 1), rounded
+/// to the nearest.
+fn log_uniform(range: Option<[u32; 2]>, u: f64) -> Option<u32> {
+    range.map(|[lo, hi]| {
+        let (l, h) = (f64::from(lo.max(1)), f64::from(hi.max(1)));
+        ((l * (h / l).powf(u)).round() as u32).clamp(lo, hi)
+    })
 }
 
 #[cfg(test)]
@@ -233,6 +327,10 @@ mod tests {
             damping_scale: r,
             friction_scale: r,
             armature_scale: r,
+            sensor_delay_steps: Some([0, 1]),
+            jitter_s: r,
+            bandwidth_scale: r,
+            counts_per_rev: Some([1, 2]),
         }
     }
 
@@ -246,12 +344,108 @@ mod tests {
         let noise_seed = rng.next_u64();
         let mut u = |n: usize| -> Vec<f64> { (0..n).map(|_| rng.random()).collect() };
         let joints = u(3 * N);
+        let board = u(4);
+        let jitter_seed = rng.next_u64();
         let d = unit_spec().factors::<N>([0.0, 0.0], seed);
         let cat = |a: &[[f64; N]]| a.iter().flatten().copied().collect::<Vec<_>>();
         assert_eq!(cat(&[d.mass, d.com, d.inertia]), links);
         assert_eq!([d.payload_mass, d.payload_time, d.noise], scalars[..]);
         assert_eq!(d.noise_seed, noise_seed);
         assert_eq!(cat(&[d.damping, d.friction, d.armature]), joints);
+        // The board: a delay in {0, 1} (u < 1/2 gives 0), the jitter and bandwidth factors
+        // themselves, counts in [1, 2] log-uniform (2^u rounded: 2 from u ≥ log2(1.5)).
+        assert_eq!(d.sensor_delay_steps, Some(u32::from(board[0] >= 0.5)));
+        assert_eq!((d.jitter_s, d.bandwidth), (Some(board[1]), board[2]));
+        assert_eq!(
+            d.counts_per_rev,
+            Some(1 + u32::from(board[3] >= 1.5_f64.log2()))
+        );
+        assert_eq!(d.jitter_seed, jitter_seed);
+    }
+
+    #[test]
+    fn whole_and_log_uniform_draws_cover_their_ranges_and_stay_inside() {
+        // Each of 3..=7 gets its fifth of [0, 1).
+        let got: Vec<u32> = [0.0, 0.199, 0.2, 0.5, 0.999_999]
+            .iter()
+            .map(|&u| whole_uniform(Some([3, 7]), u).unwrap())
+            .collect();
+        assert_eq!(got, [3, 3, 4, 5, 7]);
+        assert_eq!(whole_uniform(Some([5, 5]), 0.9), Some(5));
+        // Log-uniform: the geometric midpoint at u = 1/2, the ends at 0 and (nearly) 1.
+        assert_eq!(log_uniform(Some([1024, 16_384]), 0.5), Some(4096));
+        assert_eq!(log_uniform(Some([1024, 16_384]), 0.0), Some(1024));
+        assert_eq!(log_uniform(Some([1024, 16_384]), 0.999_999_9), Some(16_384));
+        assert_eq!(
+            log_uniform(Some([1, u32::MAX]), 1.0 - f64::EPSILON),
+            Some(u32::MAX)
+        );
+        assert_eq!(log_uniform(None, 0.3), None);
+    }
+
+    #[test]
+    fn the_board_draws_change_the_board_and_nothing_else() {
+        use crate::plan::board::VelocitySource;
+        let arm = TwoLinkArm::new(ArmParams::paper()).unwrap();
+        let mut base = FaultPlan::none(arm);
+        base.board.bandwidth_hz = Some([100.0, 50.0]);
+        base.board.velocity = VelocitySource::Estimated;
+        let plain = CampaignSpec {
+            sensor_delay_steps: None,
+            jitter_s: None,
+            bandwidth_scale: None,
+            counts_per_rev: None,
+            ..unit_spec()
+        };
+        let board = CampaignSpec {
+            sensor_delay_steps: Some([1, 3]),
+            jitter_s: Some([0.0, 1e-4]),
+            bandwidth_scale: Some([0.5, 2.0]),
+            counts_per_rev: Some([1024, 16_384]),
+            ..plain
+        };
+        for seed in [3, 4, 5] {
+            let a = plain.draw(&base, seed).unwrap();
+            let b = board.draw(&base, seed).unwrap();
+            let d = board.factors::<2>([0.0, 0.0], seed);
+            // Everything a run drew before is drawn the same.
+            assert_eq!(
+                FaultPlan {
+                    board: a.board,
+                    ..b.clone()
+                },
+                a
+            );
+            assert_eq!(a.board, base.board, "absent keys keep the scenario's board");
+            let f = d.bandwidth;
+            assert!((0.5..2.0).contains(&f));
+            assert_eq!(b.board.bandwidth_hz, Some([100.0 * f, 50.0 * f]));
+            assert_eq!(b.board.delay_steps, d.sensor_delay_steps.unwrap());
+            assert_eq!(b.board.counts_per_rev, Some([d.counts_per_rev.unwrap(); 2]));
+            assert_eq!(b.board.jitter_s, d.jitter_s.unwrap());
+            assert_eq!(b.board.jitter_seed, d.jitter_seed);
+            assert_eq!(b.board.velocity, VelocitySource::Estimated);
+            let values = board.board_values::<2>(seed);
+            assert_eq!(
+                values,
+                [
+                    f64::from(b.board.delay_steps),
+                    b.board.jitter_s,
+                    f,
+                    f64::from(d.counts_per_rev.unwrap())
+                ]
+            );
+        }
+        assert_eq!(
+            board.board_columns(),
+            [
+                "sensor_delay_steps",
+                "jitter_s",
+                "bandwidth_scale",
+                "counts_per_rev"
+            ]
+        );
+        assert!(plain.board_columns().is_empty());
     }
 
     #[test]
@@ -316,6 +510,10 @@ mod tests {
             damping_scale: Some([0.5, 1.5]),
             friction_scale: None,
             armature_scale: Some([0.0, 2.0]),
+            sensor_delay_steps: None,
+            jitter_s: None,
+            bandwidth_scale: None,
+            counts_per_rev: None,
         };
         let every = CampaignSpec {
             com_scale: Some([0.8, 1.0]),

@@ -2,10 +2,13 @@
 //! campaign draws ([`draw`]). Plain data, validated when a scenario is prepared
 //! ([`crate::scenario`]) and applied step by step by [`crate::inject`].
 
+pub mod board;
 pub mod draw;
 
 use nalgebra::SVector;
 use sac_plant::{ArmParams, ChainTask, JointTerms, ParamError, TwoLinkArm};
+
+pub use self::board::{BoardSpec, VelocitySource};
 
 /// An arm that can carry a payload: a point mass at its tip.
 pub trait Payload: Sized {
@@ -64,6 +67,9 @@ pub struct FaultPlan<A = TwoLinkArm<f64>, const N: usize = 2> {
     /// The simulated arm's joint terms (friction, armature, stops): `[plant]`'s, scaled by a
     /// campaign's draws.
     pub joints: JointTerms<f64, N>,
+    /// The controller's board (`[sensor]`, `[actuator]`, `[sim] jitter_s`), as a campaign's
+    /// draws change it.
+    pub board: BoardSpec<N>,
 }
 
 /// The two-link arm's parameters with a point mass `mass` at the tip of link 2: link 2's mass,
@@ -105,6 +111,7 @@ impl<A: Payload + Clone, const N: usize> FaultPlan<A, N> {
             delay_steps: 0,
             torque_limit: None,
             joints: JointTerms::none(),
+            board: BoardSpec::ideal(),
         }
     }
 
@@ -151,11 +158,12 @@ impl<A: Payload + Clone, const N: usize> FaultPlan<A, N> {
         }
     }
 
-    /// `true` when the actuator changes the controller's torque: a limit, a delay or a
-    /// disturbance.
+    /// `true` when the actuator changes the controller's torque: a limit, a delay, a
+    /// disturbance or a stage of the board's drive.
     pub fn has_actuator_stage(&self) -> bool {
         let any = |v: &[f64; N]| v.iter().any(|x| *x != 0.0);
-        self.torque_limit.is_some()
+        self.board.has_actuator_stage()
+            || self.torque_limit.is_some()
             || self.delay_steps > 0
             || any(&self.disturbance_constant)
             || any(&self.disturbance_amplitude)

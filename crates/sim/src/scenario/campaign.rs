@@ -6,11 +6,12 @@ use nalgebra::SVector;
 use sac_plant::{ArmParams, ChainSpec, ChainTask, RigidBody, SerialChain, TwoLinkArm};
 use serde::Deserialize;
 
+use super::board::MAX_COUNTS;
 use super::joints::STIFFNESS_LIMIT;
 use super::{Bounds, ScenarioError, Source};
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG, MAX_NOISE_STD, MAX_SCALE,
-    MAX_TORQUE_NM,
+    MAX_SENSOR_DELAY_STEPS, MAX_TORQUE_NM,
 };
 use crate::plan::draw::{CampaignSpec, DEFAULT_BOUND_M, Drawable, scaled_spec};
 use crate::plan::{FaultPlan, with_payload};
@@ -41,6 +42,14 @@ pub struct CampaignSection {
     pub friction_scale: Option<Fixed<2>>,
     /// Factor on each joint's armature (drawn per joint).
     pub armature_scale: Option<Fixed<2>>,
+    /// `[sensor] delay_steps` \[samples\], whole numbers drawn uniformly.
+    pub sensor_delay_steps: Option<Fixed<2>>,
+    /// `[sim] jitter_s` \[s\].
+    pub jitter_s: Option<Fixed<2>>,
+    /// One factor on every joint's `[actuator] bandwidth_hz`.
+    pub bandwidth_scale: Option<Fixed<2>>,
+    /// `[sensor] counts_per_rev` of every joint, one draw, log-uniform and rounded.
+    pub counts_per_rev: Option<Fixed<2>>,
 }
 
 /// One end of the ranges: every link drawn at that end (the nominal value where a key is
@@ -280,7 +289,12 @@ impl CampaignSection {
                 self.armature_scale,
                 Bounds::non_negative(MAX_SCALE, ""),
             )?,
+            sensor_delay_steps: None,
+            jitter_s: None,
+            bandwidth_scale: None,
+            counts_per_rev: None,
         };
+        let spec = self.board_draws(src, spec, base, step, &range)?;
         for (end, high) in [("low", false), ("high", true)] {
             let at = |r: Option<[f64; 2]>, nominal: f64| {
                 r.map_or(nominal, |[lo, hi]| if high { hi } else { lo })
@@ -313,7 +327,102 @@ impl CampaignSection {
         check_joint_terms(src, &spec, base, step)?;
         Ok(spec)
     }
+
+    /// `spec` with the board's draws: `sensor_delay_steps` and `counts_per_rev` whole numbers
+    /// within `[sensor]`'s bounds, `jitter_s` below dt / 2, `bandwidth_scale` > 0 on a scenario
+    /// with `[actuator] bandwidth_hz` whose highest draw stays below the Nyquist frequency.
+    fn board_draws<A, const N: usize>(
+        &self,
+        src: &Source,
+        mut spec: CampaignSpec,
+        base: &FaultPlan<A, N>,
+        step: &PlantStep<N>,
+        range: &RangeCheck<'_>,
+    ) -> Result<CampaignSpec, ScenarioError> {
+        let sec = "campaign";
+        let whole = |key: &str, r: Option<[f64; 2]>| -> Result<Option<[u32; 2]>, ScenarioError> {
+            match r {
+                Some([lo, hi]) if lo.fract() != 0.0 || hi.fract() != 0.0 => Err(src.error(
+                    sec,
+                    key,
+                    format!("must be a range of whole numbers (got [{lo}, {hi}])"),
+                )),
+                r => Ok(r.map(|r| r.map(|v| v as u32))),
+            }
+        };
+        let delay_max = f64::from(MAX_SENSOR_DELAY_STEPS.min(step.steps));
+        spec.sensor_delay_steps = whole(
+            "sensor_delay_steps",
+            range(
+                "sensor_delay_steps",
+                self.sensor_delay_steps,
+                Bounds::closed(0.0, delay_max, "samples"),
+            )?,
+        )?;
+        spec.counts_per_rev = whole(
+            "counts_per_rev",
+            range(
+                "counts_per_rev",
+                self.counts_per_rev,
+                Bounds::closed(1.0, MAX_COUNTS, "counts"),
+            )?,
+        )?;
+        spec.jitter_s = range(
+            "jitter_s",
+            self.jitter_s,
+            Bounds::non_negative(MAX_EVENT_TIME_S, "s"),
+        )?;
+        if let Some([_, hi]) = spec.jitter_s
+            && !(hi < 0.5 * step.dt)
+        {
+            return Err(src.error(
+                sec,
+                "jitter_s",
+                format!(
+                    "the high end {hi:e} s is not less than dt / 2 = {:e} s ({})",
+                    0.5 * step.dt,
+                    src.key_line("sim", "dt")
+                ),
+            ));
+        }
+        spec.bandwidth_scale = range(
+            "bandwidth_scale",
+            self.bandwidth_scale,
+            Bounds::positive(MAX_SCALE, ""),
+        )?;
+        if let Some([_, hi]) = spec.bandwidth_scale {
+            let Some(bandwidth) = base.board.bandwidth_hz else {
+                return Err(src.error(
+                    sec,
+                    "bandwidth_scale",
+                    "scales `[actuator] bandwidth_hz`, which the scenario does not set",
+                ));
+            };
+            let nyquist = 0.5 / step.dt;
+            if let Some((i, f)) = bandwidth
+                .iter()
+                .map(|f| f * hi)
+                .enumerate()
+                .find(|(_, f)| !(*f < nyquist))
+            {
+                return Err(src.error(
+                    sec,
+                    "bandwidth_scale",
+                    format!(
+                        "the high end gives joint {} a bandwidth of {f} Hz, not below the Nyquist frequency {nyquist} Hz ({})",
+                        i + 1,
+                        src.key_line("actuator", "bandwidth_hz")
+                    ),
+                ));
+            }
+        }
+        Ok(spec)
+    }
 }
+
+/// The check of one `[campaign]` range: its key, its value, its bounds.
+type RangeCheck<'a> =
+    dyn Fn(&str, Option<Fixed<2>>, Bounds) -> Result<Option<[f64; 2]>, ScenarioError> + 'a;
 
 /// Where the stiffness of a drawn plant is judged: its start configuration and the plant's step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -324,6 +433,8 @@ pub struct PlantStep<const N: usize> {
     pub dt: f64,
     /// Plant RK4 steps per sample.
     pub substeps: u32,
+    /// Steps of a run.
+    pub steps: u32,
 }
 
 /// The joint terms of every draw within their bounds, and resolved by RK4 at the plant's step.
@@ -387,7 +498,13 @@ fn check_joint_terms<A: CampaignArm<N>, const N: usize>(
     if j.is_none() {
         return Ok(());
     }
-    let h = step.dt / f64::from(step.substeps.max(1));
+    // The longest period a sample may last: dt plus the widest jitter of `[sim]` or of the draws.
+    let longest = step.dt
+        + base
+            .board
+            .jitter_s
+            .max(spec.jitter_s.map_or(0.0, |[_, hi]| hi));
+    let h = longest / f64::from(step.substeps.max(1));
     let (d_hi, f_hi) = (high(spec.damping_scale), high(spec.friction_scale));
     let a_lo = low(spec.armature_scale, 1.0);
     let m_lo = low(spec.mass_scale, 1.0);
@@ -412,7 +529,7 @@ fn check_joint_terms<A: CampaignArm<N>, const N: usize>(
             let spring = (at(&j.stop_stiffness) / seen).sqrt();
             let worst = rate.max(spring);
             if !(h * worst <= STIFFNESS_LIMIT) {
-                let needed = (step.dt * worst / STIFFNESS_LIMIT).ceil();
+                let needed = (longest * worst / STIFFNESS_LIMIT).ceil();
                 let key = if spring > rate || (viscous == 0.0 && coulomb == 0.0) {
                     if spec.mass_scale.is_some() {
                         "mass_scale"

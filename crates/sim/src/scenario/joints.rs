@@ -20,6 +20,7 @@
 use sac_plant::JointTerms;
 
 use super::plant::{JointLimits, PlantSection};
+use super::sim::Timing;
 use super::{Bounds, ScenarioError, Source};
 use crate::limits::{MAX_INERTIA, MAX_SPEED, MAX_TORQUE_NM};
 use crate::plan::FaultPlan;
@@ -50,16 +51,17 @@ pub struct JointSetup<const N: usize> {
 
 /// The joint terms of `[plant]` for an arm of N joints whose URDF joints (if any) say `specs`,
 /// starting at `start` with inertia `inertia` (M_ii there) seen by each joint, integrated in
-/// `substeps` steps of `dt / substeps` a sample. A start outside a joint's range is refused.
+/// `timing.substeps` steps of `dt / substeps` a sample (the friction's stiffness judged at the
+/// longest period a jittered sample may last). A start outside a joint's range is refused.
 pub fn validate<const N: usize>(
     src: &Source,
     plant: &PlantSection,
     specs: Option<&[JointSpec]>,
     start: [f64; N],
     inertia: [f64; N],
-    dt: f64,
-    substeps: u32,
+    timing: &Timing,
 ) -> Result<JointSetup<N>, ScenarioError> {
+    let (dt, substeps) = (timing.dt, timing.substeps);
     let sec = "plant";
     let spec = |i: usize| specs.and_then(|s| s.get(i)).copied().unwrap_or_default();
     let array = |key: &str,
@@ -109,6 +111,7 @@ pub fn validate<const N: usize>(
     )?;
     let limits = specs.is_some() && plant.joint_limits.unwrap_or_default() == JointLimits::Urdf;
     let h = dt / f64::from(substeps.max(1));
+    let h_longest = timing.longest_period() / f64::from(substeps.max(1));
     let mut terms = JointTerms {
         damping,
         friction,
@@ -124,8 +127,8 @@ pub fn validate<const N: usize>(
         let coulomb = friction.get(i).copied().unwrap_or(0.0)
             / friction_velocity.get(i).copied().unwrap_or(1.0);
         let rate = (viscous + coulomb) / seen;
-        if !(h * rate <= STIFFNESS_LIMIT) {
-            let needed = (dt * rate / STIFFNESS_LIMIT).ceil();
+        if !(h_longest * rate <= STIFFNESS_LIMIT) {
+            let needed = (timing.longest_period() * rate / STIFFNESS_LIMIT).ceil();
             let key = if coulomb >= viscous {
                 "friction"
             } else {
@@ -135,7 +138,7 @@ pub fn validate<const N: usize>(
                 sec,
                 key,
                 format!(
-                    "joint {}'s friction acts near rest as a damper of (b + f / v_s) / I = {rate:.4e} /s on its inertia of {seen:.4e} kg·m², too stiff for RK4 at a plant step of {h:e} s; integrate with `[sim] plant_substeps = {needed}` or more (or raise `friction_velocity`)",
+                    "joint {}'s friction acts near rest as a damper of (b + f / v_s) / I = {rate:.4e} /s on its inertia of {seen:.4e} kg·m², too stiff for RK4 at a plant step of {h_longest:e} s; integrate with `[sim] plant_substeps = {needed}` or more (or raise `friction_velocity`)",
                     i + 1
                 ),
             ));

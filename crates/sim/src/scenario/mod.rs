@@ -43,6 +43,7 @@
 //! | `[campaign] mass_scale`, `com_scale`, `inertia_scale` | one range for every link, one draw per link: mass (centre of mass kept), centre-of-mass distance from the joint (a URDF link's `<inertial> xyz`), inertia about the centre of mass (default: the link's mass factor) |
 //! | `[campaign] damping_scale`, `friction_scale`, `armature_scale` | one range for every joint, one draw per joint (drawn after the noise seed): factors on `[plant]`'s `damping`, `friction`, `armature`, the high ends within their bounds and the stiffest draw resolved by RK4 at dt / `plant_substeps` |
 
+pub mod board;
 pub mod campaign;
 pub mod controllers;
 pub mod edit;
@@ -67,11 +68,12 @@ use crate::log::Layout;
 use crate::path::TaskPath;
 
 use crate::limits::MAX_CSV_BYTES;
-use crate::plan::FaultPlan;
 use crate::plan::draw::CampaignSpec;
+use crate::plan::{BoardSpec, FaultPlan};
 use crate::source::ReadFile;
 pub use crate::source::{ScenarioError, Source};
 
+use self::board::{ActuatorSection, SensorSection};
 use self::campaign::{CampaignSection, PlantStep};
 use self::controllers::{
     ControllerSection, DmsacSection, DsacSection, FuzzySection, ReferenceModelSection,
@@ -109,6 +111,11 @@ pub struct Scenario {
     pub dmsac: Option<DmsacSection>,
     /// `[fuzzy]`: present means "run the fuzzy controller".
     pub fuzzy: Option<FuzzySection>,
+    /// `[sensor]`: optional, the board's encoders, velocity estimate, delay and bias
+    /// (docs/sensors.md).
+    pub sensor: Option<SensorSection>,
+    /// `[actuator]`: optional, the board's motor drives (docs/sensors.md).
+    pub actuator: Option<ActuatorSection>,
     /// `[faults]`: optional fault injection (see `scenarios/faults.toml`).
     pub faults: Option<FaultsSection>,
     /// `[campaign]`: optional Monte Carlo distributions for `sac-sim campaign`.
@@ -173,9 +180,22 @@ pub struct Prepared<A: SimArm<N, P> = TwoLinkArm<f64>, const N: usize = 2, const
     pub torque_limit: Option<[f64; N]>,
     /// The robot's velocity limits, if any (counted in the metrics, not enforced).
     pub velocity_limit: Option<[f64; N]>,
+    /// The controller's board (`[sensor]`, `[actuator]`, `[sim] jitter_s`); a fault plan
+    /// carries its own copy.
+    pub board: BoardSpec<N>,
 }
 
 impl<A: SimArm<N, P>, const N: usize, const P: usize> Prepared<A, N, P> {
+    /// The conditions of a run with the board but no `[faults]`: the nominal plant with its
+    /// joint terms and torque limit, and the board's stages.
+    pub fn board_plan(&self) -> FaultPlan<A, N> {
+        let mut plan = FaultPlan::none(self.arm.clone());
+        plan.joints = self.joints;
+        plan.torque_limit = self.torque_limit;
+        plan.board = self.board;
+        plan
+    }
+
     /// Rows each CSV log will hold.
     pub fn logged_rows(&self) -> u64 {
         u64::from(self.steps).div_ceil(u64::from(self.every.max(1)))
@@ -274,6 +294,8 @@ impl LoadedScenario {
             && s.dmsac.is_none_or(|d| Some(d) == paper.dmsac)
             && s.fuzzy.is_none_or(|d| Some(d) == paper.fuzzy)
             && s.faults.is_none()
+            && s.sensor.is_none()
+            && s.actuator.is_none()
     }
 
     /// Validates every value and builds the plant, the path and the controllers.
@@ -287,7 +309,7 @@ impl LoadedScenario {
         let q0 = arm
             .start(&path.start_point::<2>(), &elbow)
             .unwrap_or_default();
-        let (joints, faults, campaign) = self.plant_side(&arm, None, &path, &q0, &timing)?;
+        let (side, faults, campaign) = self.plant_side(&arm, None, &path, &q0, &timing)?;
         self.assemble(
             timing,
             Parts {
@@ -298,7 +320,7 @@ impl LoadedScenario {
                 faults,
                 campaign,
                 warnings: Vec::new(),
-                joints,
+                side,
             },
         )
     }
@@ -314,39 +336,45 @@ impl LoadedScenario {
         path: &TaskPath,
         q0: &SVector<f64, N>,
         timing: &Timing,
-    ) -> Result<
-        (
-            joints::JointSetup<N>,
-            Option<FaultPlan<A, N>>,
-            Option<CampaignSpec>,
-        ),
-        ScenarioError,
-    >
+    ) -> Result<(PlantSide<N>, Option<FaultPlan<A, N>>, Option<CampaignSpec>), ScenarioError>
     where
         A: faults::Faultable<N, P> + campaign::CampaignArm<N>,
     {
         let (src, s) = (&self.source, &self.scenario);
         let joints = self.joints(arm, specs, q0, timing)?;
+        let board = board::validate(
+            src,
+            s.sensor.as_ref(),
+            s.actuator.as_ref(),
+            timing,
+            arm.encoder_axes(),
+        )?;
+        let on_plant = |plan: FaultPlan<A, N>| {
+            let mut plan = joints.onto(plan);
+            plan.board = board;
+            plan
+        };
         let faults = s
             .faults
             .as_ref()
             .map(|f| f.validate(src, arm, path, timing.steps))
             .transpose()?
-            .map(|f| joints.onto(f));
+            .map(on_plant);
         let campaign = s
             .campaign
             .as_ref()
             .map(|c| {
-                let base = joints.onto(FaultPlan::none(arm.clone()));
+                let base = on_plant(FaultPlan::none(arm.clone()));
                 let step = PlantStep {
                     q0: *q0,
                     dt: timing.dt,
                     substeps: timing.substeps,
+                    steps: timing.steps,
                 };
                 c.validate(src, faults.as_ref().unwrap_or(&base), &step)
             })
             .transpose()?;
-        Ok((joints, faults, campaign))
+        Ok((PlantSide { joints, board }, faults, campaign))
     }
 
     /// The joint terms of `[plant]` for `arm` (its URDF joints' `specs`, if any), the stops sized
@@ -366,8 +394,7 @@ impl LoadedScenario {
             specs,
             (*q0).into(),
             inertia,
-            timing.dt,
-            timing.substeps,
+            timing,
         )
     }
 
@@ -382,7 +409,7 @@ impl LoadedScenario {
         // The plan's limit already holds the robot's effort limits ([`JointSetup::onto`]).
         let torque_limit = match &parts.faults {
             Some(f) => f.torque_limit,
-            None => parts.joints.effort,
+            None => parts.side.joints.effort,
         };
         let context = self.tracking_context(timing.dt, torque_limit)?;
         let arm = parts.arm;
@@ -408,6 +435,7 @@ impl LoadedScenario {
             // The applied torque is logged where something stands between controller and joint.
             layout: Layout {
                 applied: torque_limit.is_some()
+                    || parts.side.board.has_actuator_stage()
                     || parts
                         .faults
                         .as_ref()
@@ -420,10 +448,11 @@ impl LoadedScenario {
             faults: parts.faults,
             campaign: parts.campaign,
             warnings: parts.warnings,
-            joints: parts.joints.terms,
+            joints: parts.side.joints.terms,
             substeps: timing.substeps,
             torque_limit,
-            velocity_limit: parts.joints.velocity,
+            velocity_limit: parts.side.joints.velocity,
+            board: parts.side.board,
         })
     }
 
@@ -544,7 +573,7 @@ impl LoadedScenario {
             }
         })?;
         let q0 = found.q0;
-        let (joints, faults, campaign) =
+        let (side, faults, campaign) =
             self.plant_side(&arm, Some(&plant.robot.specs), &path, &q0, &timing)?;
         let warnings = found.warning().into_iter().collect();
         self.assemble(
@@ -561,7 +590,7 @@ impl LoadedScenario {
                 faults,
                 campaign,
                 warnings,
-                joints,
+                side,
             },
         )
     }
@@ -616,7 +645,14 @@ struct Parts<A: SimArm<N, P>, const N: usize, const P: usize> {
     faults: Option<FaultPlan<A, N>>,
     campaign: Option<CampaignSpec>,
     warnings: Vec<String>,
+    side: PlantSide<N>,
+}
+
+/// The simulated plant's side of a scenario that every run shares: its joint terms and its
+/// board.
+struct PlantSide<const N: usize> {
     joints: joints::JointSetup<N>,
+    board: BoardSpec<N>,
 }
 
 /// Something to do with a prepared scenario whatever its arm: the one place where the arm's N

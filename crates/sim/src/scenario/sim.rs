@@ -17,6 +17,12 @@ pub struct SimSection {
     /// the torque held (default 1): stiff friction and stops stay accurate at the controller's
     /// period.
     pub plant_substeps: Option<u32>,
+    /// Optional: the half-width j of the jitter of the control period \[s\], in [0, dt/2): each
+    /// period lasts dt + U(−j, j), integrated by the plant; the controller, the path, the logs'
+    /// `t` and `[faults]` times keep the nominal clock n·dt (default 0).
+    pub jitter_s: Option<f64>,
+    /// Optional: the seed of the jitter's own random stream (default 0).
+    pub jitter_seed: Option<u64>,
 }
 
 /// The most plant sub-steps per sample.
@@ -42,6 +48,17 @@ pub struct Timing {
     pub every: u32,
     /// Plant RK4 steps per sample.
     pub substeps: u32,
+    /// The jitter's half-width \[s\] (0: none).
+    pub jitter_s: f64,
+    /// The jitter's seed.
+    pub jitter_seed: u64,
+}
+
+impl Timing {
+    /// The longest control period the plant may integrate: dt + the jitter's half-width \[s\].
+    pub fn longest_period(&self) -> f64 {
+        self.dt + self.jitter_s
+    }
 }
 
 impl SimSection {
@@ -85,11 +102,25 @@ impl SimSection {
                 format!("must be a whole number from 1 to {MAX_SUBSTEPS} (got {substeps})"),
             ));
         }
+        let jitter_s = self.jitter_s.unwrap_or(0.0);
+        if !(jitter_s >= 0.0 && jitter_s < 0.5 * self.dt) {
+            return Err(src.error(
+                "sim",
+                "jitter_s",
+                format!(
+                    "must be at least 0 and less than dt / 2 = {:e} s, so that every period stays longer than dt / 2 (got {jitter_s:e}; {})",
+                    0.5 * self.dt,
+                    src.key_line("sim", "dt")
+                ),
+            ));
+        }
         Ok(Timing {
             dt: self.dt,
             steps,
             every,
             substeps,
+            jitter_s,
+            jitter_seed: self.jitter_seed.unwrap_or(0),
         })
     }
 }

@@ -296,6 +296,7 @@ mod tests {
             peak_torque_nm: Joints::from_slice(&peak),
             steps: 10,
             diverged_at_s: None,
+            rms_velocity_error: None,
         }
     }
 
