@@ -171,7 +171,17 @@ fn apt_install(who: &str, what: &str, packages: &[&str]) -> Result<(), String> {
     eprintln!("xtask {who}: {what} is missing; installing it with apt-get");
     let mut install = vec!["install", "-y", "--no-install-recommends"];
     install.extend_from_slice(packages);
-    run(apt(&["update"]))
+    // The package lists are read once per xtask run: `ci` installs up to seven packages.
+    static UPDATED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+    let update = || {
+        if UPDATED.load(std::sync::atomic::Ordering::Relaxed) {
+            return Ok(());
+        }
+        run(apt(&["update"]))?;
+        UPDATED.store(true, std::sync::atomic::Ordering::Relaxed);
+        Ok(())
+    };
+    update()
         .and_then(|()| run(apt(&install)))
         .map_err(|e| {
             format!(
@@ -297,11 +307,15 @@ fn ci() -> Result<(), String> {
     // Each criterion bench once (criterion's test mode): the benches build, set up and run. The
     // criterion-only `--warm-up-time` keeps `cargo bench -- <criterion flags>` working: libtest
     // rejects it, so this fails if any member's lib or bin target loses `bench = false` (libtest
-    // alone would accept `--test` and pass).
+    // alone would accept `--test` and pass). The release profile, not the bench profile's fat
+    // LTO: this checks that the benches run, not how fast, and reuses the release build of the
+    // C-ABI and Python stages (`cargo xtask bench` times them with the bench profile).
     stages.run("bench", || {
         run(cargo_with(&[
             "bench",
             "--workspace",
+            "--profile",
+            "release",
             "--",
             "--test",
             "--warm-up-time",

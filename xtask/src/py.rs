@@ -7,7 +7,7 @@
 //!    pytest from the package index;
 //! 3. the crate's format and clippy checks (it is its own workspace, outside `--workspace`);
 //! 4. the package installed by the README's line, `pip install ./python` (maturin builds the
-//!    extension into `target/py`);
+//!    extension in the workspace's target directory, sharing its compiled dependencies);
 //! 5. pytest on python/tests, against the debug build of `sac-sim` for the command line's side.
 
 use std::path::Path;
@@ -60,7 +60,11 @@ pub fn run_py(args: &[String]) -> Result<(), String> {
     };
     run(pip(&PACKAGES))?;
     let manifest = root.join("python").join("Cargo.toml");
-    let target = root.join("target").join("py");
+    // The workspace's target directory: the extension's release build shares the harness's
+    // compiled dependencies with the C-ABI and bench stages, its clippy run those of the
+    // workspace's clippy.
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map_or_else(|| root.join("target"), std::path::PathBuf::from);
     let with_env = |mut c: Command| {
         c.current_dir(&root)
             .env("VIRTUAL_ENV", &venv)
@@ -72,7 +76,7 @@ pub fn run_py(args: &[String]) -> Result<(), String> {
     let mut fmt = cargo_with(&["fmt", "--check", "--manifest-path"]);
     fmt.arg(&manifest);
     run(with_env(fmt))?;
-    let mut clippy = cargo_with(&["clippy", "--release", "--all-targets", "--manifest-path"]);
+    let mut clippy = cargo_with(&["clippy", "--all-targets", "--manifest-path"]);
     clippy.arg(&manifest).args(["--", "-D", "warnings"]);
     run(with_env(clippy))?;
     // The README's install line, with the build tool already in the environment.
