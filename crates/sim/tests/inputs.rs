@@ -651,7 +651,7 @@ fn a_path_through_a_singularity_runs_with_a_warning_naming_where() {
 
 #[test]
 fn the_shipped_robot_scenarios_prepare_without_warnings() {
-    for name in ["planar3", "puma560", "puma560-circle", "panda"] {
+    for name in ["planar3", "puma560", "puma560-circle", "panda", "board"] {
         let file = crate_dir().join(format!("scenarios/{name}.toml"));
         let loaded = LoadedScenario::read(&file).unwrap();
         let warnings = loaded.prepare_any().unwrap().visit(Warnings);
