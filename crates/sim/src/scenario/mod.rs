@@ -19,6 +19,9 @@
 //! | `[plant] damping`, `friction`, `friction_velocity`, `armature` (optional, either form) | one per joint: [0, 1e9] N·m·s/rad, [0, 1e9] N·m, (0, 1e6] rad/s, [0, 1e9] kg·m²; (b + f / v_s) / I ≤ 2.5 / h on every joint ([`joints`]) |
 //! | `[plant] joint_limits` (optional, URDF robots) | `"urdf"` (default) or `"off"`; with `"urdf"` the start inside every joint's range |
 //! | `[sim] plant_substeps` (optional, default 1) | 1 … 1000 |
+//! | `[sim] jitter_s` (optional, default 0), `jitter_seed` | [0, dt / 2) s; any 64-bit unsigned integer ([`board`]'s table) |
+//! | `[sensor] counts_per_rev`, `velocity`, `velocity_cutoff_hz`, `delay_steps`, `bias` (optional) | [`board`]'s table |
+//! | `[actuator] slew_rate`, `resolution`, `bandwidth_hz` (optional) | [`board`]'s table |
 //! | `[plant] mass`, `[faults] payload_mass` | (0, 1e6] kg (payload from 0) |
 //! | `[plant] length`, `[trajectory] side` | (0, 1e3] m |
 //! | `[plant] com` | [0, length] |
