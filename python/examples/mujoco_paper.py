@@ -147,6 +147,11 @@ def closed_loop(
     """
     if sc.has_faults:
         raise ValueError(f"{sc.file}: [faults] are applied by sac.simulate only, not in this loop")
+    if sc.has_board:
+        raise ValueError(
+            f"{sc.file}: [sensor], [actuator] and [sim] jitter_s are applied by sac.simulate only,"
+            " not in this loop"
+        )
     if any(sc.friction):
         raise ValueError(
             f"{sc.file}: Coulomb friction is our smooth f tanh(q̇ / v_s); MuJoCo's frictionloss is a"

@@ -50,6 +50,9 @@ class Scenario:
     def has_faults(self) -> bool:
         """True when the file has a ``[faults]`` section."""
     @property
+    def has_board(self) -> bool:
+        """True when ``[sensor]``, ``[actuator]`` or ``[sim] jitter_s`` make the board other than ideal."""
+    @property
     def two_link(self) -> Optional[Dict[str, List[float]]]:
         """The paper's arm: ``mass``, ``length``, ``com``, ``inertia``; None for a URDF robot."""
     @property

@@ -206,6 +206,8 @@ struct JointSide {
     /// The actuator's clamp per joint, when there is one.
     torque_limit: Option<Vec<f64>>,
     substeps: u32,
+    /// Whether the board (`[sensor]`, `[actuator]`, `[sim] jitter_s`) is other than ideal.
+    board: bool,
 }
 
 impl Visit for JointSide {
@@ -224,6 +226,7 @@ impl Visit for JointSide {
             stops: stops.then(|| (j.lower.to_vec(), j.upper.to_vec())),
             torque_limit: p.torque_limit.map(|l| l.to_vec()),
             substeps: p.substeps,
+            board: !p.board.is_ideal(),
         }
     }
 }
@@ -566,6 +569,14 @@ impl Scenario {
     #[getter]
     fn has_faults(&self) -> bool {
         self.inner.faulted
+    }
+
+    /// `True` when the file's board is not ideal: `[sensor]` (encoders, an estimated velocity,
+    /// a delay, a bias), `[actuator]` (a drive's slew, resolution, bandwidth) or `[sim]
+    /// jitter_s` (docs/sensors.md), which `simulate` applies and a loop of one's own does not.
+    #[getter]
+    fn has_board(&self) -> bool {
+        self.inner.joint_side.board
     }
 
     /// The paper's two-link arm as `[plant]` gives it: a dict of `mass`, `length`, `com` and

@@ -161,3 +161,12 @@ def test_coulomb_friction_is_not_compared(tmp_path):
     assert sc.friction == [1.0, 0.5] and sc.friction_velocity == [0.05, 0.05]
     with pytest.raises(ValueError, match="frictionloss is a constraint"):
         mujoco_paper.closed_loop(sc, "dsac")
+
+
+def test_a_board_is_not_applied_by_this_loop(tmp_path, sc):
+    assert not sc.has_board
+    path = shortened(tmp_path, "paper.toml", 1.0, sim={"jitter_s": 1e-4})
+    jittered = sac.load_scenario(str(path))
+    assert jittered.has_board
+    with pytest.raises(ValueError, match=r"\[sensor\], \[actuator\] and \[sim\] jitter_s"):
+        mujoco_paper.closed_loop(jittered, "dsac")
