@@ -108,6 +108,7 @@ for i, c in sorted(runs.items(), key=lambda kv: float(kv[1]["dsac"]["counts_per_
     d = c["dsac"]
     counts = int(float(d["counts_per_rev"]))
     print(f"| {i} | {counts} ({math.log2(counts):.1f}) | {d['sensor_delay_steps']} | "
+          # board.toml's bandwidth_hz, 250 Hz on both joints, times the drawn factor.
           f"{float(d['jitter_s']) * 1e6:.0f} | {250 * float(d['bandwidth_scale']):.0f} | "
           + " | ".join(cell(c[k]) for k in ("dsac", "fuzzy", "dmsac")) + " |")
 EOF
