@@ -463,6 +463,18 @@ fn a_board_campaign_adds_its_columns_and_is_the_same_sharded() {
             "{f}"
         );
     }
+    // Each run's board is the scenario's with the drawn keys changed (a scenario without
+    // `[faults]` too): the estimate and its cut-off kept, the bandwidth scaled.
+    let p = prepared(&paper(2.0, "", campaign));
+    let spec = p.campaign.unwrap();
+    for seed in [1, 2, 3] {
+        let board = sac_sim::campaign::draw_plan(&p, &spec, seed).unwrap().board;
+        let d = spec.factors::<2>([0.0, 0.0], seed);
+        assert_eq!(board.velocity, p.board.velocity);
+        assert_eq!(board.velocity_cutoff_hz, Some([50.0, 50.0]));
+        assert_eq!(board.bandwidth_hz, Some([100.0 * d.bandwidth; 2]));
+        assert_eq!(board.delay_steps, d.sensor_delay_steps.unwrap());
+    }
     let csv = fs::read_to_string(dir.join("all/runs.csv")).unwrap();
     let mut lines = csv.lines();
     let header = lines.next().unwrap();

@@ -162,18 +162,16 @@ pub fn result_of(run: &Run, bound_m: f64) -> ControllerResult {
 }
 
 /// The fault plan of the run with seed `seed`, for any arm: drawn around the scenario's faults,
-/// or around the plant as it is (its joint terms and effort limits) when it has none.
+/// or around the plant as it is (its joint terms, effort limits and board) when it has none.
 pub fn draw_plan<A: SimArm<N, P>, const N: usize, const P: usize>(
     prepared: &Prepared<A, N, P>,
     spec: &CampaignSpec,
     seed: u64,
 ) -> Result<FaultPlan<A, N>, String> {
-    let base = prepared.faults.clone().unwrap_or_else(|| {
-        let mut plan = FaultPlan::none(prepared.arm.clone());
-        plan.joints = prepared.joints;
-        plan.torque_limit = prepared.torque_limit;
-        plan
-    });
+    let base = prepared
+        .faults
+        .clone()
+        .unwrap_or_else(|| prepared.board_plan());
     spec.draw(&base, seed)
         .map_err(|e| format!("run seed {seed}: the drawn plant is invalid: {e}"))
 }

@@ -197,13 +197,15 @@ impl CampaignSpec {
         let damping: [f64; N] = core::array::from_fn(|_| uniform(self.damping_scale));
         let friction: [f64; N] = core::array::from_fn(|_| uniform(self.friction_scale));
         let armature: [f64; N] = core::array::from_fn(|_| uniform(self.armature_scale));
-        let mut u = || -> f64 { rng.random() };
-        let sensor_delay_steps = whole_uniform(self.sensor_delay_steps, u());
-        let jitter_s = self.jitter_s.map(|[lo, hi]| lo + (hi - lo) * u());
+        // One uniform each, whether or not the key is present.
+        let [u_delay, u_jitter, u_bandwidth, u_counts]: [f64; 4] =
+            core::array::from_fn(|_| rng.random());
+        let sensor_delay_steps = whole_uniform(self.sensor_delay_steps, u_delay);
+        let jitter_s = self.jitter_s.map(|[lo, hi]| lo + (hi - lo) * u_jitter);
         let bandwidth = self
             .bandwidth_scale
-            .map_or(1.0, |[lo, hi]| lo + (hi - lo) * u());
-        let counts_per_rev = log_uniform(self.counts_per_rev, u());
+            .map_or(1.0, |[lo, hi]| lo + (hi - lo) * u_bandwidth);
+        let counts_per_rev = log_uniform(self.counts_per_rev, u_counts);
         let jitter_seed = rng.next_u64();
         Draw {
             mass,
@@ -434,6 +436,22 @@ mod tests {
                     f,
                     f64::from(d.counts_per_rev.unwrap())
                 ]
+            );
+        }
+        // Each board key draws whether or not the others are present: adding one changes no
+        // other draw.
+        let only_counts = CampaignSpec {
+            counts_per_rev: Some([1024, 16_384]),
+            ..plain
+        };
+        for seed in [3, 4, 5] {
+            let (a, b) = (
+                only_counts.factors::<2>([0.0, 0.0], seed),
+                board.factors::<2>([0.0, 0.0], seed),
+            );
+            assert_eq!(
+                (a.counts_per_rev, a.jitter_seed),
+                (b.counts_per_rev, b.jitter_seed)
             );
         }
         assert_eq!(

@@ -18,7 +18,7 @@ use sac_io::Axis;
 use serde::Deserialize;
 
 use super::sim::Timing;
-use super::{Bounds, ScenarioError, Source};
+use super::{Bounds, ScenarioError, Source, per_joint};
 use crate::limits::{
     MAX_BIAS, MAX_FREQUENCY_HZ, MAX_SENSOR_DELAY_STEPS, MAX_SLEW_RATE, MAX_TORQUE_NM,
 };
@@ -58,31 +58,6 @@ pub struct ActuatorSection {
 
 /// The largest encoder count per revolution.
 pub const MAX_COUNTS: f64 = u32::MAX as f64;
-
-/// One value per joint of `[section] key`, each within `bounds`.
-fn per_joint<const N: usize>(
-    src: &Source,
-    section: &str,
-    key: &str,
-    values: Option<Upto<MAX_JOINTS>>,
-    bounds: Bounds,
-) -> Result<Option<[f64; N]>, ScenarioError> {
-    let Some(v) = values else {
-        return Ok(None);
-    };
-    let v = v.as_slice();
-    if v.len() != N {
-        return Err(src.error(
-            section,
-            key,
-            format!("has {} values; this arm has {N} joints", v.len()),
-        ));
-    }
-    bounds.check(src, section, key, v)?;
-    Ok(Some(core::array::from_fn(|i| {
-        v.get(i).copied().unwrap_or(0.0)
-    })))
-}
 
 /// A cut-off of `[section] key` below the Nyquist frequency of `dt`, one per joint.
 fn cutoffs<const N: usize>(

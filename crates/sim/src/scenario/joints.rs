@@ -21,7 +21,7 @@ use sac_plant::JointTerms;
 
 use super::plant::{JointLimits, PlantSection};
 use super::sim::Timing;
-use super::{Bounds, ScenarioError, Source};
+use super::{Bounds, ScenarioError, Source, per_joint};
 use crate::limits::{MAX_INERTIA, MAX_SPEED, MAX_TORQUE_NM};
 use crate::plan::FaultPlan;
 use crate::robot::urdf::JointSpec;
@@ -69,21 +69,8 @@ pub fn validate<const N: usize>(
                  default: &dyn Fn(usize) -> f64,
                  bounds: Bounds|
      -> Result<[f64; N], ScenarioError> {
-        let Some(v) = v else {
-            return Ok(core::array::from_fn(default));
-        };
-        let values = v.as_slice();
-        if values.len() != N {
-            return Err(src.error(
-                sec,
-                key,
-                format!("has {} values; this arm has {N} joints", values.len()),
-            ));
-        }
-        bounds.check(src, sec, key, values)?;
-        Ok(core::array::from_fn(|i| {
-            values.get(i).copied().unwrap_or(0.0)
-        }))
+        Ok(per_joint::<N>(src, sec, key, v, bounds)?
+            .unwrap_or_else(|| core::array::from_fn(default)))
     };
     let damping = array(
         "damping",

@@ -852,6 +852,32 @@ fn number_or_raw(v: f64) -> String {
     }
 }
 
+/// One value per joint of `[section] key` (`None` when the key is absent), each within
+/// `bounds`; the error names the count or the first value out of bounds.
+pub fn per_joint<const N: usize>(
+    src: &Source,
+    section: &str,
+    key: &str,
+    values: Option<crate::source::Upto<{ crate::log::MAX_JOINTS }>>,
+    bounds: Bounds,
+) -> Result<Option<[f64; N]>, ScenarioError> {
+    let Some(v) = values else {
+        return Ok(None);
+    };
+    let v = v.as_slice();
+    if v.len() != N {
+        return Err(src.error(
+            section,
+            key,
+            format!("has {} values; this arm has {N} joints", v.len()),
+        ));
+    }
+    bounds.check(src, section, key, v)?;
+    Ok(Some(core::array::from_fn(|i| {
+        v.get(i).copied().unwrap_or(0.0)
+    })))
+}
+
 /// The error of a builder `ParamError` in `section`.
 pub fn param_error(src: &Source, section: &str, e: ParamError) -> ScenarioError {
     src.error(section, e.field(), e)
