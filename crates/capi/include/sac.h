@@ -298,6 +298,72 @@ typedef enum SacStatus {
    The paper's start corner is out of the arm's reach.
    */
   SAC_STATUS_UNREACHABLE = 90,
+  /*
+   `estimator` (or `estimator_out`) is NULL.
+   */
+  SAC_STATUS_NULL_ESTIMATOR = 100,
+  /*
+   `estimator` (or `estimator_out`) is not aligned for its type.
+   */
+  SAC_STATUS_MISALIGNED_ESTIMATOR = 101,
+  /*
+   `state` is NULL.
+   */
+  SAC_STATUS_NULL_ESTIMATOR_STATE = 102,
+  /*
+   `state` is not aligned for its type.
+   */
+  SAC_STATUS_MISALIGNED_ESTIMATOR_STATE = 103,
+  /*
+   `cutoff_hz` is NULL.
+   */
+  SAC_STATUS_NULL_CUTOFF_HZ = 104,
+  /*
+   `cutoff_hz` is not aligned for its element type.
+   */
+  SAC_STATUS_MISALIGNED_CUTOFF_HZ = 105,
+  /*
+   `encoder` (or `encoder_out`) is NULL.
+   */
+  SAC_STATUS_NULL_ENCODER = 106,
+  /*
+   `encoder` (or `encoder_out`) is not aligned for its type.
+   */
+  SAC_STATUS_MISALIGNED_ENCODER = 107,
+  /*
+   `counts_per_rev` is NULL.
+   */
+  SAC_STATUS_NULL_COUNTS_PER_REV = 108,
+  /*
+   `counts_per_rev` is not aligned for its element type.
+   */
+  SAC_STATUS_MISALIGNED_COUNTS_PER_REV = 109,
+  /*
+   `counts` is NULL.
+   */
+  SAC_STATUS_NULL_COUNTS = 110,
+  /*
+   `counts` is not aligned for its element type.
+   */
+  SAC_STATUS_MISALIGNED_COUNTS = 111,
+  /*
+   `joints` of an encoder or a velocity estimator is out of range (2…`SAC_MAX_JOINTS`; 0 in
+   one whose init failed).
+   */
+  SAC_STATUS_INVALID_JOINTS = 120,
+  /*
+   The estimator's `dt` is not finite and > 0.
+   */
+  SAC_STATUS_INVALID_ESTIMATOR_DT = 121,
+  /*
+   An element of `cutoff_hz` (the first `joints`) is not finite, > 0 and below the Nyquist
+   frequency 1/(2 dt).
+   */
+  SAC_STATUS_INVALID_CUTOFF_HZ = 122,
+  /*
+   An element of `counts_per_rev` (the first `joints`) is 0.
+   */
+  SAC_STATUS_INVALID_COUNTS_PER_REV = 123,
 } SacStatus;
 
 /*
@@ -734,6 +800,65 @@ typedef struct SacFuzzyParams_f64 {
  */
 typedef struct SacFuzzyParams_f64 SacFuzzyParamsF64;
 
+/*
+ The encoders of `joints` revolute joints (single precision): what `sac_encoder_f32_init`
+ writes from the counts per revolution, the steps of `sac_io::Encoder`. A zero-filled one
+ (`joints` = 0, what a failed init writes) is refused by `sac_encoder_f32_angles`.
+ */
+typedef struct SacEncoderF32 {
+  /*
+   Number of joints N, 2…`SAC_MAX_JOINTS`.
+   */
+  uint32_t joints;
+  /*
+   The step Δ = 2π / counts_per_rev of each joint's encoder \[rad\] (the first `joints`; the
+   rest are 0).
+   */
+  float step[SAC_MAX_JOINTS];
+} SacEncoderF32;
+
+/*
+ The velocity estimator of `joints` joints (single precision): what `sac_estimator_f32_init`
+ writes from the cut-offs and the sample time, the constants of `sac_io::VelocityEstimator`.
+ Each sample, v = v + gain (x − v) with x = (q − q_previous) / dt the backward difference
+ (v = x where gain is 1). A zero-filled one (`joints` = 0, what a failed init writes) is
+ refused by `sac_estimator_f32_update`.
+ */
+typedef struct SacVelocityEstimatorF32 {
+  /*
+   Number of joints N, 2…`SAC_MAX_JOINTS`.
+   */
+  uint32_t joints;
+  /*
+   Sample time T \[s\].
+   */
+  float dt;
+  /*
+   The low-pass gain 1 − e^(−2π f_c T) of each joint, 1 for the plain backward difference
+   (the first `joints`; the rest are 0).
+   */
+  float gain[SAC_MAX_JOINTS];
+} SacVelocityEstimatorF32;
+
+/*
+ The state of a velocity estimator (single precision), per joint (the first `joints` are
+ used). All zeros is the state at rest, before the first sample (`sac_estimator_f32_reset`).
+ */
+typedef struct SacEstimatorStateF32 {
+  /*
+   The last finite angle \[rad\] (meaningful once `started`).
+   */
+  float previous[SAC_MAX_JOINTS];
+  /*
+   The estimate of the joint's velocity \[rad/s\].
+   */
+  float velocity[SAC_MAX_JOINTS];
+  /*
+   Not 0 once the joint has had its first finite sample.
+   */
+  uint8_t started[SAC_MAX_JOINTS];
+} SacEstimatorStateF32;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -1141,6 +1266,76 @@ enum SacStatus sac_paper_command_f64(double t, double *u_m_out);
  Safety: `q`, `q_dot` are NULL or 2 read-writable values, `tau` NULL or 2 readable values.
  */
 enum SacStatus sac_paper_plant_step_f64(double *q, double *q_dot, const double *tau, double dt);
+
+/*
+ The encoders of `joints` (2…`SAC_MAX_JOINTS`) revolute joints of `counts_per_rev` counts
+ per revolution each (≥ 1; `joints` values): writes their steps Δ = 2π / counts_per_rev to
+ `encoder_out`, the `sac_io::Encoder` of the Rust firmware. On failure `encoder_out` gets a
+ zero-filled encoder, which `sac_encoder_f32_angles` refuses.
+
+ Safety: `counts_per_rev` holds `joints` values; `encoder_out` is writable.
+ */
+enum SacStatus sac_encoder_f32_init(uint32_t joints,
+                                    const uint32_t *counts_per_rev,
+                                    struct SacEncoderF32 *encoder_out);
+
+/*
+ The joint angles of the encoders' counters `counts` (`encoder.joints` values, counted from
+ q = 0): writes counts·Δ per joint to `q_out` (`encoder.joints` values) \[rad\], the bits of
+ `sac_io::Encoder::angles`.
+
+ Safety: `encoder` was written by `sac_encoder_f32_init`; the arrays have the lengths above.
+ */
+enum SacStatus sac_encoder_f32_angles(const struct SacEncoderF32 *encoder,
+                                      const int32_t *counts,
+                                      float *q_out);
+
+/*
+ The velocity estimator of `joints` (2…`SAC_MAX_JOINTS`) joints sampled every `dt` \[s\]
+ (finite, > 0): a backward difference filtered by a first-order low-pass of cut-off
+ `cutoff_hz[i]` \[Hz\] per joint (finite, > 0, below the Nyquist frequency 1/(2 dt)),
+ discretised exactly; `sac_io::VelocityEstimator`, whose constants it writes to
+ `estimator_out`. On failure `estimator_out` gets a zero-filled estimator, which
+ `sac_estimator_f32_update` refuses.
+
+ Safety: `cutoff_hz` holds `joints` values; `estimator_out` is writable.
+ */
+enum SacStatus sac_estimator_f32_init(uint32_t joints,
+                                      const float *cutoff_hz,
+                                      float dt,
+                                      struct SacVelocityEstimatorF32 *estimator_out);
+
+/*
+ The velocity estimator of `joints` joints without a filter: the plain backward difference
+ (q\[k\] − q\[k−1\]) / dt. As `sac_estimator_f32_init` otherwise.
+
+ Safety: `estimator_out` is writable.
+ */
+enum SacStatus sac_estimator_f32_init_unfiltered(uint32_t joints,
+                                                 float dt,
+                                                 struct SacVelocityEstimatorF32 *estimator_out);
+
+/*
+ Puts a velocity estimator's `state` at rest, before its first sample (all zeros): the next
+ finite angle of each joint is its own predecessor, and the estimate starts at 0.
+
+ Safety: `state` is writable.
+ */
+enum SacStatus sac_estimator_f32_reset(struct SacEstimatorStateF32 *state);
+
+/*
+ One sample of the velocity estimator: takes the measured angles `q` (`estimator.joints`
+ values) \[rad\], updates `state` and writes the velocity estimate to `q_dot_out`
+ (`estimator.joints` values) \[rad/s\], the bits of `sac_io::VelocityEstimator::update`. A
+ joint whose angle is NaN or infinite keeps its state and reports its last estimate (still
+ `SAC_STATUS_OK`): no NaN ever enters the state.
+
+ Safety: `estimator` was written by an estimator init; the arrays have the lengths above.
+ */
+enum SacStatus sac_estimator_f32_update(const struct SacVelocityEstimatorF32 *estimator,
+                                        struct SacEstimatorStateF32 *state,
+                                        const float *q,
+                                        float *q_dot_out);
 
 /*
  A sentence saying what `status` means (a static, NUL-terminated string; never NULL).

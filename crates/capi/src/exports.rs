@@ -549,6 +549,98 @@ pub unsafe extern "C" fn sac_paper_plant_step_f64(
     unsafe { crate::paper::plant_step::<f64>(q, q_dot, tau, dt) }
 }
 
+/// The encoders of `joints` (2…`SAC_MAX_JOINTS`) revolute joints of `counts_per_rev` counts
+/// per revolution each (≥ 1; `joints` values): writes their steps Δ = 2π / counts_per_rev to
+/// `encoder_out`, the `sac_io::Encoder` of the Rust firmware. On failure `encoder_out` gets a
+/// zero-filled encoder, which `sac_encoder_f32_angles` refuses.
+///
+/// Safety: `counts_per_rev` holds `joints` values; `encoder_out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn sac_encoder_f32_init(
+    joints: u32,
+    counts_per_rev: *const u32,
+    encoder_out: *mut SacEncoderF32,
+) -> SacStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { crate::io::encoder_init(joints, counts_per_rev, encoder_out) }
+}
+
+/// The joint angles of the encoders' counters `counts` (`encoder.joints` values, counted from
+/// q = 0): writes counts·Δ per joint to `q_out` (`encoder.joints` values) \[rad\], the bits of
+/// `sac_io::Encoder::angles`.
+///
+/// Safety: `encoder` was written by `sac_encoder_f32_init`; the arrays have the lengths above.
+#[no_mangle]
+pub unsafe extern "C" fn sac_encoder_f32_angles(
+    encoder: *const SacEncoderF32,
+    counts: *const i32,
+    q_out: *mut f32,
+) -> SacStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { crate::io::encoder_angles(encoder, counts, q_out) }
+}
+
+/// The velocity estimator of `joints` (2…`SAC_MAX_JOINTS`) joints sampled every `dt` \[s\]
+/// (finite, > 0): a backward difference filtered by a first-order low-pass of cut-off
+/// `cutoff_hz[i]` \[Hz\] per joint (finite, > 0, below the Nyquist frequency 1/(2 dt)),
+/// discretised exactly; `sac_io::VelocityEstimator`, whose constants it writes to
+/// `estimator_out`. On failure `estimator_out` gets a zero-filled estimator, which
+/// `sac_estimator_f32_update` refuses.
+///
+/// Safety: `cutoff_hz` holds `joints` values; `estimator_out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn sac_estimator_f32_init(
+    joints: u32,
+    cutoff_hz: *const f32,
+    dt: f32,
+    estimator_out: *mut SacVelocityEstimatorF32,
+) -> SacStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { crate::io::estimator_init(joints, Some(cutoff_hz), dt, estimator_out) }
+}
+
+/// The velocity estimator of `joints` joints without a filter: the plain backward difference
+/// (q\[k\] − q\[k−1\]) / dt. As `sac_estimator_f32_init` otherwise.
+///
+/// Safety: `estimator_out` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn sac_estimator_f32_init_unfiltered(
+    joints: u32,
+    dt: f32,
+    estimator_out: *mut SacVelocityEstimatorF32,
+) -> SacStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { crate::io::estimator_init(joints, None, dt, estimator_out) }
+}
+
+/// Puts a velocity estimator's `state` at rest, before its first sample (all zeros): the next
+/// finite angle of each joint is its own predecessor, and the estimate starts at 0.
+///
+/// Safety: `state` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn sac_estimator_f32_reset(state: *mut SacEstimatorStateF32) -> SacStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { crate::io::estimator_reset(state) }
+}
+
+/// One sample of the velocity estimator: takes the measured angles `q` (`estimator.joints`
+/// values) \[rad\], updates `state` and writes the velocity estimate to `q_dot_out`
+/// (`estimator.joints` values) \[rad/s\], the bits of `sac_io::VelocityEstimator::update`. A
+/// joint whose angle is NaN or infinite keeps its state and reports its last estimate (still
+/// `SAC_STATUS_OK`): no NaN ever enters the state.
+///
+/// Safety: `estimator` was written by an estimator init; the arrays have the lengths above.
+#[no_mangle]
+pub unsafe extern "C" fn sac_estimator_f32_update(
+    estimator: *const SacVelocityEstimatorF32,
+    state: *mut SacEstimatorStateF32,
+    q: *const f32,
+    q_dot_out: *mut f32,
+) -> SacStatus {
+    // SAFETY: the caller's contract, passed on.
+    unsafe { crate::io::estimator_update(estimator, state, q, q_dot_out) }
+}
+
 /// A sentence saying what `status` means (a static, NUL-terminated string; never NULL).
 #[no_mangle]
 pub extern "C" fn sac_status_str(status: i32) -> *const c_char {

@@ -9,6 +9,9 @@
 //! * **Status codes.** Every function that can fail returns a `SacStatus` naming what is wrong —
 //!   the argument (NULL, misaligned, short storage) or the parameter (`tracking.dt`,
 //!   `gamma_pe`, …); `sac_status_str` gives a sentence. Pointers are checked before use.
+//! * **The board's signals.** The encoders' counts to joint angles and the velocity estimator of
+//!   `sac-io` (the Rust firmware's), in `f32` for 2…7 joints: their configurations and the
+//!   estimator's state are plain `#[repr(C)]` structs the caller keeps.
 //! * **No panic, no unwind.** No exported function has a panic path: `cargo xtask capi` links
 //!   every one of them into a Cortex-M4F image and finds no panic machinery there (the linker
 //!   drops the panic handler below when nothing refers to it). On a hosted target the crate
@@ -27,6 +30,7 @@ extern crate std;
 
 mod exports;
 mod ffi;
+mod io;
 mod paper;
 mod status;
 mod types;

@@ -112,6 +112,40 @@ pub enum SacStatus {
     InvalidParameter = 82,
     /// The paper's start corner is out of the arm's reach.
     Unreachable = 90,
+    /// `estimator` (or `estimator_out`) is NULL.
+    NullEstimator = 100,
+    /// `estimator` (or `estimator_out`) is not aligned for its type.
+    MisalignedEstimator = 101,
+    /// `state` is NULL.
+    NullEstimatorState = 102,
+    /// `state` is not aligned for its type.
+    MisalignedEstimatorState = 103,
+    /// `cutoff_hz` is NULL.
+    NullCutoffHz = 104,
+    /// `cutoff_hz` is not aligned for its element type.
+    MisalignedCutoffHz = 105,
+    /// `encoder` (or `encoder_out`) is NULL.
+    NullEncoder = 106,
+    /// `encoder` (or `encoder_out`) is not aligned for its type.
+    MisalignedEncoder = 107,
+    /// `counts_per_rev` is NULL.
+    NullCountsPerRev = 108,
+    /// `counts_per_rev` is not aligned for its element type.
+    MisalignedCountsPerRev = 109,
+    /// `counts` is NULL.
+    NullCounts = 110,
+    /// `counts` is not aligned for its element type.
+    MisalignedCounts = 111,
+    /// `joints` of an encoder or a velocity estimator is out of range (2…`SAC_MAX_JOINTS`; 0 in
+    /// one whose init failed).
+    InvalidJoints = 120,
+    /// The estimator's `dt` is not finite and > 0.
+    InvalidEstimatorDt = 121,
+    /// An element of `cutoff_hz` (the first `joints`) is not finite, > 0 and below the Nyquist
+    /// frequency 1/(2 dt).
+    InvalidCutoffHz = 122,
+    /// An element of `counts_per_rev` (the first `joints`) is 0.
+    InvalidCountsPerRev = 123,
 }
 
 impl SacStatus {
@@ -142,7 +176,7 @@ impl SacStatus {
 
     /// The sentence `sac_status_str` returns, NUL-terminated.
     pub(crate) fn message(code: i32) -> &'static [u8] {
-        const ALL: [SacStatus; 50] = {
+        const ALL: [SacStatus; 66] = {
             use SacStatus::*;
             [
                 Ok,
@@ -195,6 +229,22 @@ impl SacStatus {
                 InvalidEvaluation,
                 InvalidParameter,
                 Unreachable,
+                NullEstimator,
+                MisalignedEstimator,
+                NullEstimatorState,
+                MisalignedEstimatorState,
+                NullCutoffHz,
+                MisalignedCutoffHz,
+                NullEncoder,
+                MisalignedEncoder,
+                NullCountsPerRev,
+                MisalignedCountsPerRev,
+                NullCounts,
+                MisalignedCounts,
+                InvalidJoints,
+                InvalidEstimatorDt,
+                InvalidCutoffHz,
+                InvalidCountsPerRev,
             ]
         };
         match ALL.iter().find(|s| **s as i32 == code) {
@@ -256,6 +306,22 @@ impl SacStatus {
             InvalidEvaluation => b"evaluation must be SAC_EVALUATION_TABLE or SAC_EVALUATION_EXACT\0",
             InvalidParameter => b"a parameter is invalid\0",
             Unreachable => b"the paper's start corner is out of the arm's reach\0",
+            NullEstimator => b"estimator is NULL\0",
+            MisalignedEstimator => b"estimator is not aligned for its type\0",
+            NullEstimatorState => b"state is NULL\0",
+            MisalignedEstimatorState => b"state is not aligned for its type\0",
+            NullCutoffHz => b"cutoff_hz is NULL\0",
+            MisalignedCutoffHz => b"cutoff_hz is not aligned for its element type\0",
+            NullEncoder => b"encoder is NULL\0",
+            MisalignedEncoder => b"encoder is not aligned for its type\0",
+            NullCountsPerRev => b"counts_per_rev is NULL\0",
+            MisalignedCountsPerRev => b"counts_per_rev is not aligned for its element type\0",
+            NullCounts => b"counts is NULL\0",
+            MisalignedCounts => b"counts is not aligned for its element type\0",
+            InvalidJoints => b"joints is out of range (2..SAC_MAX_JOINTS; 0 after a failed init)\0",
+            InvalidEstimatorDt => b"dt must be finite and > 0\0",
+            InvalidCutoffHz => b"cutoff_hz: each of the first `joints` elements must be finite, > 0 and below the Nyquist frequency 1/(2 dt)\0",
+            InvalidCountsPerRev => b"counts_per_rev: each of the first `joints` elements must be >= 1\0",
         }
     }
 }

@@ -1,11 +1,13 @@
 //! The C types: arms, parameters and step information, generic over the precision `T` (`f32`
-//! or `f64`) and exported to C as `…F32` and `…F64`. Every field is a number, an array of
-//! numbers or a pointer, so that any bytes a C caller writes are a valid value.
+//! or `f64`) and exported to C as `…F32` and `…F64`; the encoders and the velocity estimator of
+//! `sac-io` in `f32`. Every field is a number, an array of numbers or a pointer, so that any
+//! bytes a C caller writes are a valid value.
 #![forbid(unsafe_code)]
 
 use core::ffi::c_void;
 
 use sac_adapt::{DmsacParams, DsacParams, Evaluation, FuzzyParams, Limits, Real, TrackingParams};
+use sac_io::{Axis, Encoder, ParamError, VelocityEstimator};
 
 use crate::status::SacStatus;
 
@@ -323,4 +325,174 @@ impl<T: Real> SacFuzzyParams<T> {
             evaluation,
         })
     }
+}
+
+/// The encoders of `joints` revolute joints (single precision): what `sac_encoder_f32_init`
+/// writes from the counts per revolution, the steps of `sac_io::Encoder`. A zero-filled one
+/// (`joints` = 0, what a failed init writes) is refused by `sac_encoder_f32_angles`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SacEncoderF32 {
+    /// Number of joints N, 2…`SAC_MAX_JOINTS`.
+    pub joints: u32,
+    /// The step Δ = 2π / counts_per_rev of each joint's encoder \[rad\] (the first `joints`; the
+    /// rest are 0).
+    pub step: [f32; SAC_MAX_JOINTS],
+}
+
+/// The velocity estimator of `joints` joints (single precision): what `sac_estimator_f32_init`
+/// writes from the cut-offs and the sample time, the constants of `sac_io::VelocityEstimator`.
+/// Each sample, v = v + gain (x − v) with x = (q − q_previous) / dt the backward difference
+/// (v = x where gain is 1). A zero-filled one (`joints` = 0, what a failed init writes) is
+/// refused by `sac_estimator_f32_update`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SacVelocityEstimatorF32 {
+    /// Number of joints N, 2…`SAC_MAX_JOINTS`.
+    pub joints: u32,
+    /// Sample time T \[s\].
+    pub dt: f32,
+    /// The low-pass gain 1 − e^(−2π f_c T) of each joint, 1 for the plain backward difference
+    /// (the first `joints`; the rest are 0).
+    pub gain: [f32; SAC_MAX_JOINTS],
+}
+
+/// The state of a velocity estimator (single precision), per joint (the first `joints` are
+/// used). All zeros is the state at rest, before the first sample (`sac_estimator_f32_reset`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SacEstimatorStateF32 {
+    /// The last finite angle \[rad\] (meaningful once `started`).
+    pub previous: [f32; SAC_MAX_JOINTS],
+    /// The estimate of the joint's velocity \[rad/s\].
+    pub velocity: [f32; SAC_MAX_JOINTS],
+    /// Not 0 once the joint has had its first finite sample.
+    pub started: [u8; SAC_MAX_JOINTS],
+}
+
+/// The first `N` values of `a`, the rest of `SAC_MAX_JOINTS` zero.
+fn padded<const N: usize>(a: impl IntoIterator<Item = f32>) -> [f32; SAC_MAX_JOINTS] {
+    let mut out = [0.0; SAC_MAX_JOINTS];
+    for (o, v) in out.iter_mut().zip(a.into_iter().take(N)) {
+        *o = v;
+    }
+    out
+}
+
+/// The status of a parameter of the encoders or the estimator, by the field `sac-io` names.
+fn io_status(e: ParamError) -> SacStatus {
+    match e.field() {
+        "dt" => SacStatus::InvalidEstimatorDt,
+        "velocity_cutoff_hz" => SacStatus::InvalidCutoffHz,
+        "counts_per_rev" => SacStatus::InvalidCountsPerRev,
+        _ => SacStatus::InvalidParameter,
+    }
+}
+
+impl SacEncoderF32 {
+    /// Not initialised: refused by every call.
+    pub(crate) const NONE: Self = Self {
+        joints: 0,
+        step: [0.0; SAC_MAX_JOINTS],
+    };
+
+    /// `N` revolute joints' encoders of `counts_per_rev` (each ≥ 1): `sac_io::Encoder`'s steps.
+    pub(crate) fn new<const N: usize>(counts_per_rev: [u32; N]) -> Result<Self, SacStatus> {
+        let e = Encoder::<f32, N>::new(counts_per_rev, [Axis::Revolute; N]).map_err(io_status)?;
+        Ok(Self {
+            joints: joints::<N>(),
+            step: padded::<N>(e.step().iter().copied()),
+        })
+    }
+
+    /// The angles of the counters `counts`: `sac_io::Encoder::angles`, counts·Δ per joint (the
+    /// count rounded to `f32` through its exact `f64`, as `Real::of` does).
+    pub(crate) fn angles<const N: usize>(&self, counts: [i32; N]) -> [f32; N] {
+        let mut q = [0.0; N];
+        for ((q, c), d) in q.iter_mut().zip(counts).zip(self.step) {
+            *q = f32::of(f64::from(c)) * d;
+        }
+        q
+    }
+}
+
+impl SacVelocityEstimatorF32 {
+    /// Not initialised: refused by every call.
+    pub(crate) const NONE: Self = Self {
+        joints: 0,
+        dt: 0.0,
+        gain: [0.0; SAC_MAX_JOINTS],
+    };
+
+    /// The estimator of `N` joints with cut-offs `cutoff_hz` \[Hz\] (each in (0, 1/(2 dt))) at
+    /// sample time `dt` \[s\] (> 0), or unfiltered for `None`: `sac_io::VelocityEstimator`'s
+    /// constants, computed by it in `f64` from the `f32` values.
+    pub(crate) fn new<const N: usize>(
+        cutoff_hz: Option<[f32; N]>,
+        dt: f32,
+    ) -> Result<Self, SacStatus> {
+        let e = match cutoff_hz {
+            Some(f) => VelocityEstimator::<f32, N>::new(f.map(f64::from), f64::from(dt)),
+            None => VelocityEstimator::<f32, N>::unfiltered(f64::from(dt)),
+        }
+        .map_err(io_status)?;
+        Ok(Self {
+            joints: joints::<N>(),
+            // `sac_io` keeps `dt` as `T::of(dt)`: the `f32` it came from.
+            dt,
+            gain: padded::<N>(e.gain().iter().copied()),
+        })
+    }
+
+    /// Takes the measured angles `q` of a sample and returns the velocity estimate: the
+    /// recursion of `sac_io::VelocityEstimator::update`, operation for operation (the tests
+    /// check the bits), on the first `N` joints of `state`. A joint whose sample is not finite
+    /// (or whose update would not be) keeps its state and reports its last estimate.
+    #[inline(always)]
+    pub(crate) fn update<const N: usize>(
+        &self,
+        state: &mut SacEstimatorStateF32,
+        q: [f32; N],
+    ) -> [f32; N] {
+        let joints = state
+            .previous
+            .iter_mut()
+            .zip(state.velocity.iter_mut())
+            .zip(state.started.iter_mut())
+            .zip(q.iter().zip(self.gain.iter()));
+        for (((previous, v), started), (&q, &g)) in joints {
+            if *started == 0 {
+                if !q.is_finite() {
+                    continue;
+                }
+                *previous = q;
+                *started = 1;
+            }
+            let x = (q - *previous) / self.dt;
+            let next = if g == 1.0 { x } else { *v + g * (x - *v) };
+            if next.is_finite() {
+                *previous = q;
+                *v = next;
+            }
+        }
+        let mut v = [0.0; N];
+        for (o, s) in v.iter_mut().zip(state.velocity) {
+            *o = s;
+        }
+        v
+    }
+}
+
+impl SacEstimatorStateF32 {
+    /// The state before the first sample.
+    pub(crate) const AT_REST: Self = Self {
+        previous: [0.0; SAC_MAX_JOINTS],
+        velocity: [0.0; SAC_MAX_JOINTS],
+        started: [0; SAC_MAX_JOINTS],
+    };
+}
+
+/// `N` as a C joint count (`N` ≤ `SAC_MAX_JOINTS`).
+fn joints<const N: usize>() -> u32 {
+    u32::try_from(N).unwrap_or(0)
 }
