@@ -6,7 +6,8 @@
 #
 #   docs/sensors-study.sh           # the study and the checks (about 20 s on two cores)
 #   docs/sensors-study.sh --grid    # DSAC's phase budget: exact angles, 20 s, 60 boards
-#   docs/sensors-study.sh --campaign  # board.toml's campaign (16 runs), each run's draws
+#   docs/sensors-study.sh --campaign  # board.toml's campaign (16 runs), and without its torque
+#                                     # limit; each run's draws
 #   CUTOFF_HZ=80 docs/sensors-study.sh
 #
 # Needs target/release/sac-sim (cargo build --release -p sac-sim --bin sac-sim; or set SAC_SIM)
@@ -87,22 +88,42 @@ echo "commit $(git -C "$root" rev-parse --short HEAD), ${model:-unknown CPU}, $(
 echo
 
 if [[ $mode == --campaign ]]; then
-    # The campaign of the shipped board.toml: its summary, then each run's draws and errors.
+    # The campaign of the shipped board.toml: its summary; the same campaign without the drives'
+    # torque limit (board.toml with its [faults] section left out: the same draws, the same
+    # board); then each run's draws and errors, with and without the limit.
     "$bin" campaign --scenario "$scenarios/board.toml" --runs 16 --seed 1 --jobs 1 \
         --out "$work/board-campaign" | sed -n '/^|/p'
+    awk '/^\[faults\]/ { skip = 1; next } skip && (/^\[/ || /^# ---/) { skip = 0 } !skip' \
+        "$scenarios/board.toml" >"$work/board-no-limit.toml"
+    if grep -q '^torque_limit' "$work/board-no-limit.toml"; then
+        echo "board.toml's torque limit is not in its [faults] section" >&2
+        exit 1
+    fi
     echo
-    python3 - "$work/board-campaign/runs.csv" <<'EOF'
+    echo "Without the torque limit (board.toml without its [faults] section):"
+    echo
+    "$bin" campaign --scenario "$work/board-no-limit.toml" --runs 16 --seed 1 --jobs 1 \
+        --out "$work/board-campaign-no-limit" | sed -n '/^|/p'
+    echo
+    python3 - "$work/board-campaign/runs.csv" "$work/board-campaign-no-limit/runs.csv" <<'EOF'
 import csv, math, sys
 
-runs = {}
-for r in csv.DictReader(open(sys.argv[1])):
-    runs.setdefault(int(r["run"]), {})[r["controller"]] = r
-print("Each run, by encoder: RMS / max error [mm] (✗: not bounded):\n")
-print("| run | counts_per_rev (bits) | delay [samples] | jitter [µs] | bandwidth [Hz] | DSAC | fuzzy | DMSAC |")
-print("|---|---|---|---|---|---|---|---|")
+def read(path):
+    runs = {}
+    for r in csv.DictReader(open(path)):
+        runs.setdefault(int(r["run"]), {})[r["controller"]] = r
+    return runs
+runs, free = read(sys.argv[1]), read(sys.argv[2])
+board = ("sensor_delay_steps", "jitter_s", "bandwidth_scale", "counts_per_rev")
+for i, c in runs.items():
+    # The same seed draws the same board with and without the limit.
+    assert all(c["dsac"][k] == free[i]["dsac"][k] for k in board + ("seed",)), i
+print("Each run, by encoder: RMS / max error [mm] (✗: not bounded, diverged at t), with the torque limit and without it:\n")
+print("| run | counts_per_rev (bits) | delay [samples] | jitter [µs] | bandwidth [Hz] | DSAC | fuzzy | DMSAC | DSAC, no limit | DMSAC, no limit |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 def cell(r):
     if r["bounded"] != "true":
-        return f"✗ {r['diverged_at_s']} s" if r["diverged_at_s"] else "✗"
+        return f"✗ {float(r['diverged_at_s']):.2f} s" if r["diverged_at_s"] else "✗"
     return f"{float(r['rms_error_m']) * 1e3:.3g} / {float(r['max_error_m']) * 1e3:.3g}"
 for i, c in sorted(runs.items(), key=lambda kv: float(kv[1]["dsac"]["counts_per_rev"])):
     d = c["dsac"]
@@ -110,7 +131,8 @@ for i, c in sorted(runs.items(), key=lambda kv: float(kv[1]["dsac"]["counts_per_
     print(f"| {i} | {counts} ({math.log2(counts):.1f}) | {d['sensor_delay_steps']} | "
           # board.toml's bandwidth_hz, 250 Hz on both joints, times the drawn factor.
           f"{float(d['jitter_s']) * 1e6:.0f} | {250 * float(d['bandwidth_scale']):.0f} | "
-          + " | ".join(cell(c[k]) for k in ("dsac", "fuzzy", "dmsac")) + " |")
+          + " | ".join(cell(c[k]) for k in ("dsac", "fuzzy", "dmsac")) + " | "
+          + " | ".join(cell(free[i][k]) for k in ("dsac", "dmsac")) + " |")
 EOF
     exit 0
 fi
