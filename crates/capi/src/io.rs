@@ -1,16 +1,24 @@
 //! The board's signals for C: encoder counts to angles and the velocity estimator of `sac-io`,
 //! their configurations and the estimator's state in the caller's structs. Every pointer is
-//! checked with `ffi.rs`'s `check` and read or written whole with its `read_array` and
-//! `write_array`; each unsafe block is one of those, after its check.
+//! checked with `ffi.rs`'s `check` (the per-sample calls test all of theirs at once first, as
+//! the controllers' step does) and read or written whole with its `read_array` and
+//! `write_array`, a configuration's `joints` alone first to pick the joint count; each unsafe
+//! block is one of those, after its check.
 #![allow(unsafe_code)]
+
+use core::mem::align_of;
 
 use crate::ffi::{check, read_array, write_array};
 use crate::status::SacStatus;
 use crate::types::{SacEncoderF32, SacEstimatorStateF32, SacVelocityEstimatorF32};
 
-/// Runs `$f::<N>($args)` for `N` = `$joints` in 2…7, or fails with `InvalidJoints`.
+/// Runs `$f::<N>($args)` for `N` = `$joints` in 2…7; otherwise `$otherwise`
+/// (`Err(InvalidJoints)` when not given).
 macro_rules! by_joints {
     ($joints:expr, $f:ident($($arg:expr),*)) => {
+        by_joints!($joints, $f($($arg),*), Err(SacStatus::InvalidJoints))
+    };
+    ($joints:expr, $f:ident($($arg:expr),*), $otherwise:expr) => {
         match $joints {
             2 => $f::<2>($($arg),*),
             3 => $f::<3>($($arg),*),
@@ -18,10 +26,20 @@ macro_rules! by_joints {
             5 => $f::<5>($($arg),*),
             6 => $f::<6>($($arg),*),
             7 => $f::<7>($($arg),*),
-            _ => Err(SacStatus::InvalidJoints),
+            _ => $otherwise,
         }
     };
 }
+
+/// The alignment of every pointer the per-sample calls take: their structs hold 4-byte numbers
+/// only, like their arrays (checked below), so one test covers them all.
+const ALIGN: usize = align_of::<f32>();
+const _: () = assert!(
+    align_of::<SacEncoderF32>() == ALIGN
+        && align_of::<SacVelocityEstimatorF32>() == ALIGN
+        && align_of::<SacEstimatorStateF32>() == ALIGN
+        && align_of::<i32>() == ALIGN
+);
 
 fn status(r: Result<(), SacStatus>) -> SacStatus {
     match r {
@@ -72,23 +90,54 @@ pub(crate) unsafe fn encoder_init(
 /// # Safety
 /// `encoder` is NULL or readable; `counts` NULL or `encoder.joints` readable values; `q_out` NULL
 /// or `encoder.joints` writable values.
+#[inline(always)]
 pub(crate) unsafe fn encoder_angles(
     encoder: *const SacEncoderF32,
     counts: *const i32,
     q_out: *mut f32,
 ) -> SacStatus {
     /// # Safety
-    /// `counts` and `q_out` are checked and hold `N` values.
+    /// Every pointer is checked; `counts` and `q_out` hold `N` values.
+    #[inline(never)]
     unsafe fn angles<const N: usize>(
-        encoder: &SacEncoderF32,
+        encoder: *const SacEncoderF32,
         counts: *const i32,
         q_out: *mut f32,
-    ) -> Result<(), SacStatus> {
-        // SAFETY (both): the caller's contract.
-        let q = encoder.angles::<N>(unsafe { read_array::<i32, N>(counts) });
+    ) -> SacStatus {
+        // SAFETY (the two reads and the write): the caller's contract; any bits are a
+        // `SacEncoderF32` (numbers).
+        let [e] = unsafe { read_array::<SacEncoderF32, 1>(encoder) };
+        let q = e.angles::<N>(unsafe { read_array::<i32, N>(counts) });
         unsafe { write_array::<f32, N>(q_out, q) };
-        Ok(())
+        SacStatus::Ok
     }
+    // The fast path tests the three pointers at once, as the controllers' step does; only a
+    // call that fails it is diagnosed, argument by argument.
+    let bits = encoder as usize | counts as usize | q_out as usize;
+    let all_fine = !encoder.is_null() & !counts.is_null() & !q_out.is_null() & (bits % ALIGN == 0);
+    if !all_fine {
+        return angles_argument_error(encoder, counts, q_out);
+    }
+    // SAFETY: checked; `joints` is the first field of the `repr(C)` struct, a `u32`.
+    let [joints] = unsafe { read_array::<u32, 1>(encoder.cast::<u32>()) };
+    // SAFETY: every pointer checked; `joints` values each by the caller's contract.
+    unsafe {
+        by_joints!(
+            joints,
+            angles(encoder, counts, q_out),
+            SacStatus::InvalidJoints
+        )
+    }
+}
+
+/// What is wrong with the arguments of an angles call that failed the fast check.
+#[cold]
+#[inline(never)]
+fn angles_argument_error(
+    encoder: *const SacEncoderF32,
+    counts: *const i32,
+    q_out: *mut f32,
+) -> SacStatus {
     status((|| {
         check(
             encoder,
@@ -100,11 +149,7 @@ pub(crate) unsafe fn encoder_angles(
             q_out.cast_const(),
             SacStatus::NullOutput,
             SacStatus::MisalignedOutput,
-        )?;
-        // SAFETY: checked; any bits are a `SacEncoderF32` (numbers).
-        let [e] = unsafe { read_array::<SacEncoderF32, 1>(encoder) };
-        // SAFETY: checked; `joints` values each by the caller's contract.
-        unsafe { by_joints!(e.joints, angles(&e, counts, q_out)) }
+        )
     })())
 }
 
@@ -180,21 +225,54 @@ pub(crate) unsafe fn estimator_update(
 ) -> SacStatus {
     /// # Safety
     /// Every pointer is checked; `q` and `q_dot_out` hold `N` values.
-    #[inline(always)]
+    #[inline(never)]
     unsafe fn update<const N: usize>(
-        e: &SacVelocityEstimatorF32,
+        estimator: *const SacVelocityEstimatorF32,
         state: *mut SacEstimatorStateF32,
         q: *const f32,
         q_dot_out: *mut f32,
-    ) -> Result<(), SacStatus> {
-        // SAFETY (the two reads and the two writes): the caller's contract; any bits are a
-        // `SacEstimatorStateF32` (numbers).
+    ) -> SacStatus {
+        // SAFETY (the three reads and the two writes): the caller's contract; any bits are a
+        // `SacVelocityEstimatorF32` or a `SacEstimatorStateF32` (numbers).
+        let [e] = unsafe { read_array::<SacVelocityEstimatorF32, 1>(estimator) };
         let [mut s] = unsafe { read_array::<SacEstimatorStateF32, 1>(state) };
         let v = e.update::<N>(&mut s, unsafe { read_array::<f32, N>(q) });
         unsafe { write_array::<SacEstimatorStateF32, 1>(state, [s]) };
         unsafe { write_array::<f32, N>(q_dot_out, v) };
-        Ok(())
+        SacStatus::Ok
     }
+    // The fast path tests the four pointers at once, as the controllers' step does; only a
+    // call that fails it is diagnosed, argument by argument.
+    let bits = estimator as usize | state as usize | q as usize | q_dot_out as usize;
+    let all_fine = !estimator.is_null()
+        & !state.is_null()
+        & !q.is_null()
+        & !q_dot_out.is_null()
+        & (bits % ALIGN == 0);
+    if !all_fine {
+        return update_argument_error(estimator, state, q, q_dot_out);
+    }
+    // SAFETY: checked; `joints` is the first field of the `repr(C)` struct, a `u32`.
+    let [joints] = unsafe { read_array::<u32, 1>(estimator.cast::<u32>()) };
+    // SAFETY: every pointer checked; `joints` values each by the caller's contract.
+    unsafe {
+        by_joints!(
+            joints,
+            update(estimator, state, q, q_dot_out),
+            SacStatus::InvalidJoints
+        )
+    }
+}
+
+/// What is wrong with the arguments of an update that failed the fast check.
+#[cold]
+#[inline(never)]
+fn update_argument_error(
+    estimator: *const SacVelocityEstimatorF32,
+    state: *mut SacEstimatorStateF32,
+    q: *const f32,
+    q_dot_out: *mut f32,
+) -> SacStatus {
     status((|| {
         check(
             estimator,
@@ -211,10 +289,6 @@ pub(crate) unsafe fn estimator_update(
             q_dot_out.cast_const(),
             SacStatus::NullOutput,
             SacStatus::MisalignedOutput,
-        )?;
-        // SAFETY: checked; any bits are a `SacVelocityEstimatorF32` (numbers).
-        let [e] = unsafe { read_array::<SacVelocityEstimatorF32, 1>(estimator) };
-        // SAFETY: checked; `joints` values each by the caller's contract.
-        unsafe { by_joints!(e.joints, update(&e, state, q, q_dot_out)) }
+        )
     })())
 }
