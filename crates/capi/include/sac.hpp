@@ -7,11 +7,19 @@
 //   if (!dsac) { std::puts(sac_status_str(dsac.status())); return 1; }
 //   std::array<double, 2> tau;
 //   SacStatus s = dsac.step(q, q_dot, u_m, tau);
+//
+// The board's signals (f32) are values: sac::Encoder32<N> turns counters into angles,
+// sac::VelocityEstimator32<N> holds the estimator's configuration and state (copyable).
+//
+//   sac::Encoder32<> enc({1u << 20, 1u << 20});
+//   sac::VelocityEstimator32<> est({20.0f, 20.0f}, 1e-3f);
+//   enc.angles(counts, q); est.update(q, q_dot); dsac32.step(q, q_dot, u_m, tau);
 #ifndef SAC_HPP
 #define SAC_HPP
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 
 #include "sac.h"
@@ -99,6 +107,72 @@ template <std::size_t N = 2, std::size_t P = 2> using Fuzzy32 = Controller<kinds
 template <std::size_t N = 2, std::size_t P = 2> using Dsac64 = Controller<kinds::DsacF64, N, P>;
 template <std::size_t N = 2, std::size_t P = 2> using Dmsac64 = Controller<kinds::DmsacF64, N, P>;
 template <std::size_t N = 2, std::size_t P = 2> using Fuzzy64 = Controller<kinds::FuzzyF64, N, P>;
+
+// The encoders of N revolute joints (single precision): counters in, angles out.
+template <std::size_t N = 2>
+class Encoder32 {
+   public:
+    using Counts = std::array<std::int32_t, N>;
+    using Joints = std::array<float, N>;
+
+    // Encoders of counts_per_rev counts per revolution; status() says whether that worked.
+    explicit Encoder32(const std::array<std::uint32_t, N> &counts_per_rev) noexcept
+        : status_(sac_encoder_f32_init(static_cast<std::uint32_t>(N), counts_per_rev.data(),
+                                       &encoder_)) {}
+
+    SacStatus status() const noexcept { return status_; }
+    explicit operator bool() const noexcept { return status_ == SAC_STATUS_OK; }
+
+    // The angles of the counters (counted from q = 0) [rad].
+    SacStatus angles(const Counts &counts, Joints &q) const noexcept {
+        return sac_encoder_f32_angles(&encoder_, counts.data(), q.data());
+    }
+    // Each joint's step [rad] and the rest of the C struct.
+    const SacEncoderF32 &get() const noexcept { return encoder_; }
+
+   private:
+    SacEncoderF32 encoder_{};
+    SacStatus status_;
+};
+
+// The velocity estimator of N joints (single precision) and its state, at rest when built.
+template <std::size_t N = 2>
+class VelocityEstimator32 {
+   public:
+    using Joints = std::array<float, N>;
+
+    // A low-pass of cut-off cutoff_hz[i] [Hz] per joint on the backward difference, sampled
+    // every dt [s]; status() says whether that worked.
+    VelocityEstimator32(const Joints &cutoff_hz, float dt) noexcept
+        : status_(sac_estimator_f32_init(static_cast<std::uint32_t>(N), cutoff_hz.data(), dt,
+                                         &estimator_)) {}
+    // The plain backward difference.
+    explicit VelocityEstimator32(float dt) noexcept
+        : status_(sac_estimator_f32_init_unfiltered(static_cast<std::uint32_t>(N), dt,
+                                                    &estimator_)) {}
+
+    SacStatus status() const noexcept { return status_; }
+    explicit operator bool() const noexcept { return status_ == SAC_STATUS_OK; }
+
+    // One sample: the measured angles in, the velocity estimate out. A NaN or infinite angle
+    // is held over (its joint reports its last estimate).
+    SacStatus update(const Joints &q, Joints &q_dot) noexcept {
+        return sac_estimator_f32_update(&estimator_, &state_, q.data(), q_dot.data());
+    }
+    // Back at rest, before the first sample.
+    SacStatus reset() noexcept { return sac_estimator_f32_reset(&state_); }
+    const SacVelocityEstimatorF32 &get() const noexcept { return estimator_; }
+    const SacEstimatorStateF32 &state() const noexcept { return state_; }
+
+   private:
+    SacVelocityEstimatorF32 estimator_{};
+    SacEstimatorStateF32 state_{};  // all zeros: at rest
+    SacStatus status_;
+};
+
+static_assert(sizeof(SacEncoderF32) == 32 && sizeof(SacVelocityEstimatorF32) == 36 &&
+                  sizeof(SacEstimatorStateF32) == 64,
+              "the board's structs as the Rust crate lays them out");
 
 }  // namespace sac
 
