@@ -11,16 +11,23 @@
 //!    `ChainTask` controller to 1e-9 of its peak torque.
 //! 5. The C++ program through `include/sac.hpp` (`c++ -std=c++17 -fno-exceptions`): the same
 //!    files as the Rust run, byte for byte.
+//!
+//!    Both programs also run the board's signals: the encoders' counts to angles and the
+//!    velocity estimator over the f32 DSAC run's angles with lost (NaN) samples, every estimate
+//!    equal to the Rust `sac_io` run's (`velocity-f32`); and the C program the f32 DSAC loop
+//!    sensing the arm through them, equal to the Rust run (`sensed-dsac-f32`).
 //! 6. C firmware (`tests/fw/main.c`, Debian's `gcc-arm-none-eabi` and newlib, installed with apt
 //!    when missing) linked with the library built for thumbv7em-none-eabihf, every exported
 //!    function kept (`-u`): its ELF must hold every `sac_*` symbol and no panic machinery (the
 //!    symbol names `cargo xtask fw` looks for). In QEMU, its trajectory digest per controller
 //!    must equal the FNV-1a 64 of the Rust f32 run (which the Rust firmware matches bit for bit),
 //!    and its instructions per step must be within 10 % of the Rust firmware's (`cargo xtask
-//!    fw`'s output, kept beside the firmware ELF, or the firmware run here when missing).
+//!    fw`'s output, kept beside the firmware ELF, or the firmware run here when missing). The
+//!    velocity estimator's digest must equal the Rust run's too; its instructions and the
+//!    encoders' conversion's are printed beside the Rust firmware's.
 //!
-//! Ends with the line `c api: dsac dmsac fuzzy bit-identical to Rust (host C, host C++,
-//! Cortex-M4F C firmware)`, or an error saying what differs.
+//! Ends with the line `c api: dsac dmsac fuzzy and the velocity estimator bit-identical to Rust
+//! (host C, host C++, Cortex-M4F C firmware)`, or an error saying what differs.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -30,6 +37,9 @@ use std::{env, fs};
 use super::{EMBEDDED_TARGET, apt_install, cargo_with, ensure_target, fw, has_tool};
 
 const CONTROLLERS: [&str; 3] = ["dsac", "dmsac", "fuzzy"];
+/// The board runs the C program writes besides the paper's, with their record bytes: the
+/// velocity estimates (2 `f32`) and the sensed DSAC loop (the paper runs' 10 `f32`).
+const BOARD_RUNS: [(&str, usize); 2] = [("velocity-f32", 8), ("sensed-dsac-f32", 40)];
 /// The C firmware's instructions per step may differ from the Rust firmware's by this share.
 const INSNS_TOLERANCE: f64 = 0.10;
 /// Steps of the Rust f32 run the firmware digest covers (all of it: the firmware's 10 000).
@@ -114,6 +124,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     exec(&host_c)?;
     let mut differ = Vec::new();
     differ.extend(compare_runs(&out, "c", "host C")?);
+    differ.extend(compare_board_runs(&out, "c", "host C", &BOARD_RUNS)?);
 
     // Callbacks.
     let callbacks = out.join("callbacks-c");
@@ -152,13 +163,20 @@ pub fn run(args: &[String]) -> Result<(), String> {
     )?;
     exec(&host_cpp)?;
     differ.extend(compare_runs(&out, "cpp", "host C++")?);
+    differ.extend(compare_board_runs(
+        &out,
+        "cpp",
+        "host C++",
+        &BOARD_RUNS[..1],
+    )?);
 
     // C firmware on the emulated Cortex-M4F.
     differ.extend(firmware(&root, &crate_dir, &target, &out)?);
 
     if differ.is_empty() {
         println!(
-            "c api: dsac dmsac fuzzy bit-identical to Rust (host C, host C++, Cortex-M4F C firmware)"
+            "c api: dsac dmsac fuzzy and the velocity estimator bit-identical to Rust (host C, \
+             host C++, Cortex-M4F C firmware)"
         );
         Ok(())
     } else {
@@ -238,6 +256,37 @@ fn compare_runs(out: &Path, prefix: &str, what: &str) -> Result<Vec<String>, Str
                     .unwrap_or(rust.len().min(other.len()) / size);
                 differ.push(format!("{what} {c} {p} differs from Rust from step {step}"));
             }
+        }
+    }
+    Ok(differ)
+}
+
+/// Compares `<prefix>-<name>.bin` with `rust-<name>.bin` for each board run `(name, record
+/// bytes)`; the differences found.
+fn compare_board_runs(
+    out: &Path,
+    prefix: &str,
+    what: &str,
+    runs: &[(&str, usize)],
+) -> Result<Vec<String>, String> {
+    let mut differ = Vec::new();
+    for &(name, size) in runs {
+        let rust = read(&out.join(format!("rust-{name}.bin")))?;
+        let other = read(&out.join(format!("{prefix}-{name}.bin")))?;
+        if rust == other {
+            println!(
+                "{what} {name}: {} samples bit-identical to Rust",
+                rust.len() / size
+            );
+        } else {
+            let step = rust
+                .chunks(size)
+                .zip(other.chunks(size))
+                .position(|(a, b)| a != b)
+                .unwrap_or(rust.len().min(other.len()) / size);
+            differ.push(format!(
+                "{what} {name} differs from Rust from sample {step}"
+            ));
         }
     }
     Ok(differ)
@@ -471,6 +520,44 @@ fn firmware(
             _ => differ.push(format!(
                 "no instruction count for {name} (C or Rust firmware)"
             )),
+        }
+    }
+    // The velocity estimator: its digest is the Rust run's; its cost and the encoders'
+    // conversion's beside the Rust firmware's (no bound: the C ABI's checks and whole-struct
+    // copies are a larger share of so short a call).
+    let want = format!(
+        "0x{:016x}",
+        fnv1a64(&read(&out.join("rust-velocity-f32.bin"))?)
+    );
+    let got = c_facts
+        .get(&("digest".into(), "velocity_f32".into()))
+        .cloned()
+        .unwrap_or_default();
+    if got != want {
+        differ.push(format!(
+            "C firmware velocity_f32: estimate digest {got} differs from the Rust run's {want}"
+        ));
+    }
+    println!("{:<12} {got:<36}", "velocity_f32");
+    println!("board call (f32, 2 joints)        insns C   Rust   C-ABI overhead");
+    for (key, name) in [
+        ("insns_per_step", "velocity_f32"),
+        ("insns_per_call", "encoder_angles_f32"),
+    ] {
+        let count = |f: &BTreeMap<(String, String), String>| {
+            f.get(&(key.into(), name.into()))
+                .and_then(|v| v.parse::<u64>().ok())
+        };
+        match (count(&c_facts), count(&rust_facts)) {
+            (Some(cn), Some(rn)) => {
+                let over = cn as f64 - rn as f64;
+                println!(
+                    "{name:<33} {cn:>7} {rn:>6}   {over:+.0} ({:+.1} %)",
+                    100.0 * over / rn as f64
+                );
+            }
+            (Some(cn), None) => println!("{name:<33} {cn:>7}      -"),
+            _ => differ.push(format!("no `{key} {name}` line from the C firmware")),
         }
     }
     Ok(differ)

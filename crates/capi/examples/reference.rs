@@ -6,7 +6,12 @@
 //!
 //!   one record per step: τ\[n\] (2), y_m\[n\] (4), then the arm's q, q̇ after the step (4);
 //! * `rust-chain3-f64.bin`: DSAC on a spatial three-joint arm (`ChainTask`, P = 3) along
-//!   prescribed joint and command trajectories, 5 000 steps of τ (3) and y_m (6).
+//!   prescribed joint and command trajectories, 5 000 steps of τ (3) and y_m (6);
+//! * `rust-velocity-f32.bin`: the velocity estimator (`sac_io`, 20 Hz) over the arm's angles of
+//!   the `f32` DSAC run as encoders of 2²⁰ counts report them (counts → `Encoder::angles`), NaN
+//!   at three lost samples: every estimate q̇ (2), as the Rust firmware checks it;
+//! * `rust-sensed-dsac-f32.bin`: the `f32` DSAC run sensing the arm through those encoders and
+//!   that estimator (counts → angles → estimate → step), in the layout of the paper runs.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::fs;
@@ -14,8 +19,10 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::SVector;
 use sac_adapt::{Controller, DmsacParams, DsacParams, FuzzyParams, Real};
+use sac_io::{Axis, Encoder, VelocityEstimator};
 use sac_plant::{
-    ArmParams, ChainSpec, ChainTask, Elbow, Inertia, Joint, Link, Origin, SerialChain, TwoLinkArm,
+    ArmParams, ArmState, ChainSpec, ChainTask, Elbow, Inertia, Joint, Link, Origin, SerialChain,
+    TwoLinkArm,
 };
 use sac_scenario::{ClosedLoop, SquarePath};
 
@@ -25,6 +32,13 @@ const STEPS_F64: u32 = 60_000;
 const STEPS_F32: u32 = 10_000;
 /// Steps of the three-joint run.
 const STEPS_CHAIN: u32 = 5_000;
+/// Encoder counts per revolution of the board runs: the Rust firmware's (a 2 048-line encoder in
+/// ×4 quadrature behind a 128:1 gear).
+const COUNTS_PER_REV: u32 = 4 * 2_048 * 128;
+/// The velocity estimator's cut-off of the board runs \[Hz\] (the Rust firmware's).
+const VELOCITY_CUTOFF_HZ: f32 = 20.0;
+/// Samples of the velocity run whose angle is lost, `(step, joint)`: NaN (the Rust firmware's).
+const DROPOUTS: [(u32, usize); 3] = [(2_500, 0), (6_000, 0), (6_000, 1)];
 
 trait Bytes: Real {
     fn put(self, out: &mut Vec<u8>);
@@ -131,10 +145,72 @@ fn chain_run(dir: &Path) {
     fs::write(dir.join("rust-chain3-f64.bin"), out).unwrap();
 }
 
+/// The board of the `f32` runs: the encoders and the velocity estimator at sample time `dt`.
+fn board(dt: f32) -> (Encoder<f32, 2>, VelocityEstimator<f32, 2>) {
+    (
+        Encoder::new([COUNTS_PER_REV; 2], [Axis::Revolute; 2]).unwrap(),
+        VelocityEstimator::new([f64::from(VELOCITY_CUTOFF_HZ); 2], f64::from(dt)).unwrap(),
+    )
+}
+
+/// The encoders' angles of the arm at `q`: its counters `round(q/Δ)` (what a quadrature counter
+/// holds, counted from q = 0) turned into angles, as a firmware does.
+fn encoder_angles(e: &Encoder<f32, 2>, q: &SVector<f32, 2>) -> SVector<f32, 2> {
+    let counts = [0, 1].map(|i| (q[i] / e.step()[i]).round() as i32);
+    e.angles(&counts)
+}
+
+/// `rust-velocity-f32.bin` and `rust-sensed-dsac-f32.bin`.
+fn board_runs(dir: &Path) {
+    let arm = TwoLinkArm::new(ArmParams::<f32>::paper()).unwrap();
+    let c = DsacParams::paper().build(arm).unwrap();
+    let (encoder, estimator) = board(c.dt());
+    let path = SquarePath::paper();
+
+    let mut sim = ClosedLoop::start(&c, &arm, &path, c.dt(), Elbow::Positive).unwrap();
+    let mut state = estimator.at_rest();
+    let mut out = Vec::new();
+    for n in 0..STEPS_F32 {
+        sim.step();
+        let mut q = encoder_angles(&encoder, &sim.arm.q);
+        for (i, a) in q.iter_mut().enumerate() {
+            if DROPOUTS.contains(&(n, i)) {
+                *a = f32::NAN;
+            }
+        }
+        for v in estimator.update(&mut state, &q).iter() {
+            v.put(&mut out);
+        }
+    }
+    fs::write(dir.join("rust-velocity-f32.bin"), out).unwrap();
+
+    let mut sim = ClosedLoop::start(&c, &arm, &path, c.dt(), Elbow::Positive).unwrap();
+    let mut state = estimator.at_rest();
+    let mut out = Vec::new();
+    for _ in 0..STEPS_F32 {
+        let sense = |arm: &ArmState<f32>| {
+            let q = encoder_angles(&encoder, &arm.q);
+            ArmState {
+                q,
+                q_dot: estimator.update(&mut state, &q),
+            }
+        };
+        let s = sim.step_with(sense, |tau| *tau);
+        for v in s.out.tau.iter().chain(s.out.y_m.iter()) {
+            v.put(&mut out);
+        }
+        for v in sim.arm.q.iter().chain(sim.arm.q_dot.iter()) {
+            v.put(&mut out);
+        }
+    }
+    fs::write(dir.join("rust-sensed-dsac-f32.bin"), out).unwrap();
+}
+
 fn main() {
     let dir = PathBuf::from(std::env::args().nth(1).expect("usage: reference OUT_DIR"));
     fs::create_dir_all(&dir).unwrap();
     paper_runs::<f64>(&dir, "f64", STEPS_F64);
     paper_runs::<f32>(&dir, "f32", STEPS_F32);
     chain_run(&dir);
+    board_runs(&dir);
 }

@@ -1,8 +1,12 @@
 // The paper's closed loop through sac.hpp, every controller in f64 (60 000 steps) and f32
 // (10 000 steps); writes OUT_DIR/cpp-<controller>-<precision>.bin in the layout of host.c,
-// which `cargo xtask capi` compares with the Rust run.
+// which `cargo xtask capi` compares with the Rust run. Then the velocity estimator over the f32
+// DSAC run's encoder angles, NaN at three lost samples (OUT_DIR/cpp-velocity-f32.bin, as host.c).
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "sac.hpp"
@@ -53,6 +57,42 @@ static bool run(const char *dir, const char *name, const char *prec, unsigned st
     return true;
 }
 
+// The estimator over the f32 DSAC run's angles through sac::Encoder32 and
+// sac::VelocityEstimator32.
+static bool run_velocity(const char *dir) {
+    const float dt = 1e-3f;
+    std::array<float, 2> q{}, q_dot{}, tau{}, angles{}, v{};
+    std::array<float, 4> u_m{};
+    sac_paper_start_f32(q.data());
+    sac::Dsac32<> c(sac_arm_paper_f32(), q);
+    sac::Encoder32<> enc({4u * 2048u * 128u, 4u * 2048u * 128u});
+    sac::VelocityEstimator32<> est({20.0f, 20.0f}, dt);
+    if (!c || !enc || !est) return false;
+    std::string path = std::string(dir) + "/cpp-velocity-f32.bin";
+    std::FILE *f = std::fopen(path.c_str(), "wb");
+    if (!f) return false;
+    for (unsigned n = 0; n < 10000; n++) {
+        sac_paper_command_f32(static_cast<float>(n) * dt, u_m.data());
+        if (c.step(q, q_dot, u_m, tau) != SAC_STATUS_OK) return false;
+        sac_paper_plant_step_f32(q.data(), q_dot.data(), tau.data(), dt);
+        sac::Encoder32<>::Counts counts;
+        for (std::size_t i = 0; i < 2; i++)
+            counts[i] = static_cast<std::int32_t>(std::round(q[i] / enc.get().step[i]));
+        if (enc.angles(counts, angles) != SAC_STATUS_OK) return false;
+        if (n == 2500 || n == 6000) angles[0] = std::numeric_limits<float>::quiet_NaN();
+        if (n == 6000) angles[1] = std::numeric_limits<float>::quiet_NaN();
+        if (est.update(angles, v) != SAC_STATUS_OK) return false;
+        std::fwrite(v.data(), sizeof v, 1, f);
+    }
+    std::fclose(f);
+    // A cut-off at the Nyquist frequency is a status; a copy is an independent estimator.
+    sac::VelocityEstimator32<> bad({20.0f, 500.0f}, dt);
+    auto copy = est;
+    copy.reset();
+    return bad.status() == SAC_STATUS_INVALID_CUTOFF_HZ && copy.state().started[0] == 0 &&
+           est.state().started[0] == 1 && sac::VelocityEstimator32<>(dt);
+}
+
 int main(int argc, char **argv) {
     if (argc != 2) {
         std::fprintf(stderr, "usage: %s OUT_DIR\n", argv[0]);
@@ -64,7 +104,7 @@ int main(int argc, char **argv) {
               run<sac::Fuzzy64<>, double>(d, "fuzzy", "f64", 60000, 1e-3) &&
               run<sac::Dsac32<>, float>(d, "dsac", "f32", 10000, 1e-3f) &&
               run<sac::Dmsac32<>, float>(d, "dmsac", "f32", 10000, 1e-3f) &&
-              run<sac::Fuzzy32<>, float>(d, "fuzzy", "f32", 10000, 1e-3f);
+              run<sac::Fuzzy32<>, float>(d, "fuzzy", "f32", 10000, 1e-3f) && run_velocity(d);
     // A wrong arm is a status, not an exception.
     sac::Dsac64<3> wrong(sac_arm_paper_f64(), {0.0, 0.0, 0.0});
     ok = ok && wrong.status() == SAC_STATUS_INVALID_ARM_JOINTS;

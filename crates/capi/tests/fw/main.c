@@ -4,9 +4,14 @@
  *
  *   digest dsac_f32 0x<16 hex digits>   FNV-1a 64 of every step's tau (2), y_m (4), q, q_dot (4)
  *   insns_per_step dsac_f32 N           the C call of the step, SysTick under -icount shift=0
+ *   digest velocity_f32 0x<16 hex digits>  FNV-1a 64 of every velocity estimate (2) over the
+ *                                       DSAC run's encoder angles, NaN at three lost samples
+ *   insns_per_step velocity_f32 N       the C call of the estimator's update of two joints
+ *   insns_per_call encoder_angles_f32 N the C call turning two counters into angles
  *   result pass | result FAIL
  *
  * and exits through semihosting (QEMU's exit code 0, or 1 on a failure or a fault). */
+#include <math.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -158,6 +163,74 @@ static int run(const char *name, init_fn init, step_fn step, const void *params)
     return 0;
 }
 
+/* ---- the board's signals: counters -> angles -> velocity estimate ---- */
+#define COUNTS_PER_REV (4u * 2048u * 128u)
+
+typedef SacStatus (*angles_fn)(const SacEncoderF32 *, const int32_t *, float *);
+typedef SacStatus (*update_fn)(const SacVelocityEstimatorF32 *, SacEstimatorStateF32 *,
+                               const float *, float *);
+
+/* The estimator over the DSAC run's angles as the encoders report them, a failed read (NaN) at
+ * steps 2500 (joint 0) and 6000 (both), the update and the conversion timed like the step. */
+static int run_velocity(angles_fn angles, update_fn update) {
+    static _Alignas(SAC_STORAGE_ALIGN) unsigned char dsac[SAC_DSAC_F32_STORAGE_BYTES];
+    SacArmF32 arm = sac_arm_paper_f32();
+    SacDsacParamsF32 p = sac_dsac_f32_params_paper();
+    float q[2], q_dot[2] = {0, 0}, u_m[4], tau[2];
+    const float dt = 1e-3f;
+    const uint32_t counts_per_rev[2] = {COUNTS_PER_REV, COUNTS_PER_REV};
+    const float cutoff_hz[2] = {20.0f, 20.0f};
+    SacEncoderF32 enc;
+    SacVelocityEstimatorF32 est;
+    SacEstimatorStateF32 state;
+    if (sac_paper_start_f32(q) != SAC_STATUS_OK ||
+        sac_dsac_f32_init(dsac, sizeof dsac, &arm, &p, q) != SAC_STATUS_OK ||
+        sac_encoder_f32_init(2, counts_per_rev, &enc) != SAC_STATUS_OK ||
+        sac_estimator_f32_init(2, cutoff_hz, dt, &est) != SAC_STATUS_OK ||
+        sac_estimator_f32_reset(&state) != SAC_STATUS_OK)
+        return 1;
+    uint64_t h = 0xcbf29ce484222325ull, gross = 0, window = 0, a_gross = 0, a_window = 0;
+    for (unsigned n = 0; n < STEPS; n++) {
+        sac_paper_command_f32((float)n * dt, u_m);
+        if (sac_dsac_f32_step(dsac, q, q_dot, u_m, tau, 0) != SAC_STATUS_OK) return 1;
+        sac_paper_plant_step_f32(q, q_dot, tau, dt);
+        int32_t counts[2];
+        float a[2], v[2];
+        for (int i = 0; i < 2; i++) counts[i] = (int32_t)roundf(q[i] / enc.step[i]);
+        uint32_t t0 = ticks_now();
+        __asm__ volatile("" ::: "memory");
+        SacStatus s = angles(&enc, counts, a);
+        __asm__ volatile("" ::: "memory");
+        uint32_t t1 = ticks_now();
+        __asm__ volatile("" ::: "memory");
+        uint32_t t2 = ticks_now();
+        __asm__ volatile("" ::: "memory");
+        uint32_t t3 = ticks_now();
+        a_gross += elapsed(t0, t1);
+        a_window += elapsed(t2, t3);
+        if (s != SAC_STATUS_OK) return 1;
+        if (n == 2500 || n == 6000) a[0] = NAN;
+        if (n == 6000) a[1] = NAN;
+        t0 = ticks_now();
+        __asm__ volatile("" ::: "memory");
+        s = update(&est, &state, a, v);
+        __asm__ volatile("" ::: "memory");
+        t1 = ticks_now();
+        __asm__ volatile("" ::: "memory");
+        t2 = ticks_now();
+        __asm__ volatile("" ::: "memory");
+        t3 = ticks_now();
+        gross += elapsed(t0, t1);
+        window += elapsed(t2, t3);
+        if (s != SAC_STATUS_OK || v[0] != v[0] || v[1] != v[1]) return 1;
+        h = fnv(h, v, 2);
+    }
+    fact("digest", "velocity_f32", 1, h);
+    fact("insns_per_step", "velocity_f32", 0, ((gross - window) * 40 + STEPS / 2) / STEPS);
+    fact("insns_per_call", "encoder_angles_f32", 0, ((a_gross - a_window) * 40 + STEPS / 2) / STEPS);
+    return 0;
+}
+
 int main(void) {
     SYST_RVR = 0x00FFFFFF;
     SYST_CVR = 0;
@@ -169,7 +242,8 @@ int main(void) {
      * library: one call per step, nothing inlined into the window. */
     int bad = run("dsac_f32", (init_fn)sac_dsac_f32_init, sac_dsac_f32_step, &d) +
               run("dmsac_f32", (init_fn)sac_dmsac_f32_init, sac_dmsac_f32_step, &m) +
-              run("fuzzy_f32", (init_fn)sac_fuzzy_f32_init, sac_fuzzy_f32_step, &f);
+              run("fuzzy_f32", (init_fn)sac_fuzzy_f32_init, sac_fuzzy_f32_step, &f) +
+              run_velocity(sac_encoder_f32_angles, sac_estimator_f32_update);
     put(bad ? "result FAIL\n" : "result pass\n");
     return bad;
 }
