@@ -21,7 +21,8 @@
 //!    function kept (`-u`): its ELF must hold every `sac_*` symbol and no panic machinery (the
 //!    symbol names `cargo xtask fw` looks for). In QEMU, its trajectory digest per controller
 //!    must equal the FNV-1a 64 of the Rust f32 run (which the Rust firmware matches bit for bit),
-//!    and its instructions per step must be within 10 % of the Rust firmware's (`cargo xtask
+//!    and its instructions per step must be within 10 % of the Rust firmware's, or within the
+//!    call's fixed overhead of 40 instructions when that is more (`cargo xtask
 //!    fw`'s output, kept beside the firmware ELF, or the firmware run here when missing). The
 //!    velocity estimator's digest must equal the Rust run's too; its instructions and the
 //!    encoders' conversion's are printed beside the Rust firmware's.
@@ -40,8 +41,14 @@ const CONTROLLERS: [&str; 3] = ["dsac", "dmsac", "fuzzy"];
 /// The board runs the C program writes besides the paper's, with their record bytes: the
 /// velocity estimates (2 `f32`) and the sensed DSAC loop (the paper runs' 10 `f32`).
 const BOARD_RUNS: [(&str, usize); 2] = [("velocity-f32", 8), ("sensed-dsac-f32", 40)];
-/// The C firmware's instructions per step may differ from the Rust firmware's by this share.
+/// The C firmware's instructions per step may differ from the Rust firmware's by this share, or
+/// by [`CALL_OVERHEAD_INSNS`], whichever is larger.
 const INSNS_TOLERANCE: f64 = 0.10;
+/// The C ABI's fixed cost of one step call, in instructions: the exported function's checks, the
+/// jump through the stored `init` pointer, the stack arguments and `SacStepInfoF32` written field
+/// by field (27 to 37 for every controller, and ±20 with code layout). A bound of 10 % alone
+/// would fail a short step on layout noise.
+const CALL_OVERHEAD_INSNS: f64 = 40.0;
 /// Steps of the Rust f32 run the firmware digest covers (all of it: the firmware's 10 000).
 const RECORD_F32_BYTES: usize = 10 * 4;
 
@@ -510,9 +517,11 @@ fn firmware(
                     "{name:<12} {got:<36} {cn:>12} {rn:>6}   {over:+.0} ({:+.1} %)",
                     100.0 * over / rn as f64
                 );
-                if !(over.abs() <= INSNS_TOLERANCE * rn as f64) {
+                let bound = (INSNS_TOLERANCE * rn as f64).max(CALL_OVERHEAD_INSNS);
+                if !(over.abs() <= bound) {
                     differ.push(format!(
-                        "C firmware {name}: {cn} instructions per step, more than 10 % from the \
+                        "C firmware {name}: {cn} instructions per step, more than {bound:.0} \
+                         (10 % or the call's fixed {CALL_OVERHEAD_INSNS} instructions) from the \
                          Rust firmware's {rn}"
                     ));
                 }
