@@ -307,15 +307,16 @@ fn ci() -> Result<(), String> {
     // Each criterion bench once (criterion's test mode): the benches build, set up and run. The
     // criterion-only `--warm-up-time` keeps `cargo bench -- <criterion flags>` working: libtest
     // rejects it, so this fails if any member's lib or bin target loses `bench = false` (libtest
-    // alone would accept `--test` and pass). The release profile, not the bench profile's fat
-    // LTO: this checks that the benches run, not how fast, and reuses the release build of the
-    // C-ABI and Python stages (`cargo xtask bench` times them with the bench profile).
+    // alone would accept `--test` and pass). The test profile, not the bench profile's fat LTO:
+    // this checks that the benches build and run, not how fast, and reuses what the test stage
+    // compiled (a release build shares nothing with it: the workspace's features differ);
+    // `cargo xtask bench` times them with the bench profile.
     stages.run("bench", || {
         run(cargo_with(&[
             "bench",
             "--workspace",
             "--profile",
-            "release",
+            "test",
             "--",
             "--test",
             "--warm-up-time",
