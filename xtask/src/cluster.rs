@@ -48,7 +48,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         )?;
     }
     let root = super::workspace_root();
-    let mut build = super::cargo_with(&["build", "--quiet", "-p", "sac-sim", "--bin", "sac-sim"]);
+    let mut build = super::cargo_with(&["build", "-p", "sac-sim", "--bin", "sac-sim"]);
     build.current_dir(&root);
     super::run(build)?;
     let sim = env::var_os("CARGO_TARGET_DIR")

@@ -113,8 +113,62 @@ fn cargo_with(args: &[&str]) -> Command {
     c
 }
 
+/// The target directory cargo builds into: `CARGO_TARGET_DIR` (relative to the workspace root
+/// when it is relative) or the workspace's `target/`.
+fn target_dir() -> std::path::PathBuf {
+    let root = workspace_root();
+    env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), |t| root.join(t))
+}
+
+/// Prints a one-line notice before a long first build: when `profile_dir` of the target
+/// directory (`release`, `debug`, `wasm32-unknown-unknown/release`) holds no build yet, it says
+/// how many crates `cargo tree TREE_ARGS` (e.g. `-p sac-sim`) lists, so that a fresh clone's
+/// silent minutes are expected. Cargo's own progress follows: every xtask command lets cargo
+/// print it (no `--quiet`, stderr not captured), a bar on a terminal and its `Compiling …`
+/// lines elsewhere (CI).
+fn first_build_notice(profile_dir: &str, tree_args: &[&std::ffi::OsStr]) {
+    let fingerprints = target_dir().join(profile_dir).join(".fingerprint");
+    let built = std::fs::read_dir(&fingerprints).is_ok_and(|mut d| d.next().is_some());
+    if built {
+        return;
+    }
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let mut tree = cargo_with(&["tree", "--quiet", "--prefix", "none", "-e", "normal,build"]);
+    tree.args(tree_args)
+        .current_dir(workspace_root())
+        .stderr(std::process::Stdio::null());
+    let crates = tree
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| crate_count(&String::from_utf8_lossy(&o.stdout)))
+        .filter(|&n| n > 0);
+    let what = crates.map_or_else(String::new, |n| format!("compiling {n} crates, "));
+    eprintln!(
+        "xtask: first build ({profile_dir} profile): {what}this takes a few minutes on {cores} core{}",
+        if cores == 1 { "" } else { "s" }
+    );
+}
+
+/// The distinct packages (name and version) in `cargo tree --prefix none` output.
+fn crate_count(tree: &str) -> usize {
+    let mut seen: Vec<(&str, &str)> = tree
+        .lines()
+        .filter_map(|l| {
+            let mut words = l.split_whitespace();
+            Some((words.next()?, words.next()?))
+        })
+        .collect();
+    seen.sort_unstable();
+    seen.dedup();
+    seen.len()
+}
+
 fn sim(args: &[String]) -> Result<(), String> {
-    let mut c = cargo_with(&["run", "--quiet", "--release", "-p", "sac-sim", "--"]);
+    first_build_notice("release", &["-p".as_ref(), "sac-sim".as_ref()]);
+    // No `--quiet`: cargo's progress shows while the harness builds (minutes on a fresh clone),
+    // then `Running …` and the harness's own output.
+    let mut c = cargo_with(&["run", "--release", "-p", "sac-sim", "--"]);
     c.args(args);
     let status = c
         .status()
