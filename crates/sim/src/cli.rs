@@ -20,23 +20,18 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::arm::SimArm;
 use crate::campaign::shard::{ShardSet, ShardWriter, shard_file_name};
 use crate::campaign::summary::table as campaign_table;
-use crate::campaign::{
-    CampaignOptions, CampaignSpec, Shard, draw_plan, meta, progress_bar, run_campaign, run_seed,
-};
+use crate::campaign::{CampaignOptions, CampaignSpec, Shard, meta, progress_bar};
 use crate::limits::{FIGURE_ROWS, MAX_TUNE_BUDGET};
 use crate::output::dir::{OutputDir, default_root};
 use crate::output::interrupt;
-use crate::output::{CampaignFiles, CsvLog, write_fuzzy_curves, write_metrics};
-use crate::plan::FaultPlan;
-use crate::plot::{write_figures, write_membership_figure, write_tune_figures};
+use crate::output::{CampaignFiles, CsvLog, write_metrics};
+use crate::plot::{write_figures, write_tune_figures};
 use crate::report::{report, table};
-use crate::run::{ControllerName, Run, RunOptions, configured, simulate_named};
+use crate::run::{ControllerName, Run};
 use crate::scenario::tune::TuneSpec;
-use crate::scenario::{LoadedScenario, Prepared, Visit};
-use crate::tune::Tuning;
+use crate::scenario::{DynPrepared, LoadedScenario};
 use crate::tune::files::{CandidateReport, TuneReport, parameter_reports, tuned_toml};
 use crate::tune::search::best;
 
@@ -189,12 +184,12 @@ where
 }
 
 /// The controllers to run: `requested` (checked against the scenario), or every configured one.
-fn select<A: SimArm<N, P>, const N: usize, const P: usize>(
+fn select(
     scenario: &LoadedScenario,
-    prepared: &Prepared<A, N, P>,
+    prepared: &dyn DynPrepared,
     requested: &[String],
 ) -> Result<Vec<ControllerName>, String> {
-    let configured = configured(prepared, &ControllerName::ALL);
+    let configured = prepared.configured(&ControllerName::ALL);
     let names = if requested.is_empty() {
         configured.clone()
     } else {
@@ -238,12 +233,12 @@ fn read(path: Option<&Path>) -> Result<LoadedScenario, String> {
 }
 
 /// The scenario's `[campaign]`, or an error saying that `what` needs one.
-fn campaign_spec<'a, A: SimArm<N, P>, const N: usize, const P: usize>(
+fn campaign_spec<'a>(
     scenario: &LoadedScenario,
-    prepared: &'a Prepared<A, N, P>,
+    prepared: &'a dyn DynPrepared,
     what: &str,
 ) -> Result<&'a CampaignSpec, String> {
-    prepared.campaign.as_ref().ok_or_else(|| {
+    prepared.campaign().ok_or_else(|| {
         format!(
             "scenario {}: {what} needs a [campaign] section (the distributions to draw runs from; see crates/sim/scenarios/faults.toml)",
             scenario.file()
@@ -258,16 +253,6 @@ fn warn(scenario: &LoadedScenario, warnings: &[String]) {
     }
 }
 
-/// [`warn`] for a prepared scenario of any arm.
-struct Warn<'a>(&'a LoadedScenario);
-
-impl Visit for Warn<'_> {
-    type Output = ();
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(self, p: &Prepared<A, N, P>) {
-        warn(self.0, &p.warnings);
-    }
-}
-
 /// Claims `out` for a command that reads `scenario`: the output may hold none of the files a
 /// run of it reads (the scenario, its robot file).
 fn claim_for(out: &Path, scenario: &LoadedScenario) -> Result<OutputDir, String> {
@@ -276,58 +261,36 @@ fn claim_for(out: &Path, scenario: &LoadedScenario) -> Result<OutputDir, String>
     OutputDir::claim(out, &inputs)
 }
 
+/// One run of each selected controller: with the scenario's `[faults]`, or with
+/// `--replay-seed` the `[campaign]` draw of that run seed.
 fn run(args: RunArgs) -> Result<i32, String> {
     let scenario = read(args.scenario.as_deref())?;
     let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
-    prepared.visit(RunAny {
-        args: &args,
-        scenario: &scenario,
-    })
-}
-
-/// `run` for any arm: with its `[faults]`, or with `--replay-seed` the `[campaign]` draw of
-/// that run seed.
-struct RunAny<'a> {
-    args: &'a RunArgs,
-    scenario: &'a LoadedScenario,
-}
-
-impl Visit for RunAny<'_> {
-    type Output = Result<i32, String>;
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        prepared: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        let scenario = self.scenario;
-        let (plan, stem) = match self.args.replay_seed {
-            None => (prepared.faults.clone(), scenario.stem.clone()),
-            Some(seed) => {
-                let spec = campaign_spec(scenario, prepared, "--replay-seed")?;
-                (
-                    Some(draw_plan(prepared, spec, seed)?),
-                    format!("{}-seed-{seed}", scenario.stem),
-                )
-            }
-        };
-        run_prepared(self.args, scenario, prepared, plan.as_ref(), &stem)
+    match args.replay_seed {
+        None => run_prepared(&args, &scenario, &*prepared, &scenario.stem),
+        Some(seed) => {
+            let spec = campaign_spec(&scenario, &*prepared, "--replay-seed")?;
+            let replayed = prepared.replay(spec, seed)?;
+            let stem = format!("{}-seed-{seed}", scenario.stem);
+            run_prepared(&args, &scenario, replayed.as_ref(), &stem)
+        }
     }
 }
 
-/// Runs the selected controllers of a prepared scenario under the fault plan `plan` and writes
-/// every output into `target/sim/<stem>` (or `--out`).
-fn run_prepared<A: SimArm<N, P>, const N: usize, const P: usize>(
+/// Runs the selected controllers of a prepared scenario under its fault plan and writes every
+/// output into `target/sim/<stem>` (or `--out`).
+fn run_prepared(
     args: &RunArgs,
     scenario: &LoadedScenario,
-    prepared: &Prepared<A, N, P>,
-    plan: Option<&FaultPlan<A, N>>,
+    prepared: &dyn DynPrepared,
     stem: &str,
 ) -> Result<i32, String> {
     let names = select(scenario, prepared, &args.controllers)?;
-    warn(scenario, &prepared.warnings);
-    scenario
-        .check_output_size(prepared, names.len())
+    warn(scenario, prepared.warnings());
+    prepared
+        .check_output_size(scenario, names.len())
         .map_err(|e| e.to_string())?;
-    let faulted = plan.is_some();
+    let faulted = prepared.has_faults();
     let out = args
         .out
         .clone()
@@ -336,34 +299,26 @@ fn run_prepared<A: SimArm<N, P>, const N: usize, const P: usize>(
     let staging = out.stage()?;
     let dir = staging.path();
     let io = |e: std::io::Error| format!("cannot write into {}: {e}", out.path().display());
-    let options = RunOptions {
-        faults: plan,
-        figure_rows: FIGURE_ROWS,
-    };
     let mut runs: Vec<Run> = Vec::new();
     for &name in &names {
         let mut log = CsvLog::create(
             &dir.join(format!("{}.csv", name.as_str())),
-            &prepared.layout,
+            prepared.layout(),
         )?;
-        let run = simulate_named(prepared, name, options, Some(&mut log))
+        let run = prepared
+            .run(name, FIGURE_ROWS, Some(&mut log))
             .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))??;
         log.finish()?;
         runs.push(run);
     }
     write_metrics(&dir.join("metrics.json"), &runs, faulted).map_err(io)?;
-    write_figures(dir, &runs, &prepared.path)?;
-    if let Some(fuzzy) = prepared
-        .fuzzy
-        .as_ref()
-        .filter(|_| names.contains(&ControllerName::Fuzzy))
-    {
-        write_fuzzy_curves(&dir.join("fuzzy-curves.csv"), fuzzy.law()).map_err(io)?;
-        write_membership_figure(dir, fuzzy.law())?;
+    write_figures(dir, &runs, prepared.path())?;
+    if names.contains(&ControllerName::Fuzzy) {
+        prepared.write_fuzzy_files(dir, &io).transpose()?;
     }
     std::fs::write(
         dir.join("report.md"),
-        report(scenario, &runs, prepared.steps),
+        report(scenario, &runs, prepared.steps()),
     )
     .map_err(io)?;
     staging.commit()?;
@@ -397,35 +352,16 @@ fn run_prepared<A: SimArm<N, P>, const N: usize, const P: usize>(
 fn campaign(args: CampaignArgs) -> Result<i32, String> {
     let scenario = read(Some(&args.scenario))?;
     let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
-    prepared.visit(CampaignJob {
-        args: &args,
-        scenario: &scenario,
-    })
-}
-
-/// A campaign over a prepared scenario of any arm.
-struct CampaignJob<'a> {
-    args: &'a CampaignArgs,
-    scenario: &'a LoadedScenario,
-}
-
-impl Visit for CampaignJob<'_> {
-    type Output = Result<i32, String>;
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        prepared: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        run_campaign_job(self.args, self.scenario, prepared)
-    }
+    run_campaign_job(&args, &scenario, &*prepared)
 }
 
 /// Runs the campaign (or its shard) of `args` over `prepared` and writes its outputs.
-fn run_campaign_job<A: SimArm<N, P>, const N: usize, const P: usize>(
+fn run_campaign_job(
     args: &CampaignArgs,
     scenario: &LoadedScenario,
-    prepared: &Prepared<A, N, P>,
+    prepared: &dyn DynPrepared,
 ) -> Result<i32, String> {
-    warn(scenario, &prepared.warnings);
+    warn(scenario, prepared.warnings());
     let names = select(scenario, prepared, &args.controllers)?;
     let spec = campaign_spec(scenario, prepared, "a campaign")?;
     let jobs = match args.jobs {
@@ -465,7 +401,7 @@ fn run_campaign_job<A: SimArm<N, P>, const N: usize, const P: usize>(
             &meta,
             shard,
         )?;
-        run_campaign(prepared, spec, &names, &options, &mut |r| writer.push(r))?;
+        prepared.run_campaign(spec, &names, &options, &mut |r| writer.push(r))?;
         writer.finish()?;
         staging.commit()?;
         println!(
@@ -481,7 +417,7 @@ fn run_campaign_job<A: SimArm<N, P>, const N: usize, const P: usize>(
         );
     } else {
         let mut files = CampaignFiles::create(staging.path(), &meta)?;
-        run_campaign(prepared, spec, &names, &options, &mut |r| files.push(r))?;
+        prepared.run_campaign(spec, &names, &options, &mut |r| files.push(r))?;
         let summary = files.finish(staging.path())?;
         staging.commit()?;
         println!("{}", campaign_table(&summary));
@@ -506,13 +442,10 @@ fn jobs_or_cores(jobs: Option<u64>) -> usize {
 fn tune(args: TuneArgs) -> Result<i32, String> {
     let scenario = read(Some(&args.scenario))?;
     let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
-    prepared.visit(Warn(&scenario));
+    warn(&scenario, prepared.warnings());
     // The one controller asked for, or the scenario's only one.
     let requested: Vec<String> = args.controller.iter().cloned().collect();
-    let names = prepared.visit(Select {
-        scenario: &scenario,
-        requested: &requested,
-    })?;
+    let names = select(&scenario, &*prepared, &requested)?;
     let name = match names.as_slice() {
         [one] => *one,
         many => {
@@ -527,7 +460,8 @@ fn tune(args: TuneArgs) -> Result<i32, String> {
     let section = scenario
         .section(name.as_str())
         .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))?;
-    let (has_corners, has_campaign) = prepared.visit(Shape);
+    let has_corners = prepared.path().corners().is_some();
+    let has_campaign = prepared.campaign().is_some();
     let spec = scenario
         .scenario
         .tune
@@ -551,42 +485,9 @@ fn tune(args: TuneArgs) -> Result<i32, String> {
         args: &args,
         scenario: &scenario,
         name,
-        spec,
         out: &out,
     };
-    prepared.visit(job)
-}
-
-/// The controllers a scenario of any arm configures among `requested` (all when empty).
-struct Select<'a> {
-    scenario: &'a LoadedScenario,
-    requested: &'a [String],
-}
-
-impl Visit for Select<'_> {
-    type Output = Result<Vec<ControllerName>, String>;
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        prepared: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        select(self.scenario, prepared, self.requested)
-    }
-}
-
-/// Whether a prepared scenario's path has corners (a square), and whether it has a `[campaign]`.
-struct Shape;
-
-impl Visit for Shape {
-    type Output = (bool, bool);
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        prepared: &Prepared<A, N, P>,
-    ) -> (bool, bool) {
-        (
-            prepared.path.corners().is_some(),
-            prepared.campaign.is_some(),
-        )
-    }
+    job.run(&*prepared, spec)
 }
 
 /// A tuning to run and write out, whatever the arm.
@@ -594,39 +495,18 @@ struct TuneJob<'a> {
     args: &'a TuneArgs,
     scenario: &'a LoadedScenario,
     name: ControllerName,
-    spec: TuneSpec,
     out: &'a OutputDir,
 }
 
-impl Visit for TuneJob<'_> {
-    type Output = Result<i32, String>;
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        prepared: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        // Robust mode: the campaign's runs 0 to robust_runs − 1 of the tuning's seed.
-        let conditions = match (&prepared.campaign, self.spec.robust_runs) {
-            (Some(c), runs) if runs > 0 => (0..u64::from(runs))
-                .map(|i| draw_plan(prepared, c, run_seed(self.args.seed, i)).map(Some))
-                .collect::<Result<Vec<_>, String>>()?,
-            _ => vec![prepared.faults.clone()],
-        };
-        self.run(prepared, conditions)
-    }
-}
-
 impl TuneJob<'_> {
-    /// Searches, runs the start and the best once more for their metrics and figures, and
-    /// writes every output.
-    fn run<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        prepared: &Prepared<A, N, P>,
-        conditions: Vec<Option<FaultPlan<A, N>>>,
-    ) -> Result<i32, String> {
+    /// Searches (under the scenario's `[faults]`, or in robust mode the campaign's runs 0 to
+    /// robust_runs − 1 of the tuning's seed), runs the start and the best once more for their
+    /// metrics and figures, and writes every output.
+    fn run(self, prepared: &dyn DynPrepared, spec: TuneSpec) -> Result<i32, String> {
         let (scenario, name, seed) = (self.scenario, self.name, self.args.seed);
         let jobs = jobs_or_cores(self.args.jobs);
-        let robust = self.spec.robust_runs > 0;
-        let tuning = Tuning::new(scenario, prepared, name, self.spec, conditions)?;
+        let robust = spec.robust_runs > 0;
+        let tuning = prepared.tuning(scenario, name, spec, seed)?;
         let staging = self.out.stage()?;
         let started = std::time::Instant::now();
         let bar = progress_bar(0, "candidates");
@@ -646,9 +526,8 @@ impl TuneJob<'_> {
             .unwrap_or_default();
         let start = *tuning.start();
         let tuned = tuning.section_at(&point);
-        let plan = prepared.faults.as_ref();
-        let start_run = tuning.run(&start, plan, FIGURE_ROWS)?;
-        let best_run = tuning.run(&tuned, plan, FIGURE_ROWS)?;
+        let start_run = tuning.run(&start, FIGURE_ROWS)?;
+        let best_run = tuning.run(&tuned, FIGURE_ROWS)?;
         let robust_p95 = |s| robust.then(|| tuning.assess(s).p95_rms_error_m());
         let scores: Vec<f64> = evaluations.iter().map(|e| e.score).collect();
         let finite = |s: f64| s.is_finite().then_some(s);
@@ -698,7 +577,7 @@ impl TuneJob<'_> {
         );
         let toml = tuned_toml(scenario, &tuned, &keys, &note)?;
         std::fs::write(dir.join("tuned.toml"), toml).map_err(io)?;
-        write_tune_figures(dir, &scores, &start_run, &best_run, &prepared.path)?;
+        write_tune_figures(dir, &scores, &start_run, &best_run, prepared.path())?;
         staging.commit()?;
         println!("{}", tune_table(&report));
         println!(

@@ -10,28 +10,12 @@
 )]
 
 use plotters::prelude::*;
-use sac_sim::arm::SimArm;
-use sac_sim::path::TaskPath;
 use sac_sim::plot::{
     ERRORS_FIGURE_SIZE, PATH_FIGURE_SIZE, PngBackend, Trace, errors_figure, path_figure,
     register_font,
 };
-use sac_sim::run::{ControllerName, Run, run_all};
-use sac_sim::scenario::{LoadedScenario, Prepared, Visit};
-
-/// Every configured controller's run, and the path.
-struct Runs;
-
-impl Visit for Runs {
-    type Output = Result<(Vec<Run>, TaskPath), String>;
-
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        p: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        Ok((run_all(p, &ControllerName::ALL)?, p.path))
-    }
-}
+use sac_sim::run::ControllerName;
+use sac_sim::scenario::LoadedScenario;
 
 /// The points of every polyline of `svg` stroked in `color`, `width` px wide.
 fn polylines(svg: &str, color: RGBColor, width: u32) -> Vec<Vec<(i32, i32)>> {
@@ -151,7 +135,11 @@ fn every_shipped_scenario_s_png_figures_show_the_whole_path() {
     let mut failures = Vec::new();
     for file in &files {
         let scenario = LoadedScenario::read(file).unwrap();
-        let (runs, path) = scenario.prepare_any().unwrap().visit(Runs).unwrap();
+        let prepared = scenario.prepare_any().unwrap();
+        let (runs, path) = (
+            prepared.run_all(&ControllerName::ALL).unwrap(),
+            *prepared.path(),
+        );
         let stem = file.file_stem().unwrap().to_string_lossy();
         for run in &runs {
             let trace = Trace::of(run);

@@ -11,11 +11,10 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use sac_sim::arm::SimArm;
 use sac_sim::robot::urdf::{
     MAX_ATTRIBUTE_BYTES, MAX_XML_DEPTH, MAX_XML_ELEMENTS, UrdfOptions, UrdfRobot,
 };
-use sac_sim::scenario::{LoadedScenario, Prepared, Visit};
+use sac_sim::scenario::LoadedScenario;
 
 // The workspace's test helpers: the snapshot of a tree, the line of a needle.
 #[path = "../../../tests/common/mod.rs"]
@@ -431,22 +430,6 @@ fn a_scenario_in_a_directory_whose_name_is_not_utf8_finds_its_robot() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The layout and logged rows of a prepared scenario.
-struct Shape;
-impl Visit for Shape {
-    type Output = (u64, u64, usize);
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        p: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        (
-            p.layout.max_log_bytes(p.logged_rows()),
-            p.logged_rows(),
-            p.layout.columns(),
-        )
-    }
-}
-
 #[test]
 fn the_size_check_bounds_the_csv_logs_a_run_writes() {
     let dir = scratch("size");
@@ -466,7 +449,12 @@ fn the_size_check_bounds_the_csv_logs_a_run_writes() {
         let file = dir.join(format!("{name}.toml"));
         fs::write(&file, &toml).unwrap();
         let loaded = LoadedScenario::read(&file).unwrap();
-        let (bound, rows, cols) = loaded.prepare_any().unwrap().visit(Shape);
+        let p = loaded.prepare_any().unwrap();
+        let (bound, rows, cols) = (
+            p.layout().max_log_bytes(p.logged_rows()),
+            p.logged_rows(),
+            p.layout().columns(),
+        );
         assert_eq!(cols, columns);
         let out = dir.join(format!("{name}-out"));
         let o = sac_sim(&run_args(&file, &out));
@@ -591,15 +579,8 @@ fn task_spaces_the_robot_cannot_track_are_refused() {
 }
 
 /// A prepared scenario's warnings.
-struct Warnings;
-impl Visit for Warnings {
-    type Output = Vec<String>;
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        p: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        p.warnings.clone()
-    }
+fn warnings(loaded: &LoadedScenario) -> Vec<String> {
+    loaded.prepare_any().unwrap().warnings().to_vec()
 }
 
 #[test]
@@ -621,7 +602,7 @@ fn a_path_through_a_singularity_runs_with_a_warning_naming_where() {
     let scenario = dir.join("s.toml");
     fs::write(&scenario, planar3("robot.urdf", 0.02, &circle)).unwrap();
     let loaded = LoadedScenario::read(&scenario).unwrap();
-    let warnings = loaded.prepare_any().unwrap().visit(Warnings);
+    let warnings = warnings(&loaded);
     assert_eq!(warnings.len(), 1, "{warnings:?}");
     assert!(
         warnings[0].contains("near a singularity at t = 30.000 s, at (9.0000, 0.0000) m"),
@@ -639,7 +620,7 @@ fn a_path_through_a_singularity_runs_with_a_warning_naming_where() {
     ];
     fs::write(&scenario, planar3("robot.urdf", 0.02, &inside)).unwrap();
     let loaded = LoadedScenario::read(&scenario).unwrap();
-    assert!(loaded.prepare_any().unwrap().visit(Warnings).is_empty());
+    assert!(self::warnings(&loaded).is_empty());
     // The command line prints it before the results and runs.
     fs::write(&scenario, planar3("robot.urdf", 0.02, &circle)).unwrap();
     let out = dir.join("out");
@@ -654,7 +635,7 @@ fn the_shipped_robot_scenarios_prepare_without_warnings() {
     for name in ["planar3", "puma560", "puma560-circle", "panda", "board"] {
         let file = crate_dir().join(format!("scenarios/{name}.toml"));
         let loaded = LoadedScenario::read(&file).unwrap();
-        let warnings = loaded.prepare_any().unwrap().visit(Warnings);
+        let warnings = warnings(&loaded);
         assert!(warnings.is_empty(), "{name}: {warnings:?}");
     }
 }

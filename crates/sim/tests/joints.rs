@@ -2,9 +2,8 @@
 //! a run, what a URDF robot's `<limit>` and `<dynamics>` give, and every refusal at its line.
 #![allow(clippy::unwrap_used, clippy::panic, clippy::indexing_slicing)] // test fixtures
 
-use sac_sim::arm::SimArm;
 use sac_sim::run::{ControllerName, Run, RunOptions, simulate_named};
-use sac_sim::scenario::{LoadedScenario, PAPER_TOML, Prepared, Visit};
+use sac_sim::scenario::{AnyPrepared, LoadedScenario, PAPER_TOML};
 
 /// The paper's scenario, `duration` seconds, with `plant` keys added to `[plant]` and `sim` to
 /// `[sim]`.
@@ -170,22 +169,18 @@ fn joint_keys_are_refused_at_their_lines() {
 }
 
 /// The joint terms and limits of a prepared scenario.
-struct Setup;
-impl Visit for Setup {
-    type Output = (Vec<[f64; 4]>, Option<Vec<f64>>, Option<Vec<f64>>);
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        p: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        let j = &p.joints;
-        (
-            (0..N)
-                .map(|i| [j.damping[i], j.friction[i], j.lower[i], j.upper[i]])
-                .collect(),
-            p.torque_limit.map(|l| l.to_vec()),
-            p.velocity_limit.map(|l| l.to_vec()),
-        )
-    }
+type Setup = (Vec<[f64; 4]>, Option<Vec<f64>>, Option<Vec<f64>>);
+
+/// The [`Setup`] of `p`.
+fn setup(p: &AnyPrepared) -> Setup {
+    let j = p.joint_terms();
+    (
+        (0..p.joints())
+            .map(|i| [j.damping[i], j.friction[i], j.lower[i], j.upper[i]])
+            .collect(),
+        p.torque_limit(),
+        p.velocity_limit(),
+    )
 }
 
 #[test]
@@ -218,7 +213,7 @@ fn a_urdf_robot_s_limits_and_dynamics_are_its_defaults() {
         std::fs::write(&file, toml).unwrap();
         LoadedScenario::read(&file).unwrap().prepare_any()
     };
-    let (terms, effort, velocity) = prepare(&base).unwrap().visit(Setup);
+    let (terms, effort, velocity) = setup(&prepare(&base).unwrap());
     // Joint 1: <dynamics>, <limit>; joint 2 revolute without <limit> (no range); joint 3
     // continuous.
     assert_eq!(terms[0], [0.7, 1.5, -2.0, 2.0]);
@@ -232,7 +227,7 @@ fn a_urdf_robot_s_limits_and_dynamics_are_its_defaults() {
         "[plant]\ndamping = [0.1, 0.2, 0.3]\njoint_limits = \"off\"\n",
         1,
     );
-    let (terms, effort, velocity) = prepare(&over).unwrap().visit(Setup);
+    let (terms, effort, velocity) = setup(&prepare(&over).unwrap());
     assert_eq!(terms[0][..2], [0.1, 1.5]);
     assert!(terms[0][2].is_infinite());
     assert_eq!((effort, velocity), (None, None));

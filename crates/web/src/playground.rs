@@ -10,14 +10,13 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use sac_sim::arm::SimArm;
 use sac_sim::log::{CsvRows, Layout};
 use sac_sim::path::TaskPath;
-use sac_sim::plot::square_view;
-use sac_sim::run::{ControllerName, Run, RunOptions, configured, metrics_json, simulate_named};
+use sac_sim::run::{ControllerName, Run, metrics_json};
+use sac_sim::scenario::any::View;
 use sac_sim::scenario::edit::{FAULT_SWITCHES, ScenarioEdit};
 use sac_sim::scenario::{
-    AnyPrepared, FAULTS_TOML, LoadedScenario, Prepared, Scenario, ScenarioError, Source, Visit,
+    AnyPrepared, DynPrepared, FAULTS_TOML, LoadedScenario, Scenario, ScenarioError, Source,
 };
 use serde::{Deserialize, Serialize};
 
@@ -172,7 +171,7 @@ pub struct Results {
     /// The rows' shape.
     pub layout: Layout,
     /// The arm's view for the animation: fixed ranges holding the path and every drawn pose.
-    pub view: ((f64, f64), (f64, f64)),
+    pub view: View,
     prepared: AnyPrepared,
     scenario: LoadedScenario,
 }
@@ -257,10 +256,11 @@ impl Playground {
             .filter_map(unchanged)
             .collect();
         let reused: Vec<ControllerName> = kept.iter().map(|r| r.controller).collect();
-        let fresh = prepared.visit(RunAll { skip: &reused })?;
+        let fresh = run_all(&*prepared, &reused)?;
         let mut runs: Vec<Run> = kept.into_iter().chain(fresh).collect();
         runs.sort_by_key(|r| ControllerName::ALL.iter().position(|c| *c == r.controller));
-        let (path, layout, view) = prepared.visit(Frame { runs: &runs });
+        // The animation's view holds the path and the arm at a hundred instants of every run.
+        let (path, layout, view) = (*prepared.path(), prepared.layout().clone(), prepared.view(&runs));
         let metrics_json =
             metrics_json(&runs, scenario.scenario.faults.is_some()).map_err(|e| e.to_string())?;
         Ok(self.results.insert(Results {
@@ -292,17 +292,15 @@ impl Results {
     /// The CSV log `sac-sim` writes for `controller` (`<controller>.csv`), by running it again
     /// with the log on: the figures keep only some rows.
     pub fn csv(&self, controller: ControllerName) -> Result<String, Failure> {
-        let bytes = self.prepared.visit(Csv { controller })?;
+        let bytes = csv(&*self.prepared, controller)?;
         String::from_utf8(bytes).map_err(|e| Failure::from(e.to_string()))
     }
 
     /// The arm at the kept row `index` of `run`, in the path's plane: base, joints, tip.
     pub fn skeleton(&self, run: &Run, index: usize) -> Vec<(f64, f64)> {
-        run.rows.get(index).map_or_else(Vec::new, |row| {
-            self.prepared.visit(Skeleton {
-                q: row.q.as_slice(),
-            })
-        })
+        run.rows
+            .get(index)
+            .map_or_else(Vec::new, |row| self.prepared.skeleton(row.q.as_slice()))
     }
 
     /// The scenario that ran.
@@ -416,107 +414,19 @@ fn same_conditions(a: &LoadedScenario, b: &LoadedScenario) -> bool {
 }
 
 /// Every configured controller but those in `skip`, run with the scenario's faults.
-struct RunAll<'a> {
-    skip: &'a [ControllerName],
-}
-
-impl Visit for RunAll<'_> {
-    type Output = Result<Vec<Run>, String>;
-
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        p: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        let options = RunOptions {
-            faults: p.faults.as_ref(),
-            figure_rows: FIGURE_ROWS,
-        };
-        configured(p, &ControllerName::ALL)
-            .into_iter()
-            .filter(|name| !self.skip.contains(name))
-            .filter_map(|name| simulate_named(p, name, options, None))
-            .collect()
-    }
-}
-
-/// What the figures need of the prepared scenario: the path, the rows' shape, and the
-/// animation's view, which holds the path and the arm at a hundred instants of every run.
-struct Frame<'a> {
-    runs: &'a [Run],
-}
-
-impl Visit for Frame<'_> {
-    type Output = (TaskPath, Layout, ((f64, f64), (f64, f64)));
-
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        p: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        let poses = self.runs.iter().flat_map(|run| {
-            let stride = run.rows.len().div_ceil(100).max(1);
-            run.rows
-                .iter()
-                .step_by(stride)
-                .flat_map(|row| plane_points(p, row.q.as_slice()))
-        });
-        let view = square_view(p.path.outline().into_iter().chain(poses));
-        (p.path, p.layout.clone(), view)
-    }
-}
-
-/// The arm's skeleton in the path's plane at the joint angles `q` (as a row holds them: N values,
-/// a missing one 0).
-fn plane_points<A: SimArm<N, P>, const N: usize, const P: usize>(
-    p: &Prepared<A, N, P>,
-    q: &[f64],
-) -> Vec<(f64, f64)> {
-    let q = nalgebra::SVector::<f64, N>::from_fn(|i, _| q.get(i).copied().unwrap_or(0.0));
-    p.arm
-        .skeleton(&q)
-        .iter()
-        .map(|v| {
-            let v = p.path.to_plane(v.as_slice());
-            (v.x, v.y)
-        })
+fn run_all(p: &dyn DynPrepared, skip: &[ControllerName]) -> Result<Vec<Run>, String> {
+    p.configured(&ControllerName::ALL)
+        .into_iter()
+        .filter(|name| !skip.contains(name))
+        .filter_map(|name| p.run(name, FIGURE_ROWS, None))
         .collect()
 }
 
 /// One controller run again with its CSV log written to memory.
-struct Csv {
-    controller: ControllerName,
-}
-
-impl Visit for Csv {
-    type Output = Result<Vec<u8>, String>;
-
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        p: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        let name = format!("{}.csv", self.controller);
-        let mut log = CsvRows::new(Vec::new(), &p.layout, &name)?;
-        let options = RunOptions {
-            faults: p.faults.as_ref(),
-            figure_rows: 0,
-        };
-        simulate_named(p, self.controller, options, Some(&mut log))
-            .ok_or_else(|| format!("the scenario has no [{}] section", self.controller))??;
-        log.finish()
-    }
-}
-
-/// The arm's skeleton at the joint angles `q`.
-struct Skeleton<'a> {
-    q: &'a [f64],
-}
-
-impl Visit for Skeleton<'_> {
-    type Output = Vec<(f64, f64)>;
-
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        p: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        plane_points(p, self.q)
-    }
+fn csv(p: &dyn DynPrepared, controller: ControllerName) -> Result<Vec<u8>, String> {
+    let name = format!("{controller}.csv");
+    let mut log = CsvRows::new(Vec::new(), p.layout(), &name)?;
+    p.run(controller, 0, Some(&mut log))
+        .ok_or_else(|| format!("the scenario has no [{controller}] section"))??;
+    log.finish()
 }

@@ -46,6 +46,7 @@
 //! | `[campaign] mass_scale`, `com_scale`, `inertia_scale` | one range for every link, one draw per link: mass (centre of mass kept), centre-of-mass distance from the joint (a URDF link's `<inertial> xyz`), inertia about the centre of mass (default: the link's mass factor) |
 //! | `[campaign] damping_scale`, `friction_scale`, `armature_scale` | one range for every joint, one draw per joint (drawn after the noise seed): factors on `[plant]`'s `damping`, `friction`, `armature`, the high ends within their bounds and the stiffest draw resolved by RK4 at dt / `plant_substeps` |
 
+pub mod any;
 pub mod board;
 pub mod campaign;
 pub mod controllers;
@@ -75,6 +76,8 @@ use crate::plan::draw::CampaignSpec;
 use crate::plan::{BoardSpec, FaultPlan};
 use crate::source::ReadFile;
 pub use crate::source::{ScenarioError, Source};
+
+pub use self::any::{AnyPrepared, DynPrepared, Visit, chains};
 
 use self::board::{ActuatorSection, SensorSection};
 use self::campaign::{CampaignSection, PlantStep};
@@ -656,98 +659,6 @@ struct Parts<A: SimArm<N, P>, const N: usize, const P: usize> {
 struct PlantSide<const N: usize> {
     joints: joints::JointSetup<N>,
     board: BoardSpec<N>,
-}
-
-/// Something to do with a prepared scenario whatever its arm: the one place where the arm's N
-/// and P become type parameters again.
-pub trait Visit {
-    /// What it gives.
-    type Output;
-    /// Does it with `prepared`.
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        prepared: &Prepared<A, N, P>,
-    ) -> Self::Output;
-}
-
-/// A prepared scenario of any arm.
-#[derive(Debug)]
-pub enum AnyPrepared {
-    /// The paper's two-link arm.
-    Paper(Box<Prepared>),
-    /// A URDF robot.
-    Chain(chains::ChainPrepared),
-}
-
-impl AnyPrepared {
-    /// `v` done with the prepared scenario.
-    pub fn visit<V: Visit>(&self, v: V) -> V::Output {
-        match self {
-            AnyPrepared::Paper(p) => v.visit(p.as_ref()),
-            AnyPrepared::Chain(c) => c.visit(v),
-        }
-    }
-}
-
-/// The URDF robots the harness runs, one variant per (joints, task axes): 2 to 7 joints, 2 or 3
-/// axes.
-pub mod chains {
-    use sac_plant::ChainTask;
-
-    use super::{LoadedScenario, Prepared, ScenarioError, Visit};
-    use crate::scenario::plant::UrdfPlant;
-
-    macro_rules! chains {
-        ($($variant:ident = ($n:literal, $p:literal)),* $(,)?) => {
-            /// A prepared URDF robot of N joints and P task axes.
-            #[derive(Debug)]
-            #[allow(missing_docs)]
-            pub enum ChainPrepared {
-                $($variant(Box<Prepared<ChainTask<f64, $n, $p>, $n, $p>>)),*
-            }
-
-            impl ChainPrepared {
-                /// `v` done with the prepared scenario.
-                pub fn visit<V: Visit>(&self, v: V) -> V::Output {
-                    match self {
-                        $(ChainPrepared::$variant(p) => v.visit(p.as_ref())),*
-                    }
-                }
-            }
-
-            /// Prepares `plant` with the N and P it has.
-            pub(super) fn prepare(
-                scenario: &LoadedScenario,
-                plant: &UrdfPlant,
-            ) -> Result<ChainPrepared, ScenarioError> {
-                match (plant.robot.dof(), plant.axes.len()) {
-                    $(($n, $p) => Ok(ChainPrepared::$variant(Box::new(
-                        scenario.prepare_chain::<$n, $p>(plant)?,
-                    ))),)*
-                    (n, p) => Err(scenario.source.error(
-                        "plant",
-                        "urdf",
-                        format!("a robot of {n} moving joints tracked along {p} task axes is not supported: the harness runs 2 to 7 joints and 2 or 3 axes"),
-                    )),
-                }
-            }
-        };
-    }
-
-    chains!(
-        N2P2 = (2, 2),
-        N3P2 = (3, 2),
-        N4P2 = (4, 2),
-        N5P2 = (5, 2),
-        N6P2 = (6, 2),
-        N7P2 = (7, 2),
-        N2P3 = (2, 3),
-        N3P3 = (3, 3),
-        N4P3 = (4, 3),
-        N5P3 = (5, 3),
-        N6P3 = (6, 3),
-        N7P3 = (7, 3),
-    );
 }
 
 /// A bound on a scenario value: `lo` to `hi` (each end open or closed) in `unit`.
