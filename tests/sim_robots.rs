@@ -10,37 +10,21 @@ use common::{line_of, rejected, temp_dir};
 
 use std::path::{Path, PathBuf};
 
-use sac_sim::run::{Run, run_all};
-use sac_sim::scenario::{LoadedScenario, Prepared, Visit};
-use sac_sim::{arm::SimArm, run::ControllerName};
+use sac_sim::run::{ControllerName, Run};
+use sac_sim::scenario::LoadedScenario;
 
 fn scenarios() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/sim/scenarios")
 }
 
-/// Every controller of a prepared scenario, run.
-struct RunAll;
-
-impl Visit for RunAll {
-    type Output = (Vec<Run>, String, usize);
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        p: &Prepared<A, N, P>,
-    ) -> Self::Output {
-        (
-            run_all(p, &ControllerName::ALL).unwrap(),
-            p.layout.header(),
-            N,
-        )
-    }
-}
-
+/// Every controller of a prepared scenario, run; the CSV header and the joints.
 fn run_file(path: &Path) -> (Vec<Run>, String, usize) {
-    LoadedScenario::read(path)
-        .unwrap()
-        .prepare_any()
-        .unwrap()
-        .visit(RunAll)
+    let p = LoadedScenario::read(path).unwrap().prepare_any().unwrap();
+    (
+        p.run_all(&ControllerName::ALL).unwrap(),
+        p.layout().header(),
+        p.joints(),
+    )
 }
 
 fn by_name(runs: &[Run], name: ControllerName) -> &Run {
