@@ -6,7 +6,8 @@
 //! * `fw [--no-run]` — the firmware on an emulated Cortex-M4F (see `fw.rs`).
 //! * `capi [--bless]` — the C ABI from C and C++, on the desktop and in C firmware (see `capi.rs`).
 //! * `cluster-test` — a Slurm job-array campaign on a single-node cluster (see `cluster.rs`).
-//! * `bench [--quick]` — the criterion benches and a table against the C baseline.
+//! * `bench [--quick] [--peers] [--write]` — the criterion benches, one table per group, and
+//!   `docs/performance.md` (see `bench.rs`).
 //! * `campaign ARGS`, `campaign-merge DIR...` — Monte Carlo campaigns of the harness.
 //! * `tune ARGS` — tune a controller's gains (the scenario's `[tune]` section).
 //! * `fuzz --seconds N` — run each cargo-fuzz target for N seconds.
@@ -65,7 +66,7 @@ fn main() -> ExitCode {
                  \n  fw [--no-run]                                           the controllers on an emulated Cortex-M4F\
                  \n  capi [--bless]                                          the C ABI: header, C/C++ tests, C firmware in QEMU\
                  \n  cluster-test                                            a Slurm array campaign on a local single-node cluster\
-                 \n  bench [--quick]                                         criterion benches vs the C baseline\
+                 \n  bench [--quick] [--peers] [--write]                     criterion benches, peers, docs/performance.md\
                  \n  campaign --scenario FILE --runs N --seed S [--jobs J] [--shard K/N] [--out DIR]\
                  \n  campaign-merge DIR...                                   combine campaign shards\
                  \n  tune --scenario FILE [--controller NAME] [--budget N] [--seed S] [--jobs J] [--out DIR]\
