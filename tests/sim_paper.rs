@@ -232,3 +232,239 @@ fn the_paper_case_writes_the_bytes_it_wrote_before_the_generic_core() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// One number of the paper result table (README.md, "The paper's result"): which quantity, the
+/// value the table prints and its printed decimals. The tolerance is half a unit of the last
+/// printed digit, so a value within it prints as the table does and one outside it does not.
+struct Printed {
+    quantity: &'static str,
+    value: f64,
+    decimals: usize,
+}
+
+impl Printed {
+    const fn new(quantity: &'static str, value: f64, decimals: usize) -> Self {
+        Self {
+            quantity,
+            value,
+            decimals,
+        }
+    }
+
+    fn tolerance(&self) -> f64 {
+        0.5 * 10f64.powi(-i32::try_from(self.decimals).unwrap())
+    }
+
+    /// Asserts `actual` is the printed value to the printed precision, naming the number.
+    fn check(&self, controller: &str, actual: f64, source: &str) {
+        let tol = self.tolerance();
+        assert!(
+            (actual - self.value).abs() <= tol,
+            "{controller} {}: {actual} moved off {:.*} ± {tol} ({source})",
+            self.quantity,
+            self.decimals,
+            self.value
+        );
+    }
+}
+
+/// Where the table's reproduction values come from: the documented reproduction itself.
+const REPRODUCTION: &str = "README.md's paper result table, our reproduction";
+
+/// One row of the result table: the controller's name there, the paper's overshoot column as
+/// printed, and its numbers.
+struct TableRow {
+    name: &'static str,
+    controller: ControllerName,
+    paper_overshoot: &'static str,
+    overshoot: [Printed; 3],
+    rms_error: Printed,
+    rms_model_error: Printed,
+    max_error: Printed,
+    peak_torque: [Printed; 2],
+}
+
+/// The paper result table as the README prints it (`cargo xtask sim` on
+/// `crates/sim/scenarios/paper.toml`). Changing a value here means changing the README's table
+/// with it: [`the_docs_print_the_paper_table_this_test_computes`] compares the two.
+const PAPER_TABLE: [TableRow; 3] = [
+    TableRow {
+        name: "DSAC",
+        controller: ControllerName::Dsac,
+        paper_overshoot: "\"no overshoots\"",
+        overshoot: [
+            Printed::new("overshoot at corner 1 [m]", 0.066, 3),
+            Printed::new("overshoot at corner 2 [m]", 0.066, 3),
+            Printed::new("overshoot at corner 3 [m]", 0.065, 3),
+        ],
+        rms_error: Printed::new("RMS error |p − p_d| [m]", 0.0067, 4),
+        rms_model_error: Printed::new("RMS error against the model |p − p_m| [m]", 0.0031, 4),
+        max_error: Printed::new("max error |p − p_d| [m]", 0.085, 3),
+        peak_torque: [
+            Printed::new("peak |τ1| [N·m]", 646.0, 0),
+            Printed::new("peak |τ2| [N·m]", 108.0, 0),
+        ],
+    },
+    TableRow {
+        name: "Fuzzy (table)",
+        controller: ControllerName::Fuzzy,
+        paper_overshoot: "0.100 at each corner",
+        overshoot: [
+            Printed::new("overshoot at corner 1 [m]", 0.100, 3),
+            Printed::new("overshoot at corner 2 [m]", 0.100, 3),
+            Printed::new("overshoot at corner 3 [m]", 0.100, 3),
+        ],
+        rms_error: Printed::new("RMS error |p − p_d| [m]", 0.0120, 4),
+        rms_model_error: Printed::new("RMS error against the model |p − p_m| [m]", 0.0083, 4),
+        max_error: Printed::new("max error |p − p_d| [m]", 0.128, 3),
+        peak_torque: [
+            Printed::new("peak |τ1| [N·m]", 291.0, 0),
+            Printed::new("peak |τ2| [N·m]", 44.0, 0),
+        ],
+    },
+    TableRow {
+        name: "DMSAC",
+        controller: ControllerName::Dmsac,
+        paper_overshoot: "0.151 / 0.129 / 0.104",
+        overshoot: [
+            Printed::new("overshoot at corner 1 [m]", 0.292, 3),
+            Printed::new("overshoot at corner 2 [m]", 0.285, 3),
+            Printed::new("overshoot at corner 3 [m]", 0.269, 3),
+        ],
+        rms_error: Printed::new("RMS error |p − p_d| [m]", 0.0780, 4),
+        rms_model_error: Printed::new("RMS error against the model |p − p_m| [m]", 0.0773, 4),
+        max_error: Printed::new("max error |p − p_d| [m]", 0.359, 3),
+        peak_torque: [
+            Printed::new("peak |τ1| [N·m]", 34.0, 0),
+            Printed::new("peak |τ2| [N·m]", 11.0, 0),
+        ],
+    },
+];
+
+impl TableRow {
+    /// The row as the README's markdown table prints it.
+    fn markdown(&self) -> String {
+        let f = |p: &Printed| format!("{:.*}", p.decimals, p.value);
+        let [o1, o2, o3] = &self.overshoot;
+        let [t1, t2] = &self.peak_torque;
+        format!(
+            "| {} | {} / {} / {} | {} | {} | {} | {} | {} / {} |",
+            self.name,
+            f(o1),
+            f(o2),
+            f(o3),
+            self.paper_overshoot,
+            f(&self.rms_error),
+            f(&self.rms_model_error),
+            f(&self.max_error),
+            f(t1),
+            f(t2)
+        )
+    }
+}
+
+fn paper_runs_all() -> Vec<Run> {
+    let prepared = LoadedScenario::paper().prepare().unwrap();
+    run_all(&prepared, &PAPER_TABLE.map(|r| r.controller)).unwrap()
+}
+
+/// Every number of the paper result table, each to its printed precision, with the quantity
+/// named when one moves. These values are the documented reproduction (what the README
+/// publishes); the digests of [`the_paper_case_writes_the_bytes_it_wrote_before_the_generic_core`]
+/// are the second, bit-level check of the same runs.
+#[test]
+fn the_paper_table_holds_to_its_printed_digits() {
+    let runs = paper_runs_all();
+    for (row, run) in PAPER_TABLE.iter().zip(&runs) {
+        assert_eq!(run.controller, row.controller);
+        let m = &run.metrics;
+        assert!(m.diverged_at_s.is_none(), "{}: diverged: {m:?}", row.name);
+        for (p, actual) in row.overshoot.iter().zip(m.overshoot()) {
+            p.check(row.name, actual, REPRODUCTION);
+        }
+        row.rms_error.check(row.name, m.rms_error_m, REPRODUCTION);
+        row.rms_model_error
+            .check(row.name, m.rms_model_error_m, REPRODUCTION);
+        row.max_error.check(row.name, m.max_error_m, REPRODUCTION);
+        let peaks = m.peak_torque_nm.as_slice();
+        assert_eq!(peaks.len(), 2, "{}: peak torques {peaks:?}", row.name);
+        for (p, &actual) in row.peak_torque.iter().zip(peaks) {
+            p.check(row.name, actual, REPRODUCTION);
+        }
+    }
+}
+
+/// The one number of the table that the paper itself gives and that we reproduce: the fuzzy
+/// controller's 0.100 m overshoot at each change of direction (the paper's figures of case 2
+/// and their text). Our h_i were fitted to it (docs/paper.md), so this holds the fit, to the
+/// paper's printed three decimals. The paper's DMSAC overshoots (0.151 / 0.129 / 0.104 m) are
+/// not reproduced (docs/paper.md says why); only their order is, in
+/// [`dsac_beats_dmsac_and_dmsac_improves_corner_by_corner`].
+#[test]
+fn the_fuzzy_overshoot_is_the_papers_to_its_printed_digits() {
+    let prepared = LoadedScenario::paper().prepare().unwrap();
+    let runs = run_all(&prepared, &[ControllerName::Fuzzy]).unwrap();
+    let paper = "the paper: fuzzy 0.100 m at each direction change (case 2 figures)";
+    for (printed, actual) in PAPER_TABLE[1]
+        .overshoot
+        .iter()
+        .zip(runs[0].metrics.overshoot())
+    {
+        Printed::new(printed.quantity, 0.100, 3).check("fuzzy", actual, paper);
+    }
+}
+
+/// The README and docs/paper.md print exactly the rows [`PAPER_TABLE`] holds, so the published
+/// table cannot drift from the values the test above checks.
+#[test]
+fn the_docs_print_the_paper_table_this_test_computes() {
+    for page in ["README.md", "docs/paper.md"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(page);
+        let text = std::fs::read_to_string(path).unwrap();
+        for row in &PAPER_TABLE {
+            let line = row.markdown();
+            assert!(
+                text.lines().any(|l| l.trim() == line),
+                "{page} lacks the paper table's {} row, which the test holds as\n{line}",
+                row.name
+            );
+        }
+    }
+}
+
+/// The paper's figures in docs/ are what `cargo xtask sim` writes today, byte for byte: the
+/// command line runs the paper scenario into a fresh directory, and each copy in `docs/figures/`
+/// must equal its output (PNG rendering is deterministic: a bundled font, no system library).
+#[test]
+fn the_paper_figures_in_docs_are_the_harness_output() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("sac-sim-figures-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("paper");
+    let scenario = root.join("crates/sim/scenarios/paper.toml");
+    let code = sac_sim::cli::main_with([
+        "sac-sim",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "sac-sim on paper.toml");
+    for name in [
+        "dsac-path.png",
+        "fuzzy-path.png",
+        "dmsac-path.png",
+        "comparison.png",
+        "fuzzy-membership.png",
+    ] {
+        let written = std::fs::read(out.join(name)).unwrap();
+        let copy = std::fs::read(root.join("docs/figures").join(name)).unwrap();
+        assert!(
+            written == copy,
+            "docs/figures/{name} is not what `cargo xtask sim` writes now: copy \
+             target/sim/paper/{name} over it"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

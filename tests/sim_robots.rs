@@ -52,6 +52,93 @@ fn within(runs: &[Run], size: f64, limits: [f64; 3]) {
     }
 }
 
+/// The robot table of docs/robots.md as it prints it: per scenario file, DSAC's, the fuzzy
+/// controller's and DMSAC's RMS and largest error |p − p_d| \[mm\] (`cargo xtask sim --scenario
+/// crates/sim/scenarios/NAME.toml`). A value holds to half a unit of its last printed digit: within
+/// it, the table still prints what it prints. Changing one means changing the page with it:
+/// [`docs_print_the_robot_table_this_test_holds`] compares the two.
+const ROBOT_TABLE: [(&str, [[&str; 2]; 3]); 5] = [
+    (
+        "planar3.toml",
+        [["3.6", "45"], ["2.7", "34"], ["53", "227"]],
+    ),
+    (
+        "puma560.toml",
+        [["2.1", "9.0"], ["1.6", "8.7"], ["6.5", "21"]],
+    ),
+    (
+        "puma560-circle.toml",
+        [["1.6", "5.4"], ["0.37", "3.9"], ["5.7", "17"]],
+    ),
+    (
+        "panda.toml",
+        [["1.2", "5.4"], ["0.66", "4.3"], ["4.7", "15"]],
+    ),
+    (
+        "panda-friction.toml",
+        [["1.6", "5.2"], ["0.70", "4.3"], ["6.1", "17"]],
+    ),
+];
+
+/// The controllers in the order of the table's columns.
+const TABLE_COLUMNS: [ControllerName; 3] = [
+    ControllerName::Dsac,
+    ControllerName::Fuzzy,
+    ControllerName::Dmsac,
+];
+
+/// Asserts `actual_mm` is the printed `printed` [mm] to its printed precision, naming the number.
+fn holds_printed(file: &str, what: &str, printed: &str, actual_mm: f64) {
+    let value: f64 = printed.parse().unwrap();
+    let decimals = printed.split_once('.').map_or(0, |(_, d)| d.len());
+    let tol = 0.5 * 10f64.powi(-i32::try_from(decimals).unwrap());
+    assert!(
+        (actual_mm - value).abs() <= tol,
+        "{file}: {what} is {actual_mm} mm, off docs/robots.md's {printed} ± {tol} mm"
+    );
+}
+
+/// Holds the runs of `file` to its row of [`ROBOT_TABLE`].
+fn holds_robot_row(file: &str, runs: &[Run]) {
+    let (_, row) = ROBOT_TABLE.iter().find(|(f, _)| *f == file).unwrap();
+    for (name, [rms, max]) in TABLE_COLUMNS.into_iter().zip(row) {
+        let m = &by_name(runs, name).metrics;
+        holds_printed(file, &format!("{name} RMS error"), rms, m.rms_error_m * 1e3);
+        holds_printed(file, &format!("{name} max error"), max, m.max_error_m * 1e3);
+    }
+}
+
+/// docs/robots.md prints exactly the values [`ROBOT_TABLE`] holds, in the row of each scenario.
+#[test]
+fn docs_print_the_robot_table_this_test_holds() {
+    let page =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/robots.md")).unwrap();
+    for (file, row) in ROBOT_TABLE {
+        let stem = file.trim_end_matches(".toml");
+        let cells = row.map(|[rms, max]| format!("{rms} / {max}")).join(" | ");
+        let line = page
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{stem}` |")))
+            .unwrap_or_else(|| panic!("docs/robots.md has no table row for `{stem}`"));
+        assert!(
+            line.trim_end().ends_with(&format!("| {cells} |")),
+            "docs/robots.md's `{stem}` row does not end with the values the test holds, | {cells} |:\n{line}"
+        );
+    }
+}
+
+/// The Panda with its identified joint friction, effort limits and ranges tracks as the robot
+/// table says, its stops never touched.
+#[test]
+fn panda_friction_holds_its_table_row() {
+    let (runs, _, joints) = run_file(&scenarios().join("panda-friction.toml"));
+    assert_eq!(joints, 7);
+    holds_robot_row("panda-friction.toml", &runs);
+    for r in &runs {
+        assert_eq!(r.limit_steps, Some(vec![0; 7]), "{}", r.controller);
+    }
+}
+
 /// The redundant three-link planar arm tracks its 6 m square: DSAC and the fuzzy controller
 /// within 1 % of the side (RMS), DMSAC within 5 %; its rows name three joints and two axes.
 #[test]
@@ -63,6 +150,7 @@ fn planar3_tracks_its_square() {
         "t,q1,q2,q3,q1_dot,q2_dot,q3_dot,x,y,x_dot,y_dot,xm,ym,xm_dot,ym_dot,xd,yd,xd_dot,yd_dot,tau1,tau2,tau3"
     );
     within(&runs, 6.0, [0.01, 0.01, 0.05]);
+    holds_robot_row("planar3.toml", &runs);
     for r in &runs {
         assert_eq!(r.metrics.peak_torque_nm.len(), 3);
         assert!(r.metrics.overshoot_m.is_some());
@@ -89,6 +177,7 @@ fn the_spatial_robots_track_their_paths() {
             "{file}: {header}"
         );
         within(&runs, size, [0.02, 0.02, 0.05]);
+        holds_robot_row(file, &runs);
         let circle = file.contains("circle");
         for r in &runs {
             assert_eq!(r.metrics.overshoot_m.is_none(), circle, "{file}");
