@@ -1,5 +1,9 @@
 //! Group `sim`: the whole paper scenario, 60 s at 1 ms = 60,001 closed-loop steps (controller,
 //! square path and RK4 plant), no output; `sim/paper_dsac_c` is the same loop in plain C.
+//! `sim/simulate_paper_dsac` is the paper scenario's DSAC run by the harness
+//! (`sac_sim::run::simulate`) as the tuner and the campaigns run it on every evaluation: the
+//! metrics, the gains' peaks and the divergence check over the same 60,001 steps, no rows kept and
+//! no file written; its time over `sim/paper_dsac`'s is the harness's cost per step.
 //! Group `scaling`: the DSAC loop over 1,000 to 60,001 steps, to show the cost per step does not
 //! grow with the length of the run (the cost is linear in the number of steps).
 //! Group `tune`: the tuner's evaluations per second on 1 and 2 threads — one evaluation is one
@@ -65,6 +69,28 @@ fn sim(c: &mut Criterion) {
                 .expect("the paper's start corner is reachable");
             sim.run(black_box(PAPER_STEPS));
             (sim.q(), sim.q_dot())
+        })
+    });
+    // The paper scenario as the tuner runs it: prepared once, run with metrics and no files.
+    let scenario = sac_sim::scenario::LoadedScenario::paper();
+    let prepared = scenario.prepare().expect("the paper scenario is valid");
+    let paper_dsac = prepared.dsac.as_ref().expect("the paper has [dsac]");
+    let options = sac_sim::run::RunOptions {
+        faults: prepared.faults.as_ref(),
+        figure_rows: 0,
+    };
+    g.bench_function("simulate_paper_dsac", |b| {
+        b.iter(|| {
+            let run = sac_sim::run::simulate(
+                black_box(paper_dsac),
+                &prepared,
+                sac_sim::run::ControllerName::Dsac,
+                options,
+                Some(&mut sac_sim::output::interrupt::Watch),
+            )
+            .expect("the paper's DSAC runs");
+            assert_eq!(run.metrics.steps, PAPER_STEPS as usize);
+            run.metrics
         })
     });
     g.bench_function("paper_dmsac", |b| {

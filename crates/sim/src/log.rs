@@ -231,6 +231,13 @@ pub trait RowSink {
     fn poll(&mut self) -> Result<(), String> {
         Ok(())
     }
+
+    /// Whether the sink reads the rows [`push`](Self::push) gives it. A sink that only
+    /// [polls](Self::poll) says `false`, and a run then neither builds nor pushes a row for it
+    /// (it is still polled). By default `true`.
+    fn wants_rows(&self) -> bool {
+        true
+    }
 }
 
 /// A CSV log of rows shaped as a [`Layout`], written to `W` as the rows come (the header first):

@@ -4,7 +4,7 @@
 //! its first diverged step ([`crate::limits::DIVERGED_Q_RAD`]), so its metrics cover the steps
 //! before it, and [`Metrics::diverged_at_s`] says so.
 
-use nalgebra::{Vector2, Vector3};
+use nalgebra::{SVector, Vector2, Vector3};
 use serde::Serialize;
 
 use crate::log::{Axes, Joints, Row};
@@ -85,10 +85,14 @@ pub fn metrics(rows: &[Row], path: &TaskPath) -> Metrics {
 }
 
 /// The metrics computed row by row, for runs too long to keep their rows (campaigns, long runs):
-/// pushing every row and finishing gives exactly [`metrics`] of those rows.
+/// pushing every row and finishing gives exactly [`metrics`] of those rows. A run pushes its
+/// steps' own vectors instead ([`push_step`](Self::push_step)), the same sums in the same order
+/// without building a [`Row`].
 #[derive(Clone, Debug)]
 pub struct MetricsAccumulator<'a> {
     path: &'a TaskPath,
+    /// The overshoot windows of a square path (the sides after corners 1, 2, 3), worked out once.
+    windows: Option<[Window; 3]>,
     overshoot: [f64; 3],
     sq: f64,
     sq_model: f64,
@@ -97,11 +101,34 @@ pub struct MetricsAccumulator<'a> {
     steps: usize,
 }
 
+/// The side after corner k of a square, for its overshoot (docs/model.md §8.4): the times
+/// [k·side, k·side + side), the corner and the incoming side's direction (plane coordinates).
+#[derive(Clone, Copy, Debug)]
+struct Window {
+    start: f64,
+    end: f64,
+    corner: Vector2<f64>,
+    incoming: Vector2<f64>,
+}
+
 impl<'a> MetricsAccumulator<'a> {
     /// No rows yet.
     pub fn new(path: &'a TaskPath) -> Self {
+        let windows = path.corners().map(|corners| {
+            let side = corners.side_time();
+            [1_u8, 2, 3].map(|k| {
+                let start = side * f64::from(k);
+                Window {
+                    start,
+                    end: start + side,
+                    corner: corners.corner(usize::from(k)),
+                    incoming: corners.incoming(usize::from(k)),
+                }
+            })
+        });
         Self {
             path,
+            windows,
             overshoot: [0.0; 3],
             sq: 0.0,
             sq_model: 0.0,
@@ -113,24 +140,54 @@ impl<'a> MetricsAccumulator<'a> {
 
     /// Adds one row.
     pub fn push(&mut self, r: &Row) {
-        let e = distance(&r.p, &r.pd);
+        self.add(
+            r.t,
+            distance(&r.p, &r.pd),
+            distance_squared(&r.p, &r.pm),
+            r.p.as_slice(),
+            r.tau.as_slice(),
+        );
+    }
+
+    /// Adds one step of a run from its vectors: the time `t`, the end-effector `p`, the desired
+    /// point `pd`, the reference model's `pm` (P task axes) and the commanded torques `tau`
+    /// (N joints) — exactly what [`push`](Self::push) adds for the row of those values.
+    #[inline]
+    pub fn push_step<const N: usize, const P: usize>(
+        &mut self,
+        t: f64,
+        p: &SVector<f64, P>,
+        pd: &SVector<f64, P>,
+        pm: &SVector<f64, P>,
+        tau: &SVector<f64, N>,
+    ) {
+        self.add(
+            t,
+            (p - pd).norm_squared().sqrt(),
+            (p - pm).norm_squared(),
+            p.as_slice(),
+            tau.as_slice(),
+        );
+    }
+
+    /// One step's error `e` = |p − p_d|, its squared model error, its end-effector `p` and its
+    /// torques.
+    #[inline]
+    fn add(&mut self, t: f64, e: f64, model_sq: f64, p: &[f64], tau: &[f64]) {
         self.sq += e * e;
         self.max_error = max_nan(self.max_error, e);
-        self.sq_model += distance_squared(&r.p, &r.pm);
-        if self.peak.len() != r.tau.len() {
-            self.peak = Joints::zeros(r.tau.len());
+        self.sq_model += model_sq;
+        if self.peak.len() != tau.len() {
+            self.peak = Joints::zeros(tau.len());
         }
-        for (m, t) in self.peak.as_mut_slice().iter_mut().zip(r.tau.as_slice()) {
+        for (m, t) in self.peak.as_mut_slice().iter_mut().zip(tau) {
             *m = max_nan(*m, t.abs());
         }
-        if let Some(corners) = self.path.corners() {
-            let side = corners.side_time();
-            let p = self.path.to_plane(r.p.as_slice());
-            for (k, o) in (1..=3).zip(self.overshoot.iter_mut()) {
-                let start = side * f64::from(k);
-                if r.t >= start && r.t < start + side {
-                    let k = k as usize;
-                    *o = max_nan(*o, (p - corners.corner(k)).dot(&corners.incoming(k)));
+        if let Some(windows) = &self.windows {
+            for (w, o) in windows.iter().zip(self.overshoot.iter_mut()) {
+                if t >= w.start && t < w.end {
+                    let p = self.path.to_plane(p);
+                    *o = max_nan(*o, (p - w.corner).dot(&w.incoming));
                 }
             }
         }

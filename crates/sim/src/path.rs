@@ -196,11 +196,27 @@ impl Plane {
 
 impl<const P: usize> Path<f64, P> for TaskPath {
     /// For P = 2 without a plane, the shape's own command (bit for bit); otherwise the command
-    /// placed in the plane. (A `TaskPath` is only ever built for its own P.)
+    /// placed in the plane. (A `TaskPath` is only ever built for its own P.) The same values as
+    /// [`sample_axes`](TaskPath::sample_axes), NaN on an axis it does not have, without going
+    /// through [`Axes`]: the closed loop asks for one every step.
     #[inline]
     fn sample(&self, t: f64) -> Channels<f64, P> {
-        let (p, v) = self.sample_axes(t);
-        let column = |a: &Axes| SVector::<f64, P>::from_fn(|i, _| a.at(i));
-        Channels::from_columns(&[column(&p), column(&v)])
+        let s = self.shape.sample(t);
+        let on_axes = |p: &[f64], v: &[f64]| {
+            Channels::from_fn(|i, j| {
+                let column = if j == 0 { p } else { v };
+                column.get(i).copied().unwrap_or(f64::NAN)
+            })
+        };
+        match &self.plane {
+            None => on_axes(s.column(0).as_slice(), s.column(1).as_slice()),
+            Some(plane) => {
+                let (p, v) = (
+                    plane.place(&s.column(0).into_owned()),
+                    plane.turn(&s.column(1).into_owned()),
+                );
+                on_axes(p.as_slice(), v.as_slice())
+            }
+        }
     }
 }

@@ -385,6 +385,9 @@ where
     let logs_applied = p.layout.applied;
     let mut diverged_at = None;
     let every = p.every.max(1);
+    // Rows are built only at the steps a log or the figures take.
+    let log_rows = log.as_deref().is_some_and(|l| l.wants_rows());
+    let keeps_figures = options.figure_rows > 0;
     for _ in 0..p.steps {
         let mut applied = SVector::<f64, N>::zeros();
         let mut estimate = None;
@@ -423,40 +426,61 @@ where
         if let Some(v) = &estimate {
             velocity_errors.push(v, &s.arm.q_dot);
         }
-        // The true end-effector, by the simulated arm's own kinematics.
-        let y = sim.plant().model.output(&s.arm.q, &s.arm.q_dot);
         s.out.gains.raise_max(&mut max_abs_gains);
         fault_steps += u64::from(s.out.fault.is_some());
         saturated_steps += u64::from(s.out.saturated);
-        let row = Row {
-            t,
-            q: Joints::from_slice(s.arm.q.as_slice()),
-            q_dot: Joints::from_slice(s.arm.q_dot.as_slice()),
-            p: axes(&y, 0),
-            p_dot: axes(&y, 1),
-            pm: axes(&s.out.y_m, 0),
-            pm_dot: axes(&s.out.y_m, 1),
-            pd: axes(&s.u_m, 0),
-            pd_dot: axes(&s.u_m, 1),
-            tau: Joints::from_slice(s.out.tau.as_slice()),
-            tau_applied: if logs_applied {
-                Joints::from_slice(applied.as_slice())
-            } else {
-                Joints::zeros(0)
-            },
+        // The true end-effector, by the simulated arm's own kinematics; its velocity only for a
+        // row (the position of `output` is that of `position_jacobian`, bit for bit).
+        let model = sim.plant().model;
+        let logged = log_rows && s.n % every == 0;
+        let figured =
+            keeps_figures && s.n % figure_stride == 0 && rows.len() < options.figure_rows;
+        let y = if logged || figured {
+            Some(model.output(&s.arm.q, &s.arm.q_dot))
+        } else {
+            None
         };
-        acc.push(&row);
-        if let Some(log) = log.as_deref_mut() {
-            if s.n % every == 0 {
+        let position = match &y {
+            Some(y) => y.column(0).into_owned(),
+            None => model.position_jacobian(&s.arm.q).0,
+        };
+        acc.push_step(
+            t,
+            &position,
+            &s.u_m.column(0).into_owned(),
+            &s.out.y_m.column(0).into_owned(),
+            &s.out.tau,
+        );
+        if let Some(y) = &y {
+            let row = Row {
+                t,
+                q: Joints::from_slice(s.arm.q.as_slice()),
+                q_dot: Joints::from_slice(s.arm.q_dot.as_slice()),
+                p: axes(y, 0),
+                p_dot: axes(y, 1),
+                pm: axes(&s.out.y_m, 0),
+                pm_dot: axes(&s.out.y_m, 1),
+                pd: axes(&s.u_m, 0),
+                pd_dot: axes(&s.u_m, 1),
+                tau: Joints::from_slice(s.out.tau.as_slice()),
+                tau_applied: if logs_applied {
+                    Joints::from_slice(applied.as_slice())
+                } else {
+                    Joints::zeros(0)
+                },
+            };
+            if let (true, Some(log)) = (logged, log.as_deref_mut()) {
                 log.push(&row)?;
             }
-            if s.n % POLL_STEPS == 0 {
-                log.poll()?;
+            if figured {
+                rows.push(row);
+                s.out.gains.push_totals(&mut gains);
             }
         }
-        if s.n % figure_stride == 0 && rows.len() < options.figure_rows {
-            rows.push(row);
-            s.out.gains.push_totals(&mut gains);
+        if s.n % POLL_STEPS == 0
+            && let Some(log) = log.as_deref_mut()
+        {
+            log.poll()?;
         }
     }
     let mut metrics = acc.finish(diverged_at);

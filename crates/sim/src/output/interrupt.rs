@@ -142,6 +142,11 @@ impl RowSink for Watch {
     fn poll(&mut self) -> Result<(), String> {
         check()
     }
+
+    /// It keeps no rows, so the run builds none for it.
+    fn wants_rows(&self) -> bool {
+        false
+    }
 }
 
 #[cfg(test)]
