@@ -260,7 +260,11 @@ impl Playground {
         let mut runs: Vec<Run> = kept.into_iter().chain(fresh).collect();
         runs.sort_by_key(|r| ControllerName::ALL.iter().position(|c| *c == r.controller));
         // The animation's view holds the path and the arm at a hundred instants of every run.
-        let (path, layout, view) = (*prepared.path(), prepared.layout().clone(), prepared.view(&runs));
+        let (path, layout, view) = (
+            *prepared.path(),
+            prepared.layout().clone(),
+            prepared.view(&runs),
+        );
         let metrics_json =
             metrics_json(&runs, scenario.scenario.faults.is_some()).map_err(|e| e.to_string())?;
         Ok(self.results.insert(Results {
