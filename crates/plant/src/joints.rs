@@ -33,6 +33,27 @@ pub trait RigidBody<T: Real, const N: usize>: Dynamics<T, N> {
     fn mass_matrix(&self, q: &SVector<T, N>) -> SMatrix<T, N, N>;
     /// The bias b(q, q̇) = C(q, q̇) q̇ + g(q).
     fn bias(&self, q: &SVector<T, N>, q_dot: &SVector<T, N>) -> SVector<T, N>;
+
+    /// q̈ = (M(q) + diag J)⁻¹ (τ − b(q, q̇)): the forward dynamics with an armature J_i added to
+    /// each joint's inertia. By default M + diag J is factorised by Cholesky (every element NaN,
+    /// never a panic, if that fails on non-finite input); [`SerialChain`](crate::SerialChain)
+    /// puts J into its articulated-body algorithm instead, with the same failure contract.
+    fn acceleration_with_armature(
+        &self,
+        q: &SVector<T, N>,
+        q_dot: &SVector<T, N>,
+        tau: &SVector<T, N>,
+        armature: &[T; N],
+    ) -> SVector<T, N> {
+        let mut m = self.mass_matrix(q);
+        for (d, j) in m.iter_mut().step_by(N + 1).zip(armature) {
+            *d += *j;
+        }
+        match Cholesky::new(m) {
+            Some(chol) => chol.solve(&(tau - self.bias(q, q_dot))),
+            None => SVector::from_element(T::of(f64::NAN)),
+        }
+    }
 }
 
 /// The joint terms of an arm of N joints, one value per joint: damping, smooth Coulomb friction,
@@ -163,8 +184,10 @@ where
     D: RigidBody<T, N>,
 {
     /// q̈ of the model with the joint terms: the model's own forward dynamics with their torque
-    /// added when there is no armature; (M + diag J)⁻¹ (τ + τ_joint − b) by Cholesky otherwise
-    /// (NaN, never a panic, if the factorisation fails on non-finite input).
+    /// added when there is no armature; (M + diag J)⁻¹ (τ + τ_joint − b) by the model's
+    /// [`RigidBody::acceleration_with_armature`] otherwise (NaN, never a panic, on non-finite
+    /// input). The damping −B q̇ is a joint torque: it enters with τ_joint, as the joint force of
+    /// each joint in the articulated-body recursion.
     fn acceleration(
         &self,
         q: &SVector<T, N>,
@@ -178,14 +201,8 @@ where
         if self.terms.armature.iter().all(|j| *j == T::zero()) {
             return self.model.acceleration(q, q_dot, &applied);
         }
-        let mut m = self.model.mass_matrix(q);
-        for (d, j) in m.iter_mut().step_by(N + 1).zip(&self.terms.armature) {
-            *d += *j;
-        }
-        match Cholesky::new(m) {
-            Some(chol) => chol.solve(&(applied - self.model.bias(q, q_dot))),
-            None => SVector::from_element(T::of(f64::NAN)),
-        }
+        self.model
+            .acceleration_with_armature(q, q_dot, &applied, &self.terms.armature)
     }
 
     /// `substeps` RK4 steps of `dt / substeps`, `tau` held; with no joint terms and one step,

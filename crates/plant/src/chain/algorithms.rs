@@ -1,14 +1,16 @@
 //! Kinematics and dynamics of a [`SerialChain`]: forward kinematics, recursive Newton–Euler
-//! (Featherstone 2008, ch. 5), composite rigid bodies (ch. 6), forward dynamics by Cholesky.
+//! (Featherstone 2008, ch. 5), composite rigid bodies (ch. 6), forward dynamics by the
+//! articulated-body algorithm (ch. 7); the dynamics themselves are in `spatial`, in link
+//! coordinates.
 //!
 //! Everything is written with 3-D vectors in the base frame — the spatial algorithms with their
 //! spatial vectors unpacked into (angular, linear) pairs — with moments taken about the base
 //! frame's origin, so a force transmitted from a link to its parent needs no transformation:
 //! only the point a joint's torque is taken about changes.
 
-use super::{JointKind, SerialChain};
+use super::{JointKind, SerialChain, spatial};
 use crate::{ArmState, Dynamics, Kinematics, Real};
-use nalgebra::{Cholesky, Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Where link i is at q, in the base frame.
 #[derive(Clone, Copy, Debug)]
@@ -64,6 +66,7 @@ fn axis_rotation<T: Real>(a: &Vector3<T>, angle: T) -> Matrix3<T> {
 }
 
 /// The inertia about the origin of a point mass `m` at `d`: m (|d|² E − d dᵀ).
+#[cfg(test)]
 #[inline]
 fn point_inertia<T: Real>(m: T, d: &Vector3<T>) -> Matrix3<T> {
     (Matrix3::from_diagonal_element(d.norm_squared()) - d * d.transpose()) * m
@@ -164,7 +167,10 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
     /// its frame origin and of its centre of mass. Backward pass: the inertial wrench
     /// (m a_c, I ω̇ + ω × I ω) of each link, summed from the tip inwards (moments about the base
     /// origin), projected on each joint's axis.
-    fn rnea(
+    ///
+    /// The reference the link-coordinate algorithms (`spatial`) are tested against.
+    #[cfg(test)]
+    fn rnea_base_frame(
         &self,
         poses: &[Pose<T>; N],
         inertials: &[Inertial<T>; N],
@@ -221,7 +227,14 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
     /// about the axis through o_i, so the body point at the base origin accelerates with
     /// a₀ = o_i × z_i; prismatic: no rotation, a₀ = z_i. Then the force is M a₀ + α × h and the
     /// moment about the base origin h × a₀ + J α.
-    fn crba(&self, poses: &[Pose<T>; N], inertials: &[Inertial<T>; N]) -> SMatrix<T, N, N> {
+    ///
+    /// The reference the link-coordinate algorithms (`spatial`) are tested against.
+    #[cfg(test)]
+    fn crba_base_frame(
+        &self,
+        poses: &[Pose<T>; N],
+        inertials: &[Inertial<T>; N],
+    ) -> SMatrix<T, N, N> {
         let mut m = SMatrix::<T, N, N>::zeros();
         let (mut mass, mut h, mut j) = (T::zero(), Vector3::zeros(), Matrix3::zeros());
         for (i, (pose, body)) in poses.iter().zip(inertials.iter()).enumerate().rev() {
@@ -250,23 +263,21 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
     }
 
     /// The joint-space mass matrix M(q) (N × N, symmetric positive definite), by the
-    /// composite-rigid-body algorithm.
+    /// composite-rigid-body algorithm in link coordinates.
     pub fn mass_matrix(&self, q: &SVector<T, N>) -> SMatrix<T, N, N> {
-        let poses = self.poses(q);
-        self.crba(&poses, &self.inertials(&poses))
+        spatial::crba(&self.locals, &spatial::transforms(&self.locals, q))
     }
 
-    /// The inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + g(q), by recursive Newton–Euler with the
-    /// configured gravity.
+    /// The inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + g(q), by recursive Newton–Euler in link
+    /// coordinates with the configured gravity.
     pub fn inverse_dynamics(
         &self,
         q: &SVector<T, N>,
         q_dot: &SVector<T, N>,
         q_ddot: &SVector<T, N>,
     ) -> SVector<T, N> {
-        let poses = self.poses(q);
-        let inertials = self.inertials(&poses);
-        self.rnea(&poses, &inertials, q_dot, q_ddot, -self.gravity)
+        let xf = spatial::transforms(&self.locals, q);
+        spatial::rnea(&self.locals, &xf, q_dot, q_ddot, -self.gravity)
     }
 
     /// The bias b(q, q̇) = C(q, q̇) q̇ + g(q): the inverse dynamics with q̈ = 0.
@@ -295,27 +306,36 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         SVector::from(tau)
     }
 
-    /// Forward dynamics q̈ = M(q)⁻¹ (τ − b(q, q̇)): M by CRBA, b by RNEA (sharing one pass of
-    /// forward kinematics), solved by Cholesky.
+    /// Forward dynamics q̈ = M(q)⁻¹ (τ − b(q, q̇)), by the articulated-body algorithm
+    /// (Featherstone 2008, §7.3) in link coordinates: O(N), no mass matrix, no factorisation.
+    /// It agrees with M by CRBA and b by RNEA solved by Cholesky to rounding.
     ///
-    /// M is positive definite for a validated chain at every finite q, so the factorisation only
-    /// fails on non-finite input (or an M so ill-conditioned that rounding breaks it); then every
-    /// element of the result is NaN rather than a panic, and a caller's finiteness check catches
-    /// it.
+    /// M is positive definite for a validated chain at every finite q, so the algorithm only
+    /// fails on non-finite input (or an M so ill-conditioned that rounding makes an articulated
+    /// inertia non-positive); then every element of the result is NaN rather than a panic, and a
+    /// caller's finiteness check catches it. A non-finite result is reported the same way.
     pub fn acceleration(
         &self,
         q: &SVector<T, N>,
         q_dot: &SVector<T, N>,
         tau: &SVector<T, N>,
     ) -> SVector<T, N> {
-        let poses = self.poses(q);
-        let inertials = self.inertials(&poses);
-        let m = self.crba(&poses, &inertials);
-        let b = self.rnea(&poses, &inertials, q_dot, &SVector::zeros(), -self.gravity);
-        match Cholesky::new(m) {
-            Some(chol) => chol.solve(&(tau - b)),
-            None => SVector::from_element(T::of(f64::NAN)),
-        }
+        let xf = spatial::transforms(&self.locals, q);
+        spatial::aba(&self.locals, &xf, q_dot, tau, None, &self.gravity)
+    }
+
+    /// Forward dynamics with an armature J_i added to each joint's inertia:
+    /// q̈ = (M(q) + diag J)⁻¹ (τ − b(q, q̇)), by the same articulated-body algorithm (J_i adds
+    /// to the joint's D_i), with the failure contract of [`acceleration`](Self::acceleration).
+    pub fn acceleration_with_armature(
+        &self,
+        q: &SVector<T, N>,
+        q_dot: &SVector<T, N>,
+        tau: &SVector<T, N>,
+        armature: &[T; N],
+    ) -> SVector<T, N> {
+        let xf = spatial::transforms(&self.locals, q);
+        spatial::aba(&self.locals, &xf, q_dot, tau, Some(armature), &self.gravity)
     }
 
     /// Kinetic energy Σ ½ (m |v_c|² + ωᵀ I ω) \[J\], from each link's velocity (a recursion of its
@@ -373,6 +393,16 @@ impl<T: Real, const N: usize> crate::RigidBody<T, N> for SerialChain<T, N> {
     fn bias(&self, q: &SVector<T, N>, q_dot: &SVector<T, N>) -> SVector<T, N> {
         SerialChain::bias(self, q, q_dot)
     }
+
+    fn acceleration_with_armature(
+        &self,
+        q: &SVector<T, N>,
+        q_dot: &SVector<T, N>,
+        tau: &SVector<T, N>,
+        armature: &[T; N],
+    ) -> SVector<T, N> {
+        SerialChain::acceleration_with_armature(self, q, q_dot, tau, armature)
+    }
 }
 
 /// The tip's full base-frame position (P = 3) and the chain's gravity torque; [`ChainTask`]
@@ -388,5 +418,77 @@ impl<T: Real, const N: usize> Kinematics<T, N, 3> for SerialChain<T, N> {
     #[inline]
     fn gravity_torque(&self, q: &SVector<T, N>) -> SVector<T, N> {
         SerialChain::gravity_torque(self, q)
+    }
+}
+
+/// The link-coordinate RNEA and CRBA (`spatial`) against the base-frame formulation above: two
+/// derivations of the same quantities, on random chains with both joint kinds.
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+    use super::*;
+    use crate::{ChainSpec, Inertia, Joint, Link, Origin};
+
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (*state >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    fn chain<const N: usize>(s: &mut u64) -> SerialChain<f64, N> {
+        let mut v = |k: f64| [k * lcg(s), k * lcg(s), k * lcg(s)];
+        let joints = core::array::from_fn(|i| {
+            let link = Link {
+                mass: 1.5,
+                com: Origin::new(v(0.2), v(3.0)),
+                inertia: Inertia::diagonal(0.05, 0.06, 0.07),
+            };
+            let axis = if i % 2 == 0 { [0.0, 0.0, 1.0] } else { v(1.0) };
+            let kind = if i % 3 == 1 {
+                JointKind::Prismatic
+            } else {
+                JointKind::Revolute
+            };
+            Joint {
+                kind,
+                origin: Origin::new(v(0.3), v(3.0)),
+                axis,
+                link,
+            }
+        });
+        let mut spec = ChainSpec::new(joints, [0.1, 0.0, 0.05]);
+        spec.gravity = [0.3, -0.2, -9.81];
+        SerialChain::new(spec).unwrap()
+    }
+
+    fn check<const N: usize>(seed: u64) {
+        let mut s = seed;
+        for _ in 0..10 {
+            let c = chain::<N>(&mut s);
+            let q = SVector::from_fn(|_, _| 3.0 * lcg(&mut s));
+            let qd = SVector::from_fn(|_, _| 2.0 * lcg(&mut s));
+            let qdd = SVector::from_fn(|_, _| 4.0 * lcg(&mut s));
+            let poses = c.poses(&q);
+            let inertials = c.inertials(&poses);
+            let m_ref = c.crba_base_frame(&poses, &inertials);
+            let tau_ref = c.rnea_base_frame(&poses, &inertials, &qd, &qdd, -c.gravity);
+            let m = c.mass_matrix(&q);
+            let tau = c.inverse_dynamics(&q, &qd, &qdd);
+            assert!((m - m_ref).norm() <= 1e-12 * m_ref.norm(), "{m} vs {m_ref}");
+            assert!(
+                (tau - tau_ref).norm() <= 1e-12 * tau_ref.norm(),
+                "{tau} vs {tau_ref}"
+            );
+        }
+    }
+
+    #[test]
+    fn link_coordinates_agree_with_the_base_frame_algorithms() {
+        check::<1>(1);
+        check::<2>(2);
+        check::<3>(3);
+        check::<5>(5);
+        check::<7>(7);
     }
 }

@@ -17,10 +17,12 @@
 //! The conventions (URDF's) and the numerical promises are on [`SerialChain`].
 
 mod algorithms;
+mod spatial;
 mod task;
 
 pub use task::ChainTask;
 
+use crate::rigid::MassProperties;
 use crate::{ArmParams, Real};
 use core::fmt;
 use nalgebra::{Matrix3, Vector3};
@@ -377,6 +379,8 @@ impl<T: Real> Default for Body<T> {
 pub struct SerialChain<T: Real, const N: usize> {
     spec: ChainSpec<T, N>,
     bodies: [Body<T>; N],
+    /// The links in joint-aligned frames, for the dynamics (see `spatial`).
+    locals: [spatial::Local<T>; N],
     tip: Vector3<T>,
     gravity: Vector3<T>,
 }
@@ -473,10 +477,18 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         let tip = Vector3::from(spec.tip);
         // A zero payload leaves the last link's bits untouched.
         if let Some(last) = bodies.last_mut().filter(|_| spec.tip_payload > T::zero()) {
-            *last = merge_point_mass(last, spec.tip_payload, &tip);
+            let own = MassProperties::new(last.mass, last.com, last.inertia);
+            let merged = own.merge(&MassProperties::point(spec.tip_payload, tip));
+            *last = Body {
+                mass: merged.mass,
+                com: merged.com,
+                inertia: merged.inertia,
+                ..*last
+            };
         }
         Ok(Self {
             spec,
+            locals: spatial::locals(&bodies),
             bodies,
             tip,
             gravity: Vector3::from(spec.gravity),
@@ -543,23 +555,6 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
             gravity,
             ..self.spec
         })
-    }
-}
-
-/// `body` with a point mass `m` at `p` (link frame) merged in: the combined body has the same
-/// mass, first and second moments.
-fn merge_point_mass<T: Real>(body: &Body<T>, m: T, p: &Vector3<T>) -> Body<T> {
-    let total = body.mass + m;
-    let com = (body.com * body.mass + p * m) / total;
-    // Inertia of a point mass m at offset d about the origin: m (|d|² E − d dᵀ).
-    let shift = |mass: T, d: Vector3<T>| {
-        (Matrix3::from_diagonal_element(d.norm_squared()) - d * d.transpose()) * mass
-    };
-    Body {
-        mass: total,
-        com,
-        inertia: body.inertia + shift(body.mass, body.com - com) + shift(m, p - com),
-        ..*body
     }
 }
 

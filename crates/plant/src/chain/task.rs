@@ -90,4 +90,15 @@ impl<T: Real, const N: usize, const P: usize> crate::RigidBody<T, N> for ChainTa
     fn bias(&self, q: &SVector<T, N>, q_dot: &SVector<T, N>) -> SVector<T, N> {
         self.chain.bias(q, q_dot)
     }
+
+    fn acceleration_with_armature(
+        &self,
+        q: &SVector<T, N>,
+        q_dot: &SVector<T, N>,
+        tau: &SVector<T, N>,
+        armature: &[T; N],
+    ) -> SVector<T, N> {
+        self.chain
+            .acceleration_with_armature(q, q_dot, tau, armature)
+    }
 }
