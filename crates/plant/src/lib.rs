@@ -51,6 +51,7 @@ mod dynamics;
 mod ik;
 pub mod joints;
 mod planar;
+pub mod rigid;
 
 pub use chain::{
     ChainError, ChainErrorKind, ChainSpec, ChainTask, Inertia, Joint, JointKind, Link, Origin,
