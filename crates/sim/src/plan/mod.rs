@@ -5,7 +5,8 @@
 pub mod board;
 pub mod draw;
 
-use nalgebra::SVector;
+use nalgebra::{Matrix3, SVector, Vector3};
+use sac_plant::rigid::MassProperties;
 use sac_plant::{ArmParams, ChainTask, JointTerms, ParamError, TwoLinkArm};
 
 pub use self::board::{BoardSpec, VelocitySource};
@@ -82,14 +83,18 @@ pub fn with_payload(params: &ArmParams<f64>, mass: f64) -> ArmParams<f64> {
     let [_, l2] = params.length;
     let [lc1, lc2] = params.com;
     let [i1, i2] = params.inertia_or_rod();
-    let m = m2 + mass;
-    let lc = (m2 * lc2 + mass * l2) / m;
-    let i = i2 + m2 * (lc2 - lc).powi(2) + mass * (l2 - lc).powi(2);
+    // Link 2 along x in the plane, turning about z: only the inertia about z matters.
+    let link = MassProperties::new(
+        m2,
+        Vector3::new(lc2, 0.0, 0.0),
+        Matrix3::from_diagonal(&Vector3::new(0.0, 0.0, i2)),
+    );
+    let loaded = link.merge(&MassProperties::point(mass, Vector3::new(l2, 0.0, 0.0)));
     ArmParams {
-        mass: [m1, m],
+        mass: [m1, loaded.mass],
         length: params.length,
-        com: [lc1, lc],
-        inertia: Some([i1, i]),
+        com: [lc1, loaded.com.x],
+        inertia: Some([i1, loaded.inertia.m33]),
     }
 }
 

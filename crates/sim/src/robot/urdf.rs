@@ -102,6 +102,7 @@ use std::collections::HashMap;
 use std::fmt;
 
 use nalgebra::{Matrix3, Vector3};
+use sac_plant::rigid::MassProperties;
 use sac_plant::{ChainError, ChainErrorKind, ChainSpec, Inertia, Joint, Link, Origin, SerialChain};
 use urdf_rs::JointType;
 
@@ -416,11 +417,7 @@ fn rpy_of(r: &Matrix3<f64>) -> [f64; 3] {
 
 /// A rigid body in a moving link's frame: mass, centre of mass, inertia about the centre of mass
 /// in the link's axes.
-struct Body {
-    mass: f64,
-    com: Vector3<f64>,
-    inertia: Matrix3<f64>,
-}
+type Body = MassProperties<f64>;
 
 /// The bodies rigidly attached to one moving link: its own inertial and its fixed children's.
 struct Attached {
@@ -449,8 +446,9 @@ impl Attached {
                 },
             });
         }
-        let mass: f64 = self.bodies.iter().map(|b| b.mass).sum();
-        if !(mass > 0.0) {
+        let merged = MassProperties::merge_all(&self.bodies);
+        let mass = merged.map_or(0.0, |m| m.mass);
+        let Some(merged) = merged.filter(|_| mass > 0.0) else {
             return Err(format!(
                 "the mass must be greater than zero (got {mass} after merging the fixed link(s) {}; a link without `<inertial>` has mass 0)",
                 self.merged
@@ -459,22 +457,12 @@ impl Attached {
                     .collect::<Vec<_>>()
                     .join(", ")
             ));
-        }
-        let com = self
-            .bodies
-            .iter()
-            .fold(Vector3::zeros(), |acc, b| acc + b.com * b.mass)
-            / mass;
-        let inertia = self.bodies.iter().fold(Matrix3::zeros(), |acc, b| {
-            let d = b.com - com;
-            acc + b.inertia
-                + (Matrix3::from_diagonal_element(d.norm_squared()) - d * d.transpose()) * b.mass
-        });
+        };
         // Symmetric up to rounding: take the mean of the two triangles.
-        let s = (inertia + inertia.transpose()) * 0.5;
+        let s = (merged.inertia + merged.inertia.transpose()) * 0.5;
         Ok(Link {
             mass,
-            com: Origin::translation(com.into()),
+            com: Origin::translation(merged.com.into()),
             inertia: Inertia {
                 ixx: s.m11,
                 ixy: s.m12,
@@ -864,11 +852,11 @@ impl Loader<'_> {
         let matrix = Matrix3::new(
             i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
         );
-        Ok(Body {
+        Ok(Body::new(
             mass,
-            com: frame.pos,
-            inertia: frame.rot * matrix * frame.rot.transpose(),
-        })
+            frame.pos,
+            frame.rot * matrix * frame.rot.transpose(),
+        ))
     }
 
     /// Every value finite and of magnitude at most `bound` (that each is a number the scan
