@@ -114,18 +114,19 @@ pub fn sincos_f32(x: f32) -> (f32, f32) {
     let s = ((-1.951_529_6e-4 * zz + 8.332_161e-3) * zz - 1.666_665_5e-1) * zz * z + z;
     let c =
         ((2.443_315_7e-5 * zz - 1.388_731_6e-3) * zz + 4.166_664_6e-2) * zz * zz - 0.5 * zz + 1.0;
-    let (sin_ax, cos_ax) = match (octant >> 1) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    };
-    let sin_x = if x.is_sign_negative() {
-        -sin_ax
-    } else {
-        sin_ax
-    };
-    (sin_x, cos_ax)
+    // The quadrant of |x| picks the polynomials and their signs; sin(x) = −sin(|x|) for a
+    // negative x (its sign bit: −0 too) is folded into the same choice, so that one jump does
+    // both.
+    match ((octant >> 1) & 3, x.is_sign_negative()) {
+        (0, false) => (s, c),
+        (1, false) => (c, -s),
+        (2, false) => (-s, -c),
+        (_, false) => (-c, s),
+        (0, true) => (-s, c),
+        (1, true) => (-c, -s),
+        (2, true) => (s, -c),
+        (_, true) => (c, s),
+    }
 }
 
 /// The FNV-1a 64 offset basis: the hash of no bytes.
