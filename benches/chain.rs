@@ -3,8 +3,13 @@
 //! * `chain_rk4_n2`, `chain_rk4_n3`, `chain_rk4_n7`: one RK4 step (four forward dynamics, each
 //!   one pass of forward kinematics, CRBA, RNEA and a Cholesky solve) of the paper's arm as a
 //!   chain, of a spatial 3-joint arm and of a 7-joint Franka Emika Panda, f64;
-//! * `chain_rnea_n7`, `chain_crba_n7`: the Panda's inverse dynamics (RNEA) and mass matrix (CRBA)
-//!   alone;
+//! * `chain_rnea_n7`, `chain_crba_n7`, `chain_fd_n7`: the Panda's inverse dynamics (RNEA), mass
+//!   matrix (CRBA) and forward dynamics (the articulated-body algorithm) alone;
+//! * `dynibo_rnea_n7`, `dynibo_crba_n7`, `dynibo_fd_n7`: the same three computations by the
+//!   `dynibo` crate (its `inverse_dynamics`, `mass_matrix` and articulated-body
+//!   `forward_dynamics`), on the same shipped `panda.urdf` (loaded by dynibo itself), the same
+//!   states, accelerations, torques and gravity; before timing, the set-up checks that dynibo's
+//!   M(q) and b(q, q̇) equal ours to 1e-9 relative, so the comparison is of one computation;
 //! * `two_link_rk4`: one RK4 step of the closed-form `TwoLinkArm` on the same states as
 //!   `chain_rk4_n2`.
 //!
@@ -33,8 +38,8 @@ const RING: usize = 1024;
 /// Sample time of the step \[s\].
 const DT: f64 = 1e-3;
 
-/// Standard gravity along the base's −z \[m/s²\].
-const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+/// Standard gravity along the base's −z \[m/s²\] (dynibo's fixed value, 9.80665).
+const GRAVITY: [f64; 3] = [0.0, 0.0, -9.806_65];
 
 /// A deterministic, well-spread pseudo-random value in [−1, 1) (a 64-bit LCG, top bits).
 fn lcg(state: &mut u64) -> f64 {
@@ -65,6 +70,47 @@ fn panda() -> SerialChain<f64, 7> {
     UrdfRobot::parse(text, &UrdfOptions::new("panda_link8"))
         .and_then(|r| r.chain::<7>(GRAVITY))
         .expect("the shipped Panda is valid")
+}
+
+/// The shipped Panda loaded by dynibo from the same file, checked against ours: M(q) and
+/// b(q, q̇) (dynibo's inverse dynamics at q̈ = 0, with its gravity 9.80665 m/s² along −z) equal to
+/// 1e-9 relative on the first states of `ring`.
+fn dynibo_panda(
+    ours: &SerialChain<f64, 7>,
+    ring: &[(ArmState<f64, 7>, SVector<f64, 7>)],
+) -> dynibo::RobotModel {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/sim/robots/panda.urdf");
+    let model = dynibo::RobotModel::from_urdf(path).expect("dynibo loads the shipped Panda");
+    let mut robot = model.robot();
+    assert_eq!(
+        robot.joint_count(),
+        7,
+        "dynibo sees the Panda's seven joints"
+    );
+    for (s, _) in ring.iter().take(16) {
+        let (q, qd) = (s.q.as_slice(), s.q_dot.as_slice());
+        let mut m = [0.0; 49];
+        robot.mass_matrix(q, &mut m).expect("dynibo's mass matrix");
+        let theirs = nalgebra::SMatrix::<f64, 7, 7>::from_column_slice(&m);
+        let mine = ours.mass_matrix(&s.q);
+        let err = (theirs - mine).norm() / mine.norm();
+        assert!(
+            err < 1e-9,
+            "dynibo's M(q) differs from ours by {err:e} (relative)"
+        );
+        let mut b = [0.0; 7];
+        robot
+            .inverse_dynamics(q, qd, &[0.0; 7], &[], &mut b)
+            .expect("dynibo's inverse dynamics");
+        let theirs = SVector::<f64, 7>::from_column_slice(&b);
+        let mine = ours.bias(&s.q, &s.q_dot);
+        let err = (theirs - mine).norm() / mine.norm();
+        assert!(
+            err < 1e-9,
+            "dynibo's b(q, q̇) differs from ours by {err:e} (relative)"
+        );
+    }
+    model
 }
 
 /// A spatial 3-joint arm: base yaw, a shoulder rolled by π/2, an elbow, with products of
@@ -166,6 +212,56 @@ fn plant(c: &mut Criterion) {
     bench_ring(&mut g, "two_link_rk4", &ring2, |(s, tau)| {
         arm.rk4_step(s, tau, black_box(DT))
     });
+    bench_ring(&mut g, "chain_fd_n7", &ring7, |(s, tau)| {
+        seven.acceleration(&s.q, &s.q_dot, tau)
+    });
+    // dynibo writes into caller-owned buffers through `&mut self`: one robot per benchmark.
+    let peer = dynibo_panda(&seven, &ring7);
+    {
+        let robot = std::cell::RefCell::new(peer.robot());
+        bench_ring(&mut g, "dynibo_rnea_n7", &ring7_acc, |(s, acc)| {
+            let mut out = [0.0; 7];
+            robot
+                .borrow_mut()
+                .inverse_dynamics(
+                    s.q.as_slice(),
+                    s.q_dot.as_slice(),
+                    acc.as_slice(),
+                    &[],
+                    &mut out,
+                )
+                .expect("dynibo's inverse dynamics");
+            out
+        });
+    }
+    {
+        let robot = std::cell::RefCell::new(peer.robot());
+        bench_ring(&mut g, "dynibo_crba_n7", &ring7, |(s, _)| {
+            let mut out = [0.0; 49];
+            robot
+                .borrow_mut()
+                .mass_matrix(s.q.as_slice(), &mut out)
+                .expect("dynibo's mass matrix");
+            out
+        });
+    }
+    {
+        let robot = std::cell::RefCell::new(peer.robot());
+        bench_ring(&mut g, "dynibo_fd_n7", &ring7, |(s, tau)| {
+            let mut out = [0.0; 7];
+            robot
+                .borrow_mut()
+                .forward_dynamics(
+                    s.q.as_slice(),
+                    s.q_dot.as_slice(),
+                    tau.as_slice(),
+                    &[],
+                    &mut out,
+                )
+                .expect("dynibo's forward dynamics");
+            out
+        });
+    }
     g.finish();
 }
 
