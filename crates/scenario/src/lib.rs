@@ -525,7 +525,8 @@ where
             .controller
             .step(&mut self.state, &measured.q, &measured.q_dot, &u_m);
         let applied = actuate(&out.tau);
-        self.arm = self.plant.rk4_step(&arm, &applied, interval);
+        // The sample is whole before the plant's step, so that it is built once where the
+        // caller takes it rather than kept in pieces across the integration and copied after.
         let sample = Sample {
             n: self.n,
             t,
@@ -533,6 +534,7 @@ where
             u_m,
             out,
         };
+        self.arm = self.plant.rk4_step(&arm, &applied, interval);
         self.n = self.n.saturating_add(1);
         sample
     }

@@ -284,4 +284,31 @@ mod tests {
         assert_eq!(max_nan(1.0, 2.0), 2.0);
         assert!(max_nan(f64::NAN, 2.0).is_nan() && max_nan(2.0, f64::NAN).is_nan());
     }
+
+    /// A run's [`MetricsAccumulator::push_step`] adds what `push` adds for the row of the same
+    /// values, bit for bit: 4 000 steps over the whole paper square (every overshoot window,
+    /// which the wobble around the desired point overshoots) and past its end.
+    #[test]
+    fn push_step_adds_what_push_adds_for_the_same_row() {
+        let path = paper_path();
+        let mut by_rows = MetricsAccumulator::new(&path);
+        let mut by_steps = MetricsAccumulator::new(&path);
+        for i in 0..4000_u32 {
+            let t = f64::from(i) * 0.0157;
+            let pd = path.sample_axes(t).0;
+            let pd = Vector2::new(pd.at(0), pd.at(1));
+            let p = pd + Vector2::new(0.05 * (7.0 * t).sin(), 0.04 * (5.0 * t).cos());
+            let pm = pd + Vector2::new(0.01 * (3.0 * t).cos(), -0.02 * t.sin());
+            let tau = Vector2::new(40.0 * (0.7 * t).sin(), -25.0 * (1.3 * t).cos());
+            let mut r = row(t, p.x, p.y, pd.x, pd.y);
+            r.pm = Axes::from_slice(pm.as_slice());
+            r.tau = Joints::from_slice(tau.as_slice());
+            by_rows.push(&r);
+            by_steps.push_step(t, &p, &pd, &pm, &tau);
+        }
+        let (a, b) = (by_rows.finish(None), by_steps.finish(None));
+        assert!(a.overshoot().iter().all(|o| *o > 0.0), "{a:?}");
+        assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        assert_eq!(a.rms_error_m.to_bits(), b.rms_error_m.to_bits());
+    }
 }

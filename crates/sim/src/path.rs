@@ -22,6 +22,7 @@ pub enum Shape {
 }
 
 impl Shape {
+    #[inline]
     fn sample(&self, t: f64) -> Channels<f64> {
         match self {
             Shape::Square(s) => s.sample(t),
@@ -216,6 +217,75 @@ impl<const P: usize> Path<f64, P> for TaskPath {
                     plane.turn(&s.column(1).into_owned()),
                 );
                 on_axes(p.as_slice(), v.as_slice())
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    use sac_scenario::{Corner, Direction};
+
+    /// `Path::sample`, which the closed loop calls every step, gives `sample_axes`'s values bit
+    /// for bit — squares and circles, in the task plane and placed in a tilted plane of three
+    /// axes — at times on the sides, at corners, past the end and at NaN.
+    #[test]
+    fn the_loops_sample_is_sample_axes_bit_for_bit() {
+        let square = Shape::Square(
+            SquarePath::new([0.3, -0.2], 1.7, 9.0, Direction::Cw, Corner::UpperLeft, 2).unwrap(),
+        );
+        let circle =
+            Shape::Circle(CirclePath::new([0.1, 0.4], 0.6, 0.7, 5.0, Direction::Ccw, 1).unwrap());
+        let s = 0.5_f64.sqrt();
+        let plane = Plane {
+            center: Vector3::new(0.4, -0.1, 0.9),
+            u: Vector3::new(s, s, 0.0),
+            v: Vector3::new(0.0, 0.0, 1.0),
+        };
+        let times = [
+            0.0,
+            1e-3,
+            2.25,
+            4.5,
+            6.75,
+            7.1234,
+            9.0,
+            17.999,
+            18.0,
+            40.0,
+            f64::NAN,
+        ];
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for shape in [square, circle] {
+            let planar = TaskPath::planar(shape);
+            let spatial = TaskPath::in_plane(shape, plane);
+            for t in times {
+                let (p, v) = planar.sample_axes(t);
+                let c: Channels<f64, 2> = Path::<f64, 2>::sample(&planar, t);
+                assert_eq!(
+                    bits(c.column(0).as_slice()),
+                    bits(p.as_slice()),
+                    "{shape:?} {t}"
+                );
+                assert_eq!(
+                    bits(c.column(1).as_slice()),
+                    bits(v.as_slice()),
+                    "{shape:?} {t}"
+                );
+                let (p, v) = spatial.sample_axes(t);
+                let c: Channels<f64, 3> = Path::<f64, 3>::sample(&spatial, t);
+                assert_eq!(
+                    bits(c.column(0).as_slice()),
+                    bits(p.as_slice()),
+                    "{shape:?} {t}"
+                );
+                assert_eq!(
+                    bits(c.column(1).as_slice()),
+                    bits(v.as_slice()),
+                    "{shape:?} {t}"
+                );
             }
         }
     }

@@ -211,11 +211,14 @@ pub trait GainSize {
 }
 
 /// `max[i]` raised to |values[i]| where that is larger or NaN (one compare per element, no
-/// branch: the loop vectorises).
+/// branch: the loop vectorises). Written `m > v ? m : v`, the operand order of the processor's
+/// `max` instruction (its second operand when either is NaN), which is `v ≤ m ? m : v` for
+/// every value here: the two differ only between +0 and −0, and neither a magnitude |v| nor a
+/// maximum of magnitudes is ever −0.
 fn raise(max: &mut [f64], values: &[f64]) {
     for (m, v) in max.iter_mut().zip(values) {
         let v = v.abs();
-        *m = if v <= *m { *m } else { v };
+        *m = if *m > v { *m } else { v };
     }
 }
 
@@ -417,7 +420,8 @@ where
                 ),
             },
         };
-        let t = f64::from(s.n) * p.dt;
+        // The step's time t = nT, as the closed loop took it.
+        let t = s.t;
         if diverged(&s) {
             diverged_at = Some(t);
             break;
@@ -433,8 +437,7 @@ where
         // row (the position of `output` is that of `position_jacobian`, bit for bit).
         let model = sim.plant().model;
         let logged = log_rows && s.n % every == 0;
-        let figured =
-            keeps_figures && s.n % figure_stride == 0 && rows.len() < options.figure_rows;
+        let figured = keeps_figures && s.n % figure_stride == 0 && rows.len() < options.figure_rows;
         let y = if logged || figured {
             Some(model.output(&s.arm.q, &s.arm.q_dot))
         } else {
