@@ -78,6 +78,11 @@ pub(crate) struct ActiveLimits<T, const N: usize> {
 }
 
 impl<T: Real, const N: usize> ActiveLimits<T, N> {
+    /// `true` when neither torque nor gains are limited.
+    pub(crate) fn is_none(&self) -> bool {
+        self.torque.is_none() && self.gain.is_none()
+    }
+
     /// τ clipped to ±`torque`, and whether any joint was clipped. NaN passes through unclipped
     /// (callers have rejected non-finite τ before).
     #[inline(always)]
@@ -137,44 +142,53 @@ pub enum Fault {
     NonFiniteResult,
 }
 
-/// `true` when every measured and commanded value is finite.
+/// ±0 when every measured and commanded value is finite, NaN otherwise: the step tests it
+/// with its results ([`all_finite`]).
 #[inline(always)]
-pub(crate) fn inputs_finite<T: Real, const N: usize, const P: usize>(
+pub(crate) fn input_flag<T: Real, const N: usize, const P: usize>(
     q: &SVector<T, N>,
     q_dot: &SVector<T, N>,
     u_m: &SMatrix<T, P, 2>,
-) -> bool {
-    (nan_sum(q) + nan_sum(q_dot)) + nan_sum(u_m) == T::zero()
+) -> T {
+    nan_sum([q.as_slice(), q_dot.as_slice(), u_m.as_slice()])
 }
 
-/// `true` when τ and the next reference state are finite. A non-finite gain or regressor
-/// always reaches τ (0 · NaN and 0 · ∞ are NaN), so these values vouch for the whole state.
+/// `true` when τ, the next reference state and the inputs (their [`input_flag`]) are finite. A
+/// non-finite gain or regressor always reaches τ (0 · NaN and 0 · ∞ are NaN), so these values
+/// vouch for the whole state.
 #[inline(always)]
-pub(crate) fn results_finite<T: Real, const N: usize, const P: usize>(
+pub(crate) fn all_finite<T: Real, const N: usize, const P: usize>(
     tau: &SVector<T, N>,
     x_m_next: &SMatrix<T, P, 2>,
+    input_flag: T,
 ) -> bool {
-    nan_sum(tau) + nan_sum(x_m_next) == T::zero()
+    nan_sum([tau.as_slice(), x_m_next.as_slice()]) + input_flag == T::zero()
 }
 
-/// The sum of v − v over the elements: 0 when every element is finite, NaN when one is NaN or
-/// ±∞ (v − v is 0 or NaN, and a sum of zeros cannot overflow). So the finiteness checks above
-/// need no branch per value — the same answer as `all(finite)`, about half the instructions on a
-/// Cortex-M4F. The common sizes are summed as trees, to keep the dependency chains short on the
-/// host (floating-point addition is not reassociated by the compiler).
+/// The sum of 0 · v over every value of `parts`: ±0 when every value is finite, NaN when one is
+/// NaN or ±∞ (0 · v is ±0 or NaN, and a sum of zeros cannot overflow). So the finiteness checks
+/// above need no branch per value — the same answer as `all(finite)`. The values go in turn to
+/// two running sums `s + v · 0`, which a Cortex-M4F does in one multiply-accumulate each (VMLA,
+/// not fused: the same result as the two operations), so one instruction per value; two sums,
+/// not one, halve the dependency chain on the host.
 #[inline(always)]
-#[allow(
-    clippy::eq_op,
-    reason = "v - v is the point: 0 when finite, NaN otherwise"
-)]
-fn nan_sum<T: Real, const R: usize, const C: usize>(v: &SMatrix<T, R, C>) -> T {
-    let z = |a: T| a - a;
-    match v.as_slice() {
-        [a, b] => z(*a) + z(*b),
-        [a, b, c] => (z(*a) + z(*b)) + z(*c),
-        [a, b, c, d] => (z(*a) + z(*b)) + (z(*c) + z(*d)),
-        [a, b, c, d, e, f] => ((z(*a) + z(*b)) + (z(*c) + z(*d))) + (z(*e) + z(*f)),
-        other => other.iter().fold(T::zero(), |sum, &a| sum + z(a)),
+fn nan_sum<T: Real, const K: usize>(parts: [&[T]; K]) -> T {
+    let zero = T::zero();
+    let (mut even, mut odd): (Option<T>, Option<T>) = (None, None);
+    for part in parts {
+        for &v in part {
+            let product = v * zero;
+            even = Some(match even {
+                None => product,
+                Some(sum) => sum + product,
+            });
+            core::mem::swap(&mut even, &mut odd);
+        }
+    }
+    match (even, odd) {
+        (Some(a), Some(b)) => a + b,
+        (Some(a), None) | (None, Some(a)) => a,
+        (None, None) => zero,
     }
 }
 

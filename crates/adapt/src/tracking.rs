@@ -9,7 +9,7 @@ use sac_kinematics::{Channels, Kinematics};
 use sac_refmodel::ReferenceModel;
 use sac_scalar::{ParamError, Real, check_non_negative};
 
-use crate::guard::{ActiveLimits, Fault, Limits, inputs_finite, results_finite};
+use crate::guard::{ActiveLimits, Fault, Limits, all_finite, input_flag};
 
 /// What every controller shares, whatever its law: the sample time, the reference model
 /// (docs/model.md §3), the limits, and the two terms a real arm may need on top of the paper's
@@ -159,8 +159,10 @@ pub struct Tracker<T: Real, K, L, const N: usize = 2, const P: usize = 2> {
     kinematics: K,
     model: ReferenceModel<T>,
     limits: ActiveLimits<T, N>,
-    /// The options beyond the paper's law, `None` when neither is on (one test per step).
+    /// The options beyond the paper's law, `None` when neither is on.
     extras: Option<Extras<T>>,
+    /// Which copy of the step runs (the tests it needs).
+    variant: Variant,
     law: L,
 }
 
@@ -182,14 +184,20 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
         )?;
         let limits = tracking.limits.activate()?;
         let damping = check_non_negative("tracking.nullspace_damping", tracking.nullspace_damping)?;
+        let extras = (tracking.gravity_feedforward || damping > T::zero()).then_some(Extras {
+            gravity_feedforward: tracking.gravity_feedforward,
+            nullspace_damping: (damping > T::zero()).then_some(damping),
+        });
         Ok(Self {
             kinematics,
             model,
+            variant: match (limits.is_none(), extras.is_some()) {
+                (true, false) => Variant::Plain,
+                (true, true) => Variant::Extras,
+                (false, _) => Variant::General,
+            },
             limits,
-            extras: (tracking.gravity_feedforward || damping > T::zero()).then_some(Extras {
-                gravity_feedforward: tracking.gravity_feedforward,
-                nullspace_damping: (damping > T::zero()).then_some(damping),
-            }),
+            extras,
             law: L::new(params)?,
         })
     }
@@ -215,6 +223,17 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
     }
 }
 
+/// The copies of the step ([`Tracker::step_as`]): what a controller's step must test.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Variant {
+    /// No limits, no extras (the presets): nothing to test.
+    Plain,
+    /// No limits, extras: tests the extras only.
+    Extras,
+    /// Limits: tests the limits and the extras.
+    General,
+}
+
 /// The terms of [`TrackingParams`] beyond the paper's law, as a step applies them.
 #[derive(Clone, Copy, Debug)]
 struct Extras<T> {
@@ -234,6 +253,96 @@ fn self_motion<T: Real, const N: usize, const P: usize>(
     match (jacobian * jacobian.transpose()).try_inverse() {
         Some(inverse) => q_dot - jacobian.tr_mul(&(inverse * tip_velocity)),
         None => SVector::zeros(),
+    }
+}
+
+impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: usize>
+    Tracker<T, K, L, N, P>
+{
+    /// [`Controller::step`], testing the limits only if `LIMITS` and the extras only if
+    /// `EXTRAS` (each `false` only for a controller without them). Without a branch from the
+    /// start to the finiteness test, the step of the presets is one block of arithmetic that the
+    /// compiler schedules as a whole (a branch would split it, and spill more of it).
+    #[inline(always)]
+    fn step_as<const LIMITS: bool, const EXTRAS: bool>(
+        &self,
+        state: &mut State<T, L::Adaptation, P>,
+        q: &SVector<T, N>,
+        q_dot: &SVector<T, N>,
+        u_m: &Channels<T, P>,
+    ) -> StepOutput<T, L::Gains, N, P> {
+        let y_m = state.x_m;
+        // ±0 when q, q̇ and u_m are finite, NaN otherwise: tested with the results below, so
+        // that one branch does for both (the step's arithmetic cannot fail, and nothing is kept
+        // before the test).
+        let inputs = input_flag(q, q_dot, u_m);
+        let x_m_next = self.model.step(&y_m, u_m);
+        let (position, jacobian) = self.kinematics.position_jacobian(q);
+        let tip_velocity = jacobian * q_dot;
+        let y = Channels::from_columns(&[position, tip_velocity]);
+        let e_y = y_m - y;
+        // One test of the gain bound per step: each arm is the law with its bound known, so the
+        // unbounded presets run it without a branch.
+        let bound = if LIMITS { self.limits.gain } else { None };
+        let (v, gains, adaptation) = match bound {
+            None => self.law.signals(&state.adaptation, &e_y, &y_m, u_m, None),
+            Some(bound) => self
+                .law
+                .signals(&state.adaptation, &e_y, &y_m, u_m, Some(bound)),
+        };
+        // F = W v (W = [I_P I_P], eq. 24), τ = Jᵀ(q) F (eq. 18).
+        let force = v.column(0) + v.column(1);
+        let mut tau = jacobian.tr_mul(&force);
+        if let (true, Some(extras)) = (EXTRAS, &self.extras) {
+            if extras.gravity_feedforward {
+                tau += self.kinematics.gravity_torque(q);
+            }
+            if let Some(k) = extras.nullspace_damping {
+                tau -= self_motion(&jacobian, q_dot, &tip_velocity) * k;
+            }
+        }
+        let finite = all_finite(&tau, &x_m_next, inputs);
+        let fault = if inputs == T::zero() {
+            Fault::NonFiniteResult
+        } else {
+            Fault::NonFiniteInput
+        };
+        let (tau_out, saturated) = if LIMITS {
+            self.limits.saturate(&tau)
+        } else {
+            (tau, false)
+        };
+        let output = || StepOutput {
+            tau: tau_out,
+            force,
+            e_y,
+            y_m,
+            gains,
+            fault: None,
+            saturated,
+        };
+        if EXTRAS {
+            // With the extras, the output is written before the test and overwritten when the
+            // step is ignored: fewer instructions on a Cortex-M4F (measured), the compiler storing
+            // each value as it is computed rather than holding them all until the test. Without
+            // them, the other way round is shorter.
+            let mut out = output();
+            state.x_m = x_m_next;
+            if finite {
+                L::commit(&mut state.adaptation, adaptation, saturated);
+            } else {
+                state.x_m = y_m;
+                out = StepOutput::ignored(y_m, fault);
+            }
+            out
+        } else {
+            if !finite {
+                return StepOutput::ignored(y_m, fault);
+            }
+            state.x_m = x_m_next;
+            L::commit(&mut state.adaptation, adaptation, saturated);
+            output()
+        }
     }
 }
 
@@ -290,10 +399,12 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
         State::at_rest(&self.kinematics.position(q))
     }
 
-    /// The step checks the inputs; measures y, J(q) and e_y = y_m − y; asks the law for the
-    /// signals v, the gains to report and the tentative adaptation state; forms F = W v,
-    /// τ = Jᵀ F (+ g(q), − k × self-motion) and x_m\[n+1\]; checks the results; applies the
-    /// torque limits. `x_m` and the adaptation advance only when the step goes through.
+    /// The step measures y, J(q) and e_y = y_m − y; asks the law for the signals v, the gains
+    /// to report and the tentative adaptation state; forms F = W v, τ = Jᵀ F (+ g(q), − k ×
+    /// self-motion) and x_m\[n+1\]; checks the inputs and the results at once (a non-finite
+    /// input is reported as such); applies the torque limits. `x_m` and the adaptation advance
+    /// only when the step goes through. A controller without limits, or without extras, runs
+    /// a copy of the step without their tests.
     #[inline(always)]
     fn step(
         &self,
@@ -302,43 +413,10 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
         q_dot: &SVector<T, N>,
         u_m: &Channels<T, P>,
     ) -> StepOutput<T, L::Gains, N, P> {
-        let y_m = state.x_m;
-        if !inputs_finite(q, q_dot, u_m) {
-            return StepOutput::ignored(y_m, Fault::NonFiniteInput);
-        }
-        let (position, jacobian) = self.kinematics.position_jacobian(q);
-        let tip_velocity = jacobian * q_dot;
-        let y = Channels::from_columns(&[position, tip_velocity]);
-        let e_y = y_m - y;
-        let (v, gains, adaptation) =
-            self.law
-                .signals(&state.adaptation, &e_y, &y_m, u_m, self.limits.gain);
-        let x_m_next = self.model.step(&y_m, u_m);
-        // F = W v (W = [I_P I_P], eq. 24), τ = Jᵀ(q) F (eq. 18).
-        let force = v.column(0) + v.column(1);
-        let mut tau = jacobian.tr_mul(&force);
-        if let Some(extras) = &self.extras {
-            if extras.gravity_feedforward {
-                tau += self.kinematics.gravity_torque(q);
-            }
-            if let Some(k) = extras.nullspace_damping {
-                tau -= self_motion(&jacobian, q_dot, &tip_velocity) * k;
-            }
-        }
-        if !results_finite(&tau, &x_m_next) {
-            return StepOutput::ignored(y_m, Fault::NonFiniteResult);
-        }
-        let (tau, saturated) = self.limits.saturate(&tau);
-        state.x_m = x_m_next;
-        L::commit(&mut state.adaptation, adaptation, saturated);
-        StepOutput {
-            tau,
-            force,
-            e_y,
-            y_m,
-            gains,
-            fault: None,
-            saturated,
+        match self.variant {
+            Variant::Plain => self.step_as::<false, false>(state, q, q_dot, u_m),
+            Variant::Extras => self.step_as::<false, true>(state, q, q_dot, u_m),
+            Variant::General => self.step_as::<true, true>(state, q, q_dot, u_m),
         }
     }
 

@@ -310,7 +310,7 @@ impl<T: Real> TwoLinkArm<T> {
 
 impl<T: Real> Kinematics<T> for TwoLinkArm<T> {
     /// Γ(q) and J(q) from one `sincos` of q1 and one of q1 + q2.
-    #[inline]
+    #[inline(always)]
     fn position_jacobian(&self, q: &Vector2<T>) -> (Vector2<T>, Matrix2<T>) {
         let [l1, l2] = self.params.length;
         let (s1, c1) = q.x.sincos();

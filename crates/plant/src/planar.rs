@@ -43,7 +43,7 @@ impl<T: Real, const N: usize> PlanarArm<T, N> {
 
 impl<T: Real, const N: usize> Kinematics<T, N, 2> for PlanarArm<T, N> {
     /// Γ(q) and J(q) from one `sincos` per joint, accumulated from the tip inwards.
-    #[inline]
+    #[inline(always)]
     fn position_jacobian(&self, q: &SVector<T, N>) -> (Vector2<T>, SMatrix<T, 2, N>) {
         // Each link's tip offset l_i (cos a_i, sin a_i).
         let mut offsets = [Vector2::zeros(); N];

@@ -219,7 +219,12 @@ impl<T: Real, const N: usize, const P: usize> Law<T, N, P> for FuzzyLaw<T, N, P>
         _u_m: &Channels<T, P>,
         bound: Option<T>,
     ) -> (Channels<T, P>, FuzzyGains<T, P>, ()) {
-        let phi = self.g.component_mul(e_y).map(|z| self.phi(z));
+        // One test of the evaluation per step, not one per channel: the table's arm inlines.
+        let x = self.g.component_mul(e_y);
+        let phi = match self.params.evaluation {
+            Evaluation::Table => x.map(|z| self.table.eval(z)),
+            Evaluation::Exact => x.map(|z| self.fls.exact(z)),
+        };
         let mut gain = self.h.component_mul(&phi);
         if let Some(bound) = bound {
             gain = crate::guard::clip_gains(gain, bound);
