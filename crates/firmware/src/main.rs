@@ -54,16 +54,17 @@ use sac_firmware::timing::{INSNS_PER_TICK, Ticks, empty_window, timed};
 // Instruction budgets per controller step, reference model, kinematics and adaptation included.
 // This is the only place they are written: the firmware checks each measured count against its
 // budget, prints `insns_budget <name> <budget>` and the verdict `within_budget <name> ok|over`,
-// and fails on `over`; `cargo xtask fw` only reads that verdict.
+// and fails on `over`; `cargo xtask fw` only reads that verdict. Each is the measured count plus
+// 5 %, rounded up (measured: DSAC 452, DMSAC 264, fuzzy 318, three-link DSAC 600).
 /// Budget of the DSAC step \[instructions\].
-const DSAC_BUDGET: u32 = 600;
+const DSAC_BUDGET: u32 = 475;
 /// Budget of the DMSAC step \[instructions\].
-const DMSAC_BUDGET: u32 = 450;
+const DMSAC_BUDGET: u32 = 278;
 /// Budget of the fuzzy controller's step (table evaluation) \[instructions\].
-const FUZZY_BUDGET: u32 = 450;
+const FUZZY_BUDGET: u32 = 334;
 /// Budget of the DSAC step of a redundant three-link planar arm with null-space damping
 /// \[instructions\].
-const DSAC_N3_BUDGET: u32 = 800;
+const DSAC_N3_BUDGET: u32 = 630;
 /// Budget of the velocity estimator (`sac_io::VelocityEstimator::update`) per joint and sample
 /// \[instructions\]: its update of the paper's two joints is checked against twice this.
 const VELOCITY_BUDGET_PER_JOINT: u32 = 28;
