@@ -11,8 +11,11 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use nalgebra::{Vector2, Vector4};
-use sac_adapt::{DmsacParams, DsacParams, Evaluation, FuzzyParams, Limits, Real, StepOutput};
+use nalgebra::Vector2;
+use sac_adapt::{
+    Channels, Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams, Limits, Real,
+    StepOutput, TrackingParams,
+};
 use sac_plant::{ArmParams, TwoLinkArm};
 
 /// Reads little-endian floats of type `T` from a byte stream.
@@ -44,7 +47,7 @@ struct StepIn<T: Real> {
     control: u8,
     q: Vector2<T>,
     q_dot: Vector2<T>,
-    u_m: Vector4<T>,
+    u_m: Channels<T>,
 }
 
 fn steps<T: Read>(data: &[u8]) -> impl Iterator<Item = StepIn<T>> + '_ {
@@ -54,7 +57,8 @@ fn steps<T: Read>(data: &[u8]) -> impl Iterator<Item = StepIn<T>> + '_ {
             control: c[0],
             q: Vector2::new(v(0), v(1)),
             q_dot: Vector2::new(v(2), v(3)),
-            u_m: Vector4::new(v(4), v(5), v(6), v(7)),
+            // u_m = [x_d, ẋ_d]: positions (x_d, y_d), then velocities (ẋ_d, ẏ_d).
+            u_m: sac_adapt::channels([v(4), v(5)], [v(6), v(7)]),
         }
     })
 }
@@ -91,7 +95,10 @@ fn run<T: Read>(kind: u8, limits: Limits<T>, data: &[u8]) {
     match kind & 3 {
         0 => {
             let Ok(c) = DsacParams {
-                limits,
+                tracking: TrackingParams {
+                    limits,
+                    ..TrackingParams::paper()
+                },
                 ..DsacParams::paper()
             }
             .build(arm) else {
@@ -101,7 +108,10 @@ fn run<T: Read>(kind: u8, limits: Limits<T>, data: &[u8]) {
         }
         1 => {
             let Ok(c) = DmsacParams {
-                limits,
+                tracking: TrackingParams {
+                    limits,
+                    ..TrackingParams::paper()
+                },
                 ..DmsacParams::paper()
             }
             .build(arm) else {
@@ -116,7 +126,10 @@ fn run<T: Read>(kind: u8, limits: Limits<T>, data: &[u8]) {
                 Evaluation::Exact
             };
             let Ok(c) = FuzzyParams {
-                limits,
+                tracking: TrackingParams {
+                    limits,
+                    ..TrackingParams::paper()
+                },
                 evaluation,
                 ..FuzzyParams::paper()
             }
@@ -131,7 +144,7 @@ fn run<T: Read>(kind: u8, limits: Limits<T>, data: &[u8]) {
 /// Limits from two raw values: |v| if that is a valid limit (> 0, not NaN), else none.
 fn limits<T: Real>(torque: T, gain: T) -> Limits<T> {
     let ok = |v: T| v.abs() > T::zero();
-    let none = Limits::none();
+    let none: Limits<T> = Limits::none();
     Limits {
         torque: [
             if ok(torque) {

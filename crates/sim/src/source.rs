@@ -65,17 +65,26 @@ impl fmt::Display for ScenarioError {
 
 /// `text` as a message shows it: whole when it is short, else its first
 /// [`SHOWN_CHARS`] characters, an ellipsis and its length — a name of half a megabyte is not
-/// echoed into an error.
+/// echoed into an error — with control characters escaped (`\n`, `\t`, `\u{1b}`), so the
+/// message stays one line (an XML attribute or a TOML string may hold a raw newline).
 pub fn shown(text: &str) -> std::borrow::Cow<'_, str> {
-    match text.char_indices().nth(SHOWN_CHARS) {
-        None => text.into(),
-        Some((cut, _)) => format!(
-            "{}… ({} bytes in all)",
-            text.get(..cut).unwrap_or_default(),
-            text.len()
-        )
-        .into(),
+    let cut = text.char_indices().nth(SHOWN_CHARS).map(|(i, _)| i);
+    let head = cut.and_then(|i| text.get(..i)).unwrap_or(text);
+    if cut.is_none() && !head.chars().any(char::is_control) {
+        return text.into();
     }
+    let mut out = String::with_capacity(head.len() + 32);
+    for c in head.chars() {
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    if cut.is_some() {
+        out.push_str(&format!("… ({} bytes in all)", text.len()));
+    }
+    out.into()
 }
 
 /// The most characters of a user's string that [`shown`] keeps.
@@ -453,6 +462,17 @@ mod tests {
         assert!(cut.starts_with(&"é".repeat(SHOWN_CHARS)), "{cut}");
         assert!(cut.ends_with("… (20000 bytes in all)"), "{cut}");
         assert!(cut.len() < 200);
+    }
+
+    #[test]
+    fn control_characters_are_shown_escaped_on_one_line() {
+        // What the urdf_parse fuzz target found: an attribute value with a raw newline.
+        assert_eq!(shown("0 0 ^2\n  (docs"), "0 0 ^2\\n  (docs");
+        assert_eq!(shown("a\tb\u{1b}"), "a\\tb\\u{1b}");
+        let long = format!("{}\n{}", "x".repeat(10), "y".repeat(100));
+        let cut = shown(&long);
+        assert!(!cut.contains('\n') && cut.contains("\\n"), "{cut}");
+        assert!(cut.ends_with("… (111 bytes in all)"), "{cut}");
     }
 
     #[test]
