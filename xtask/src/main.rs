@@ -2,7 +2,7 @@
 //!
 //! * `sim [ARGS]` — run the simulation harness, optimised (`sac-sim`'s own `--help` lists ARGS).
 //! * `ci` — the full gate CI runs: install what is missing, format, lint, test, cross-build,
-//!   the firmware in QEMU, the playground in headless Chromium, and compile the benches.
+//!   the firmware in QEMU, the playground in headless Chromium, compile the benches, and fuzz.
 //! * `fw [--no-run]` — the firmware on an emulated Cortex-M4F (see `fw.rs`).
 //! * `capi [--bless]` — the C ABI from C and C++, on the desktop and in C firmware (see `capi.rs`).
 //! * `cluster-test` — a Slurm job-array campaign on a single-node cluster (see `cluster.rs`).
@@ -10,8 +10,10 @@
 //!   `docs/performance.md` (see `bench.rs`).
 //! * `campaign ARGS`, `campaign-merge DIR...` — Monte Carlo campaigns of the harness.
 //! * `tune ARGS` — tune a controller's gains (the scenario's `[tune]` section).
-//! * `fuzz --seconds N` — run each cargo-fuzz target for N seconds.
-//! * `py` — the Python package built in a virtual environment and its pytest suite (see `py.rs`).
+//! * `fuzz [--seconds N]` — run each cargo-fuzz target for N seconds (nightly; `ci` runs each
+//!   for 25 s, or skips them where no nightly toolchain can be had).
+//! * `py [--wheel]` — the Python package as an abi3 wheel in `target/wheels/`, and (without
+//!   `--wheel`) its pytest suite on that wheel in a fresh environment with no Rust (see `py.rs`).
 //! * `web [--port N | --build | --test]` — the browser playground: build, serve, or test it in
 //!   headless Chromium (see `web.rs`).
 
@@ -71,8 +73,10 @@ fn main() -> ExitCode {
                  \n  campaign-merge DIR...                                   combine campaign shards\
                  \n  tune --scenario FILE [--controller NAME] [--budget N] [--seed S] [--jobs J] [--out DIR]\
                  \n                                                          tune a controller's gains ([tune])\
-                 \n  fuzz --seconds N                                        run the fuzz targets\
-                 \n  py                                                      the Python package: build, lint, pytest (MuJoCo)\
+                 \n  fuzz [--seconds N]                                      each fuzz target N s (default 60; nightly);\
+                 \n                                                          ci: 25 s each, skipped without nightly\
+                 \n  py [--wheel]                                            the Python package: lint, abi3 wheel, pytest on it\
+                 \n                                                          in a venv without Rust; --wheel: build target/wheels/\
                  \n  web [--port N | --build | --test]                       the browser playground: serve on :8000, build, or test"
             );
             Ok(())
@@ -378,6 +382,9 @@ fn ci() -> Result<(), String> {
             "1",
         ]))
     })?;
+    // Each fuzz target for a bounded time (`fuzz.rs`), or "nightly not available: fuzz stage
+    // skipped" where no nightly toolchain can be had: libFuzzer needs nightly's sanitizer flags.
+    stages.run("fuzz", fuzz::ci)?;
     stages.summary();
     eprintln!("xtask ci: all checks passed");
     Ok(())
