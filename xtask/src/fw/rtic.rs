@@ -245,8 +245,8 @@ const MATH_ROWS: [&str; 12] = [
     "exp/libm",
     "exp/micromath",
 ];
-/// The accuracy the controllers' own sin and cos must keep (the README's table): about 1 ulp of
-/// an angle's sine near 1.
+/// The accuracy the controllers' own sin and cos must keep (docs/firmware.md, "Elementary
+/// functions on the chip"): about 1 ulp of an angle's sine near 1.
 const SINCOS_MAX_ERR: f64 = 2e-7;
 
 /// Checks the measurements' output: every row, readable, and our sin/cos accurate.

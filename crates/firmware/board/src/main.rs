@@ -1,7 +1,7 @@
 //! The RTIC template on a real board: an STM32F407 (e.g. STM32F4DISCOVERY, 8 MHz crystal) runs
 //! DSAC (the paper's case 3 gains) at 1 kHz between two quadrature encoders and two PWM motor
-//! drivers. `cargo xtask fw` builds it (there is no hardware here); the README's "On a
-//! microcontroller" section says how to flash it.
+//! drivers. `cargo xtask fw` builds it (there is no hardware here); docs/firmware.md, "A real
+//! board", says how to flash it.
 //!
 //! | signal                     | peripheral          | pins           |
 //! |----------------------------|---------------------|----------------|

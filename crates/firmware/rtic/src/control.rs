@@ -6,7 +6,7 @@
 //!
 //! Nothing here formats, prints or allocates, and no path of `tick` can panic: `cargo xtask fw`
 //! walks the calls reachable from the timer's interrupt handler in the optimised ELF and fails on
-//! any panic symbol (README, "On a microcontroller").
+//! any panic symbol (docs/firmware.md, "The bench").
 // The crate denies `unsafe_code` and allows it for RTIC's `#[app]` module only; this module
 // holds none and forbids it.
 #![forbid(unsafe_code)]

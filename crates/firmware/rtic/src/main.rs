@@ -1,6 +1,6 @@
 //! The sac controllers as a firmware engineer runs them: an RTIC 2 application on QEMU
 //! `mps2-an386`. Run it with `cargo xtask fw` (from the workspace root), which checks what it
-//! prints; the README's "On a microcontroller" section shows the figures.
+//! prints; docs/firmware.md, "The RTIC template", explains its output.
 //!
 //! * `control` (priority 2, the highest): bound to the CMSDK timer TIMER0, released at 1 kHz
 //!   (the scenario's T = 1 ms). Reads the (simulated) sensors — the arm's angles rounded to

@@ -1,6 +1,6 @@
 //! Elementary functions on the chip: our `sac_scalar::sincos_f32`, libm (what nalgebra's
 //! `libm-force` uses) and micromath, for each function the step or the fuzzy table could use.
-//! Run by `cargo xtask fw`; the README's "On a microcontroller" section has the table.
+//! Run by `cargo xtask fw`; docs/firmware.md, "Elementary functions on the chip", has the table.
 //!
 //! For each function and implementation it prints, one fact a line:
 //!
