@@ -96,7 +96,8 @@
 //! // A fault names the URDF element and its line.
 //! let err = UrdfRobot::parse(&text.replace(r#"value="1""#, r#"value="-1""#), &options).unwrap_err();
 //! assert_eq!((err.key.as_str(), err.line), ("link[rod].inertial.mass", Some(6)));
-//! ```//!
+//! ```
+//!
 //! The code follows the steps: a scan of the text (its bounds, and the line of every element
 //! for the errors: `lines.rs`), the parse that picks the chain and merges its fixed joints
 //! (`parse.rs`), and the validation that checks it as a [`SerialChain`] and names the URDF
