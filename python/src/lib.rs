@@ -1,7 +1,7 @@
 //! The Python extension module `sac._sac`: scenario files, the controllers of their sections
 //! stepped one sample at a time, and the harness's closed-loop runs, with numpy arrays in and
 //! out. The package `sac` (python/sac/) re-exports it and shapes the logs into structured
-//! arrays; python/sac/_sac.pyi holds the signatures and the README's Python section the usage.
+//! arrays; python/sac/_sac.pyi holds the signatures and docs/python.md the usage.
 //!
 //! Nothing here panics across the boundary: every bad input (a scenario error, a wrong array
 //! length, an unknown controller) is a Python exception.

@@ -265,7 +265,7 @@ impl Scenario {
     /// The metrics (the dict of `metrics.json`, without `fault_steps` and the limit counts) of a
     /// log of one's own: a float64 array of shape (rows, columns) in the order of `columns`, or
     /// the structured array `Run.log` has. The figures are the harness's own definitions
-    /// (README, Metrics).
+    /// (docs/scenarios.md, `metrics.json`).
     fn metrics<'py>(
         &self,
         py: Python<'py>,

@@ -1,7 +1,7 @@
 //! The `sac-sim` command line (`cargo xtask sim` and `cargo xtask campaign` run it, optimised).
 //!
 //! * `sac-sim [--scenario FILE] [--controller NAME]... [--out DIR] [--replay-seed SEED]`: one
-//!   run of each controller, every output file (see the README);
+//!   run of each controller, every output file (docs/scenarios.md lists them);
 //! * `sac-sim campaign --scenario FILE --runs N --seed S [--jobs J] [--shard K/N] [--out DIR]`:
 //!   a Monte Carlo campaign ([`crate::campaign`]);
 //! * `sac-sim campaign-merge DIR... [--out DIR]`: combines shard outputs into `campaign.json`;
