@@ -8,9 +8,12 @@
 //!   ([`ChainError`]).
 //! * [`SerialChain`] computes the tip's forward kinematics and position Jacobian, the mass
 //!   matrix M(q) by the composite-rigid-body algorithm, the bias b(q, q̇) = C(q, q̇) q̇ + g(q) and the
-//!   inverse dynamics by recursive Newton–Euler, the forward dynamics q̈ = M⁻¹ (τ − b) by
-//!   Cholesky, and (through [`Dynamics`](crate::Dynamics)) the classic RK4 step (Featherstone,
-//!   *Rigid Body Dynamics Algorithms*, Springer 2008, ch. 5 for RNEA, ch. 6 for CRBA).
+//!   inverse dynamics by recursive Newton–Euler, the forward dynamics q̈ = M⁻¹ (τ − b) by the
+//!   articulated-body algorithm (with the joints' armature, if any), and (through
+//!   [`Dynamics`](crate::Dynamics)) the classic RK4 step (Featherstone, *Rigid Body Dynamics
+//!   Algorithms*, Springer 2008, ch. 5 for RNEA, ch. 6 for CRBA, ch. 7 for ABA). All three run in
+//!   joint-aligned link frames, where each joint moves along its link's z axis; the tests check
+//!   ABA against CRBA + RNEA + Cholesky.
 //! * [`ChainTask`] selects `P` of the tip's three base-frame coordinates and implements
 //!   [`Kinematics<T, N, P>`](crate::Kinematics): the arm as a controller of `sac-adapt` sees it.
 //!
