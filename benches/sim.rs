@@ -22,8 +22,8 @@ use common::{DT, PAPER_STEPS, arm_f64};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use sac_adapt::{Controller, DmsacParams, DsacParams, FuzzyParams};
 use sac_c_baseline::CClosedLoop;
+use sac_closed_loop::{ClosedLoop, SquarePath};
 use sac_plant::{Elbow, TwoLinkArm};
-use sac_scenario::{ClosedLoop, SquarePath};
 use std::hint::black_box;
 use std::time::Duration;
 

@@ -13,8 +13,8 @@
 use nalgebra::Vector2;
 use sac_adapt::{Dsac, DsacParams, DsacState};
 use sac_c_baseline::{CArm, CClosedLoop, CDsac, CDsacState, CPath, channel_array};
+use sac_closed_loop::{ClosedLoop, SquarePath};
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
-use sac_scenario::{ClosedLoop, SquarePath};
 
 const DT: f64 = 1e-3;
 const PAPER_STEPS: u32 = 60_001;

@@ -2,8 +2,8 @@
 #![allow(clippy::unwrap_used)] // test helpers unwrap known-good fixtures
 
 use sac_adapt::{Controller, DmsacParams, DsacParams};
+use sac_closed_loop::{ClosedLoop, SquarePath};
 use sac_plant::{ArmParams, Elbow, TwoLinkArm};
-use sac_scenario::{ClosedLoop, SquarePath};
 
 /// Runs 2 s of the paper scenario in both precisions; returns the largest torque difference
 /// relative to the f64 run's peak torque, and the largest end-effector position difference [m].
@@ -92,7 +92,7 @@ fn damped<T: sac_adapt::Real>() -> DsacParams<T, 3, 2> {
 
 /// The planar3 scenario's square: 6 m about (4, 1) m, one lap of 60 s.
 fn square<T: sac_adapt::Real>() -> SquarePath<T> {
-    use sac_scenario::{Corner, Direction};
+    use sac_closed_loop::{Corner, Direction};
     SquarePath::new(
         [T::of(4.0), T::of(1.0)],
         T::of(6.0),

@@ -9,8 +9,8 @@
 #![allow(clippy::unwrap_used)]
 
 use sac_adapt::Controller;
+use sac_closed_loop::ClosedLoop;
 use sac_plant::Kinematics;
-use sac_scenario::ClosedLoop;
 use sac_sim::run::GainSize;
 use sac_sim::scenario::{LoadedScenario, PAPER_TOML, Prepared};
 

@@ -6,8 +6,8 @@
 
 use allocation_counter::measure;
 use sac_adapt::{Controller, DmsacParams, DsacParams, Evaluation, FuzzyParams, Real};
+use sac_closed_loop::{ClosedLoop, SquarePath};
 use sac_plant::{ArmParams, Elbow, TwoLinkArm};
-use sac_scenario::{ClosedLoop, SquarePath};
 use std::hint::black_box;
 
 const PAPER_STEPS: u32 = 60_001;

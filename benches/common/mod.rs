@@ -3,8 +3,8 @@
 
 use nalgebra::Vector2;
 use sac_adapt::{Channels, Controller};
+use sac_closed_loop::{ClosedLoop, SquarePath};
 use sac_plant::{ArmParams, Elbow, TwoLinkArm};
-use sac_scenario::{ClosedLoop, SquarePath};
 
 /// Samples per ring: a power of two, so the index wraps with a mask. 1024 inputs of 80 bytes
 /// (f64) fit in L2 and are read in order, so the benches measure the step, not memory.

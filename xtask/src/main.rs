@@ -36,7 +36,7 @@ const NO_STD_CRATES: [&str; 7] = [
     "sac-plant",
     "sac-refmodel",
     "sac-adapt",
-    "sac-scenario",
+    "sac-closed-loop",
     "sac-capi",
 ];
 const EMBEDDED_TARGET: &str = "thumbv7em-none-eabihf";

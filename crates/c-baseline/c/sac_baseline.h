@@ -4,7 +4,7 @@
  * baseline the Rust benchmarks compare against (benches/, ids step/dsac_c and sim/paper_dsac_c).
  *
  * Same equations, same order of operations and same precomputed coefficients as the Rust crates
- * sac-plant, sac-refmodel, sac-adapt and sac-scenario (docs/model.md §1–8), so that both compute
+ * sac-plant, sac-refmodel, sac-adapt and sac-closed-loop (docs/model.md §1–8), so that both compute
  * the same trajectory (checked in tests/c_baseline.rs). Double precision only; no allocation.
  */
 #ifndef SAC_BASELINE_H

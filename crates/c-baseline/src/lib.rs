@@ -4,7 +4,7 @@
 //! `sim/paper_dsac_c`): what a user would otherwise hand-write in C.
 //!
 //! The C code uses the same equations, the same order of operations and the same precomputed
-//! coefficients as `sac-plant`, `sac-refmodel`, `sac-adapt` and `sac-scenario`; the wrappers take
+//! coefficients as `sac-plant`, `sac-refmodel`, `sac-adapt` and `sac-closed-loop`; the wrappers take
 //! their configuration from the Rust objects so both sides run the same problem, and the root
 //! package's `tests/c_baseline.rs` checks that both compute the same trajectory. Sine and cosine
 //! come from the C library (`sin`, `cos` of `<math.h>`), as a C programmer would write it.
@@ -13,7 +13,7 @@
 //! use sac_adapt::DsacParams;
 //! use sac_c_baseline::{CClosedLoop, CDsac};
 //! use sac_plant::{ArmParams, Elbow, TwoLinkArm};
-//! use sac_scenario::SquarePath;
+//! use sac_closed_loop::SquarePath;
 //!
 //! let arm = TwoLinkArm::new(ArmParams::<f64>::paper()).unwrap();
 //! let dsac = DsacParams::paper().build(arm).unwrap();
@@ -31,8 +31,8 @@
 mod ffi;
 
 use sac_adapt::{Channels, Dsac, DsacParams, channels};
+use sac_closed_loop::SquarePath;
 use sac_plant::{Elbow, TwoLinkArm, Unreachable};
-use sac_scenario::SquarePath;
 
 /// A task signal of the paper's arm as the C code takes it: `[x, y, ẋ, ẏ]`.
 pub fn channel_array(c: &Channels<f64>) -> [f64; 4] {
@@ -214,7 +214,7 @@ impl CPath {
 }
 
 /// The C closed loop of DSAC and the arm on the square path (`sac_c_sim`), as
-/// `sac_scenario::ClosedLoop` runs it.
+/// `sac_closed_loop::ClosedLoop` runs it.
 #[derive(Clone, Copy, Debug)]
 pub struct CClosedLoop {
     dsac: CDsac,

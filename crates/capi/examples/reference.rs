@@ -19,12 +19,12 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::SVector;
 use sac_adapt::{Controller, DmsacParams, DsacParams, FuzzyParams, Real};
+use sac_closed_loop::{ClosedLoop, SquarePath};
 use sac_io::{Axis, Encoder, VelocityEstimator};
 use sac_plant::{
     ArmParams, ArmState, ChainSpec, ChainTask, Elbow, Inertia, Joint, Link, Origin, SerialChain,
     TwoLinkArm,
 };
-use sac_scenario::{ClosedLoop, SquarePath};
 
 /// Steps of the `f64` runs.
 const STEPS_F64: u32 = 60_000;

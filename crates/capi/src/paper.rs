@@ -4,8 +4,8 @@
 
 use nalgebra::Vector2;
 use sac_adapt::Real;
+use sac_closed_loop::SquarePath;
 use sac_plant::{ArmParams, ArmState, Elbow, TwoLinkArm};
-use sac_scenario::SquarePath;
 
 use crate::ffi::{check, read_array, write_array};
 use crate::status::SacStatus;

@@ -40,9 +40,9 @@ use sac_adapt::{
     Channels, Controller, Dmsac, DmsacParams, DmsacState, Dsac, DsacParams, DsacState, Fuzzy,
     FuzzyParams, FuzzyState, FuzzyTable, StepOutput, TABLE_INTERVALS,
 };
+use sac_closed_loop::ClosedLoop;
 use sac_io::{ActuatorModel, ActuatorState, Encoder, EstimatorState, VelocityEstimator};
 use sac_plant::{ArmState, Elbow};
-use sac_scenario::ClosedLoop;
 
 use sac_firmware::check::{Comparison, Verdict, host_array};
 use sac_firmware::host::VELOCITY_F32_REF;

@@ -1,7 +1,7 @@
 //! The closed loop the firmware runs, shared word for word by the firmware (`src/main.rs`, on the
 //! chip) and by `build.rs` (on the host, to compute the reference the chip must match bit for bit).
 //!
-//! Both sides compile this same file against the same crates (`sac-scenario`'s [`ClosedLoop`] in
+//! Both sides compile this same file against the same crates (`sac-closed-loop`'s [`ClosedLoop`] in
 //! `f32`, nalgebra with `libm-force`); the control and plant steps use only `+ − × ÷` and
 //! `sac_scalar::sincos_f32`, so IEEE-754 single precision gives the same bits everywhere.
 //!
@@ -19,10 +19,10 @@ use sac_adapt::{
     Controller, Dmsac, DmsacParams, Dsac, DsacGains, DsacParams, DsacState, Fuzzy, FuzzyParams,
     ParamError,
 };
+use sac_closed_loop::{ClosedLoop, Corner, Direction, Sample, SquarePath};
 use sac_io::{ActuatorModel, ActuatorState, Axis, Encoder, EstimatorState, VelocityEstimator};
 use sac_plant::{ArmParams, ArmState, Elbow, PlanarArm, TwoLinkArm, Unreachable};
 use sac_scalar::{FNV1A64_OFFSET_BASIS, fnv1a64_update};
-use sac_scenario::{ClosedLoop, Corner, Direction, Sample, SquarePath};
 
 /// Controller and plant sample time T \[s\] (docs/model.md §8).
 pub const DT: f32 = 1e-3;

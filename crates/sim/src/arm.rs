@@ -10,9 +10,9 @@ use std::fmt::Debug;
 use nalgebra::SVector;
 use sac_plant::{ChainTask, Elbow, IkError, Kinematics, RigidBody, TwoLinkArm};
 
+use crate::conditions::draw::Drawable;
+use crate::conditions::{FaultPlan, Payload};
 use crate::inject::{Actuator, Sensor};
-use crate::plan::draw::Drawable;
-use crate::plan::{FaultPlan, Payload};
 
 /// An arm the harness can simulate for N joints and P task axes: the controllers' model (its
 /// kinematics), the simulated plant (its dynamics), and what `[faults]` does to it (a payload at

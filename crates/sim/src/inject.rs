@@ -1,7 +1,7 @@
 //! The run's signal path at run time: what stands between the true arm and the controller, and
 //! between the controller and the joints — the faults of a [`FaultPlan`] and its board
 //! ([`BoardSpec`]: `[sensor]`, `[actuator]`, `[sim] jitter_s`), applied through the hooks of
-//! [`ClosedLoop::step_over`](sac_scenario::ClosedLoop::step_over). Each sample, in this order
+//! [`ClosedLoop::step_over`](sac_closed_loop::ClosedLoop::step_over). Each sample, in this order
 //! (docs/sensors.md):
 //!
 //! 1. the **sensor** ([`Sensor`]): the true joint state, plus `[faults]` Gaussian noise (seeded;
@@ -15,7 +15,7 @@
 //!    delay_steps` samples (zero torque until the first command arrives), clamped to the torque
 //!    limit, plus the joint torque disturbance;
 //! 4. the **plant**: its own parameters (`[faults.plant]`), and from `payload_time` on the same arm
-//!    carrying a point mass at the tip ([`with_payload`](crate::plan::with_payload)), integrated
+//!    carrying a point mass at the tip ([`with_payload`](crate::conditions::with_payload)), integrated
 //!    over the control period — dt, or dt plus the period's [`Jitter`].
 //!
 //! The same plan and seeds give bit-identical runs; a stage that is absent changes nothing.
@@ -29,7 +29,7 @@ use rand_distr::{Distribution, StandardNormal};
 use sac_io::{ActuatorModel, ActuatorState, Encoder, EstimatorState, VelocityEstimator};
 use sac_plant::ArmState;
 
-use crate::plan::{BoardSpec, FaultPlan, Payload};
+use crate::conditions::{BoardSpec, FaultPlan, Payload};
 
 /// `t` in any of the `[start, end)` intervals.
 fn inside(intervals: &[[f64; 2]], t: f64) -> bool {

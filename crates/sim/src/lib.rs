@@ -5,8 +5,8 @@
 //! * [`limits`], [`source`] — every bound the harness enforces; scenario text, its errors and
 //!   their lines;
 //! * [`log`] — the rows of a run (N joints, P task axes) and their CSV header;
-//! * [`plan`], [`inject`] — the conditions of a run (injected faults, campaign draws) and their
-//!   sensor and actuator;
+//! * [`conditions`], [`inject`] — the conditions of a run (injected faults, the board, campaign
+//!   draws) and their sensor and actuator;
 //! * [`path`], [`arm`], [`robot`] — the desired path in its plane; the arms the harness simulates
 //!   (the paper's two-link arm, URDF chains); URDF files and the robots we ship;
 //! * [`scenario`] — the file schema, each section validated beside its type, into
@@ -40,6 +40,7 @@ pub mod arm;
 pub mod campaign;
 #[cfg(feature = "host")]
 pub mod cli;
+pub mod conditions;
 pub mod inject;
 pub mod limits;
 pub mod log;
@@ -47,7 +48,6 @@ pub mod metrics;
 #[cfg(feature = "host")]
 pub mod output;
 pub mod path;
-pub mod plan;
 pub mod plot;
 #[cfg(feature = "host")]
 pub mod report;

@@ -215,7 +215,7 @@ mod tests {
     use super::*;
 
     use crate::path::Shape;
-    use sac_scenario::SquarePath;
+    use sac_closed_loop::SquarePath;
 
     fn row(t: f64, x: f64, y: f64, xd: f64, yd: f64) -> Row {
         let zero = Axes::from_slice(&[0.0, 0.0]);

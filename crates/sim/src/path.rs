@@ -1,5 +1,5 @@
 //! The desired path of a scenario along its P task axes (P = 2 or 3): a square or a circle
-//! (`sac-scenario`'s [`SquarePath`] and [`CirclePath`]) drawn in a plane of the task space.
+//! (`sac-closed-loop`'s [`SquarePath`] and [`CirclePath`]) drawn in a plane of the task space.
 //!
 //! For P = 2 the plane is the task space itself and the shape is used as it is, so the paper's
 //! commands are `SquarePath::sample`'s, bit for bit. For P = 3 the shape is drawn about the
@@ -8,7 +8,7 @@
 
 use nalgebra::{SVector, Vector2, Vector3};
 use sac_adapt::Channels;
-use sac_scenario::{CirclePath, Path, SquarePath};
+use sac_closed_loop::{CirclePath, Path, SquarePath};
 
 use crate::log::Axes;
 
@@ -226,7 +226,7 @@ impl<const P: usize> Path<f64, P> for TaskPath {
 mod tests {
     use super::*;
 
-    use sac_scenario::{Corner, Direction};
+    use sac_closed_loop::{Corner, Direction};
 
     /// `Path::sample`, which the closed loop calls every step, gives `sample_axes`'s values bit
     /// for bit — squares and circles, in the task plane and placed in a tilted plane of three

@@ -11,14 +11,14 @@ use std::fmt;
 
 use nalgebra::SVector;
 use sac_adapt::{Channels, Controller, DsacGains, FuzzyGains, GainElements};
+use sac_closed_loop::{ClosedLoop, Sample};
 use sac_plant::{JointPlant, JointTerms};
-use sac_scenario::{ClosedLoop, Sample};
 
 use crate::arm::SimArm;
+use crate::conditions::FaultPlan;
 use crate::limits::{DIVERGED_Q_DOT_RAD_S, DIVERGED_Q_RAD, DIVERGED_TORQUE_NM};
 use crate::log::{Axes, Joints, POLL_STEPS, Row};
 use crate::metrics::{Metrics, MetricsAccumulator};
-use crate::plan::FaultPlan;
 use crate::scenario::Prepared;
 
 /// The controllers the harness runs, by the names scenario sections and `--controller` use.

@@ -53,8 +53,8 @@ pub const RATE_HZ: u32 = 1_000;
 #[allow(unsafe_code)]
 mod app {
     use sac_adapt::{Controller, Dsac, DsacParams, DsacState};
+    use sac_closed_loop::SquarePath;
     use sac_plant::{ArmParams, Elbow, TwoLinkArm};
-    use sac_scenario::SquarePath;
     use stm32f4xx_hal::pac::TIM5;
     use stm32f4xx_hal::prelude::*;
     use stm32f4xx_hal::qei::Qei;

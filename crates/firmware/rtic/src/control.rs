@@ -13,13 +13,13 @@
 
 use cortex_m::peripheral::SYST;
 use heapless::spsc::Producer;
+use sac_closed_loop::ClosedLoop;
 use sac_firmware::check::Comparison;
 use sac_firmware::shared::{self, DT, Io, RECORD, STEPS, SensedState, Setup};
 use sac_firmware::timing::{INSNS_PER_TICK, elapsed};
 use sac_io::EstimatorState;
 use sac_mps2::{SYSCLK_HZ, Timer};
 use sac_plant::{Elbow, Unreachable};
-use sac_scenario::ClosedLoop;
 
 use crate::telemetry::{self, DECIMATION, Record};
 

@@ -1,5 +1,5 @@
 //! Monte Carlo campaigns: many runs of a scenario, each with its uncertain quantities drawn from
-//! the `[campaign]` section's distributions ([`crate::plan::draw`]), in parallel, sharded and
+//! the `[campaign]` section's distributions ([`crate::conditions::draw`]), in parallel, sharded and
 //! merged reproducibly.
 //!
 //! * Runs are computed in chunks of [`CAMPAIGN_CHUNK`] indices on the worker threads and handed
@@ -22,10 +22,10 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::arm::SimArm;
+use crate::conditions::FaultPlan;
+pub use crate::conditions::draw::{CampaignSpec, DEFAULT_BOUND_M, run_seed};
 use crate::limits::CAMPAIGN_CHUNK;
 use crate::output::interrupt::{self, Watch};
-use crate::plan::FaultPlan;
-pub use crate::plan::draw::{CampaignSpec, DEFAULT_BOUND_M, run_seed};
 use crate::run::{ControllerName, Run, RunOptions, configured, simulate_named};
 use crate::scenario::{LoadedScenario, Prepared};
 

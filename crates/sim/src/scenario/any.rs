@@ -17,9 +17,9 @@ use sac_adapt::{Channels, DsacGains, Fault, FuzzyGains, GainElements};
 
 use super::{LoadedScenario, Prepared, ScenarioError};
 use crate::arm::SimArm;
+use crate::conditions::draw::CampaignSpec;
 use crate::log::{Layout, RowSink};
 use crate::path::TaskPath;
-use crate::plan::draw::CampaignSpec;
 use crate::run::{ControllerName, Run, RunOptions, configured, run_all, simulate_named};
 
 #[cfg(feature = "host")]
@@ -446,7 +446,7 @@ pub trait DynTuning: Send + Sync {
 #[cfg(feature = "host")]
 struct TuningOf<'a, A: SimArm<N, P>, const N: usize, const P: usize> {
     tuning: Tuning<'a, A, N, P>,
-    faults: Option<&'a crate::plan::FaultPlan<A, N>>,
+    faults: Option<&'a crate::conditions::FaultPlan<A, N>>,
 }
 
 #[cfg(feature = "host")]

@@ -19,11 +19,11 @@ use serde::Deserialize;
 
 use super::sim::Timing;
 use super::{Bounds, ScenarioError, Source, per_joint};
+use crate::conditions::{BoardSpec, VelocitySource};
 use crate::limits::{
     MAX_BIAS, MAX_FREQUENCY_HZ, MAX_SENSOR_DELAY_STEPS, MAX_SLEW_RATE, MAX_TORQUE_NM,
 };
 use crate::log::MAX_JOINTS;
-use crate::plan::{BoardSpec, VelocitySource};
 use crate::source::Upto;
 
 /// `[sensor]`: what the controller measures. Every key optional.

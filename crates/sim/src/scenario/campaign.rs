@@ -9,12 +9,12 @@ use serde::Deserialize;
 use super::board::MAX_COUNTS;
 use super::joints::STIFFNESS_LIMIT;
 use super::{Bounds, ScenarioError, Source};
+use crate::conditions::draw::{CampaignSpec, DEFAULT_BOUND_M, Drawable, scaled_spec};
+use crate::conditions::{FaultPlan, with_payload};
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_INERTIA, MAX_LENGTH_M, MAX_MASS_KG, MAX_NOISE_STD, MAX_SCALE,
     MAX_SENSOR_DELAY_STEPS, MAX_TORQUE_NM,
 };
-use crate::plan::draw::{CampaignSpec, DEFAULT_BOUND_M, Drawable, scaled_spec};
-use crate::plan::{FaultPlan, with_payload};
 use crate::source::Fixed;
 
 /// `[campaign]`: every range is `[low, high]`, drawn uniformly; an absent key does not vary. A

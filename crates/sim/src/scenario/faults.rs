@@ -7,12 +7,12 @@ use super::plant::build_arm_from;
 use super::trajectory::out_of_reach;
 use super::{Bounds, ScenarioError, Source};
 use crate::arm::SimArm;
+use crate::conditions::FaultPlan;
 use crate::limits::{
     MAX_EVENT_TIME_S, MAX_FREQUENCY_HZ, MAX_GAIN_LIMIT, MAX_MASS_KG, MAX_NOISE_STD, MAX_TORQUE_NM,
 };
 use crate::log::MAX_JOINTS;
 use crate::path::TaskPath;
-use crate::plan::FaultPlan;
 use crate::source::{Fixed, Upto};
 
 /// `[faults]`: every key optional; absent means "no such fault". Documented key by key in

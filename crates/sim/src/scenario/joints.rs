@@ -22,8 +22,8 @@ use sac_plant::JointTerms;
 use super::plant::{JointLimits, PlantSection};
 use super::sim::Timing;
 use super::{Bounds, ScenarioError, Source, per_joint};
+use crate::conditions::FaultPlan;
 use crate::limits::{MAX_INERTIA, MAX_SPEED, MAX_TORQUE_NM};
-use crate::plan::FaultPlan;
 use crate::robot::urdf::JointSpec;
 
 /// The default smoothing speed v_s of the Coulomb term \[rad/s or m/s\]: friction reaches 76 %

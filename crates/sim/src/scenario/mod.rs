@@ -71,9 +71,9 @@ use crate::arm::SimArm;
 use crate::log::Layout;
 use crate::path::TaskPath;
 
+use crate::conditions::draw::CampaignSpec;
+use crate::conditions::{BoardSpec, FaultPlan};
 use crate::limits::MAX_CSV_BYTES;
-use crate::plan::draw::CampaignSpec;
-use crate::plan::{BoardSpec, FaultPlan};
 use crate::source::ReadFile;
 pub use crate::source::{ScenarioError, Source};
 

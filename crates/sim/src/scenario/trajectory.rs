@@ -1,8 +1,8 @@
 //! `[trajectory]`: the square path.
 
 use nalgebra::Vector3;
+use sac_closed_loop::{CirclePath, Corner, Direction, OutOfReach, SquarePath};
 use sac_plant::TwoLinkArm;
-use sac_scenario::{CirclePath, Corner, Direction, OutOfReach, SquarePath};
 use serde::Deserialize;
 
 use super::{Bounds, ScenarioError, Source, param_error};

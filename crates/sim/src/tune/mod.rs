@@ -19,9 +19,9 @@ use rayon::prelude::*;
 
 use crate::arm::SimArm;
 use crate::campaign::summary::Distribution;
+use crate::conditions::FaultPlan;
 use crate::metrics::Metrics;
 use crate::output::interrupt::{self, Watch};
-use crate::plan::FaultPlan;
 use crate::run::{ControllerName, Run, RunOptions, simulate};
 use crate::scenario::controllers::{ControllerSection, TrackingContext};
 use crate::scenario::tune::{Objective, TuneSpec};

@@ -102,6 +102,12 @@
 //! for the errors: `lines.rs`), the parse that picks the chain and merges its fixed joints
 //! (`parse.rs`), and the validation that checks it as a [`SerialChain`] and names the URDF
 //! element of each fault (`validate.rs`).
+//!
+//! [`SerialChain`]: sac_plant::SerialChain
+//! [`SerialChain::new`]: sac_plant::SerialChain::new
+//! [`SerialChain::TRIANGLE_TOLERANCE`]: sac_plant::SerialChain::TRIANGLE_TOLERANCE
+//! [`Link`]: sac_plant::Link
+//! [`Origin`]: sac_plant::Origin
 
 mod lines;
 mod parse;
@@ -173,8 +179,8 @@ pub struct UrdfRobot {
     /// For each moving link, the links rigidly attached to it by fixed joints on the path and
     /// merged into it, in path order (mostly empty).
     pub merged_links: Vec<Vec<String>>,
-    /// The joints, ready for [`ChainSpec`]: origins composed through fixed joints, inertials
-    /// merged.
+    /// The joints, ready for [`ChainSpec`](sac_plant::ChainSpec): origins composed through fixed
+    /// joints, inertials merged.
     pub joints: Vec<Joint<f64>>,
     /// The tip point in the last moving link's frame \[m\].
     pub tip: [f64; 3],

@@ -1,5 +1,5 @@
-//! The paper's benchmark scenario (docs/model.md §7–8), `#![no_std]`, so that the desktop harness,
-//! the benchmarks and the firmware all run the very same closed loop:
+//! The closed loop of the paper's benchmark (docs/model.md §7–8), `#![no_std]`, so that the
+//! desktop harness, the benchmarks and the firmware all run the very same loop:
 //!
 //! * [`SquarePath`]: the desired end-effector path u_m(t) = [x_d; ẋ_d], a square tracked at constant
 //!   speed, lap after lap; [`CirclePath`], a circle; [`Path`], what any path gives;
@@ -11,7 +11,7 @@
 //! ```
 //! use sac_adapt::DsacParams;
 //! use sac_plant::{ArmParams, Elbow, TwoLinkArm};
-//! use sac_scenario::{ClosedLoop, SquarePath};
+//! use sac_closed_loop::{ClosedLoop, SquarePath};
 //!
 //! let arm = TwoLinkArm::new(ArmParams::<f64>::paper()).unwrap();
 //! let dsac = DsacParams::paper().build(arm).unwrap();

@@ -11,7 +11,7 @@ use rand::rngs::ChaCha8Rng;
 use rand::{Rng, RngExt, SeedableRng};
 use sac_plant::{ArmParams, ChainSpec, ChainTask, SerialChain, TwoLinkArm};
 
-use crate::plan::{FaultPlan, Payload};
+use crate::conditions::{FaultPlan, Payload};
 
 /// The default of `[campaign] bound_m` \[m\].
 pub const DEFAULT_BOUND_M: f64 = 1.0;
@@ -387,7 +387,7 @@ mod tests {
 
     #[test]
     fn the_board_draws_change_the_board_and_nothing_else() {
-        use crate::plan::board::VelocitySource;
+        use crate::conditions::board::VelocitySource;
         let arm = TwoLinkArm::new(ArmParams::paper()).unwrap();
         let mut base = FaultPlan::none(arm);
         base.board.bandwidth_hz = Some([100.0, 50.0]);
