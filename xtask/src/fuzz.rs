@@ -29,6 +29,11 @@ const TARGETS: [&str; 3] = ["scenario_parse", "controller_step", "urdf_parse"];
 /// thousand mutations of each, within the CI budget (three targets, about 75 s of fuzzing).
 pub const CI_SECONDS: u64 = 25;
 
+/// libFuzzer's seed in `cargo xtask ci`: the same mutations on every run, so the gate is
+/// reproducible (a machine only explores further or less far along the same sequence); new
+/// ground is for `cargo xtask fuzz`, which draws a fresh seed each time.
+pub const CI_SEED: u64 = 1;
+
 /// The longest a nightly install may take before the stage gives up on it.
 const INSTALL_TIMEOUT_S: u32 = 90;
 
@@ -130,14 +135,14 @@ fn seconds(args: &[String]) -> Result<u64, String> {
 pub fn run(args: &[String]) -> Result<(), String> {
     let secs = seconds(args)?;
     let host = ensure_nightly().map_err(|e| format!("fuzz: nightly not available: {e}"))?;
-    fuzz_all(&host, secs)
+    fuzz_all(&host, secs, None)
 }
 
 /// The `fuzz` stage of `cargo xtask ci`: [`CI_SECONDS`] per target, or a plain skip (not a
 /// failure) where no nightly toolchain can be had.
 pub fn ci() -> Result<(), String> {
     match ensure_nightly() {
-        Ok(host) => fuzz_all(&host, CI_SECONDS),
+        Ok(host) => fuzz_all(&host, CI_SECONDS, Some(CI_SEED)),
         Err(e) => {
             eprintln!("xtask ci: nightly not available: fuzz stage skipped ({e})");
             Ok(())
@@ -146,12 +151,12 @@ pub fn ci() -> Result<(), String> {
 }
 
 /// Step 2 then step 3 for every target.
-fn fuzz_all(host: &str, secs: u64) -> Result<(), String> {
+fn fuzz_all(host: &str, secs: u64, seed: Option<u64>) -> Result<(), String> {
     let root = super::workspace_root();
     let fuzz = root.join("fuzz");
     let exes = build(&fuzz, host)?;
     for (target, exe) in TARGETS.iter().zip(&exes) {
-        fuzz_one(&fuzz, target, exe, secs)?;
+        fuzz_one(&fuzz, target, exe, secs, seed)?;
     }
     eprintln!(
         "xtask fuzz: {} targets ran {secs} s each without a failure",
@@ -196,7 +201,13 @@ fn build(fuzz: &Path, host: &str) -> Result<Vec<PathBuf>, String> {
 }
 
 /// Step 3 for one target.
-fn fuzz_one(fuzz: &Path, target: &str, exe: &Path, secs: u64) -> Result<(), String> {
+fn fuzz_one(
+    fuzz: &Path,
+    target: &str,
+    exe: &Path,
+    secs: u64,
+    seed: Option<u64>,
+) -> Result<(), String> {
     let corpus = fuzz.join("corpus").join(target);
     let artifacts = fuzz.join("artifacts").join(target);
     for dir in [&corpus, &artifacts] {
@@ -218,6 +229,9 @@ fn fuzz_one(fuzz: &Path, target: &str, exe: &Path, secs: u64) -> Result<(), Stri
         .arg(format!("-timeout={INPUT_TIMEOUT_S}"))
         .arg("-print_final_stats=1")
         .env("ASAN_OPTIONS", asan_options());
+    if let Some(seed) = seed {
+        c.arg(format!("-seed={seed}"));
+    }
     eprintln!("xtask fuzz: {target} for {secs} s");
     match run_cmd(c) {
         Ok(()) => Ok(()),

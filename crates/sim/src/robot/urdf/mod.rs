@@ -224,18 +224,49 @@ pub struct UrdfError {
 
 impl fmt::Display for UrdfError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // A name in the key or the message is the file's own text: a raw newline or other
+        // control character in it is shown escaped, so the message stays one line.
+        let (key, message) = (escaped(&self.key), escaped(&self.message));
         match self.line {
-            Some(line) => write!(f, "line {line}, `{}`: {}", self.key, self.message),
-            None => write!(f, "`{}`: {}", self.key, self.message),
+            Some(line) => write!(f, "line {line}, `{key}`: {message}"),
+            None => write!(f, "`{key}`: {message}"),
         }
     }
 }
 
 impl std::error::Error for UrdfError {}
 
+/// `text` with its control characters escaped (`\n`, `\u{0}`, …), borrowed when it has none.
+fn escaped(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return text.into();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    out.into()
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, clippy::indexing_slicing)]
+
+    #[test]
+    fn an_error_naming_a_link_with_a_newline_is_one_line() {
+        let e = super::UrdfError {
+            line: Some(76),
+            key: "link[panda_link2\n  ].inertial.inertia".to_owned(),
+            message: "attribute `ixy` is \"\0\", which is not a number".to_owned(),
+        };
+        let text = e.to_string();
+        assert!(!text.contains('\n') && !text.contains('\0'), "{text}");
+        assert!(text.contains("link[panda_link2\\n  ]"), "{text}");
+    }
 
     use sac_plant::Origin;
 
