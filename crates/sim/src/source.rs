@@ -70,19 +70,25 @@ impl fmt::Display for ScenarioError {
 pub fn shown(text: &str) -> std::borrow::Cow<'_, str> {
     let cut = text.char_indices().nth(SHOWN_CHARS).map(|(i, _)| i);
     let head = cut.and_then(|i| text.get(..i)).unwrap_or(text);
-    if cut.is_none() && !head.chars().any(char::is_control) {
+    match cut {
+        None => escaped(head),
+        Some(_) => format!("{}… ({} bytes in all)", escaped(head), text.len()).into(),
+    }
+}
+
+/// `text` with its control characters escaped (`\n`, `\u{0}`, …), so that a message quoting
+/// it stays on one line; borrowed when it has none.
+pub fn escaped(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
         return text.into();
     }
-    let mut out = String::with_capacity(head.len() + 32);
-    for c in head.chars() {
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
         if c.is_control() {
             out.extend(c.escape_debug());
         } else {
             out.push(c);
         }
-    }
-    if cut.is_some() {
-        out.push_str(&format!("… ({} bytes in all)", text.len()));
     }
     out.into()
 }

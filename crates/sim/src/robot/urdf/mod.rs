@@ -115,6 +115,8 @@ mod validate;
 
 use std::fmt;
 
+use crate::source::escaped;
+
 use sac_plant::Joint;
 
 pub use self::lines::{
@@ -235,22 +237,6 @@ impl fmt::Display for UrdfError {
 }
 
 impl std::error::Error for UrdfError {}
-
-/// `text` with its control characters escaped (`\n`, `\u{0}`, …), borrowed when it has none.
-fn escaped(text: &str) -> std::borrow::Cow<'_, str> {
-    if !text.chars().any(char::is_control) {
-        return text.into();
-    }
-    let mut out = String::with_capacity(text.len() + 8);
-    for c in text.chars() {
-        if c.is_control() {
-            out.extend(c.escape_debug());
-        } else {
-            out.push(c);
-        }
-    }
-    out.into()
-}
 
 #[cfg(test)]
 mod tests {
