@@ -548,12 +548,15 @@ fn native_metrics(p: &Paths) -> Result<PathBuf, String> {
     }
 }
 
+/// A fresh directory for a test under the system's temporary directory, holding a minimal staged
+/// page (`index.html`, `pkg/sac_web_bg.wasm`, a scenario), for this module's tests and the
+/// server's.
 #[cfg(test)]
-mod tests {
-    use super::*;
+mod scratch_dir {
+    use std::path::PathBuf;
+    use std::{env, fs};
 
-    /// A fresh directory under the system's temporary directory.
-    fn scratch(name: &str) -> PathBuf {
+    pub(super) fn scratch(name: &str) -> PathBuf {
         let dir = env::temp_dir().join(format!("xtask-web-{name}-{}", std::process::id()));
         let _ = fs::remove_dir_all(&dir);
         fs::create_dir_all(dir.join("pkg")).unwrap();
@@ -562,6 +565,13 @@ mod tests {
         fs::write(dir.join("paper.toml"), "[sim]\ndt = 0.001\n").unwrap();
         dir
     }
+}
+#[cfg(test)]
+use scratch_dir::scratch;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
 
     #[test]
     fn parses_the_modes() {

@@ -297,18 +297,8 @@ fn content_type(file: &Path) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::env;
 
-    /// A fresh directory under the system's temporary directory.
-    fn scratch(name: &str) -> PathBuf {
-        let dir = env::temp_dir().join(format!("xtask-web-server-{name}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
-        fs::create_dir_all(dir.join("pkg")).unwrap();
-        fs::write(dir.join("index.html"), "<!doctype html><p>hi</p>").unwrap();
-        fs::write(dir.join("pkg").join("sac_web_bg.wasm"), b"\0asm\x01\0\0\0").unwrap();
-        fs::write(dir.join("paper.toml"), "[sim]\ndt = 0.001\n").unwrap();
-        dir
-    }
+    use super::super::scratch;
 
     /// Sends `request` to `port` and returns the whole answer.
     fn ask(port: u16, request: &str) -> String {
