@@ -263,6 +263,11 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
     /// `EXTRAS` (each `false` only for a controller without them). Without a branch from the
     /// start to the finiteness test, the step of the presets is one block of arithmetic that the
     /// compiler schedules as a whole (a branch would split it, and spill more of it).
+    ///
+    /// `measured` receives the plant output y = [Γ(q); J(q) q̇] the step measured (eq. 8), as
+    /// soon as it is computed. [`Controller::step`] passes a closure that does nothing, so that
+    /// its code is what it was without it (a returned pair cost the Cortex-M4F about 15
+    /// instructions a step, measured, although the second value was dead).
     #[inline(always)]
     fn step_as<const LIMITS: bool, const EXTRAS: bool>(
         &self,
@@ -270,6 +275,7 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
         q: &SVector<T, N>,
         q_dot: &SVector<T, N>,
         u_m: &Channels<T, P>,
+        measured: impl FnOnce(&Channels<T, P>),
     ) -> StepOutput<T, L::Gains, N, P> {
         let y_m = state.x_m;
         // ±0 when q, q̇ and u_m are finite, NaN otherwise: tested with the results below, so
@@ -280,6 +286,7 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
         let (position, jacobian) = self.kinematics.position_jacobian(q);
         let tip_velocity = jacobian * q_dot;
         let y = Channels::from_columns(&[position, tip_velocity]);
+        measured(&y);
         let e_y = y_m - y;
         // One test of the gain bound per step: each arm is the law with its bound known, so the
         // unbounded presets run it without a branch.
@@ -377,6 +384,19 @@ pub trait Controller<T: Real, const N: usize = 2, const P: usize = 2> {
         u_m: &Channels<T, P>,
     ) -> StepOutput<T, Self::Gains, N, P>;
 
+    /// [`step`](Self::step), returning with its output the plant output y = [Γ(q); J(q) q̇]
+    /// (eq. 8) the step measured from `q`, `q_dot` by the controller's kinematics — the y of
+    /// e_y = y_m − y, also at an ignored step (non-finite where the input was). A harness that
+    /// needs the end-effector of the measured state takes it from here instead of computing
+    /// Γ(q) again; the step itself is the same, value for value.
+    fn step_measured(
+        &self,
+        state: &mut Self::State,
+        q: &SVector<T, N>,
+        q_dot: &SVector<T, N>,
+        u_m: &Channels<T, P>,
+    ) -> (StepOutput<T, Self::Gains, N, P>, Channels<T, P>);
+
     /// Restarts adaptation: integral gains and remembered regressors to zero (x_m kept).
     fn reset_adaptation(&self, state: &mut Self::State);
 
@@ -413,11 +433,30 @@ impl<T: Real, K: Kinematics<T, N, P>, L: Law<T, N, P>, const N: usize, const P: 
         q_dot: &SVector<T, N>,
         u_m: &Channels<T, P>,
     ) -> StepOutput<T, L::Gains, N, P> {
+        let ignore = |_: &Channels<T, P>| {};
         match self.variant {
-            Variant::Plain => self.step_as::<false, false>(state, q, q_dot, u_m),
-            Variant::Extras => self.step_as::<false, true>(state, q, q_dot, u_m),
-            Variant::General => self.step_as::<true, true>(state, q, q_dot, u_m),
+            Variant::Plain => self.step_as::<false, false>(state, q, q_dot, u_m, ignore),
+            Variant::Extras => self.step_as::<false, true>(state, q, q_dot, u_m, ignore),
+            Variant::General => self.step_as::<true, true>(state, q, q_dot, u_m, ignore),
         }
+    }
+
+    #[inline(always)]
+    fn step_measured(
+        &self,
+        state: &mut Self::State,
+        q: &SVector<T, N>,
+        q_dot: &SVector<T, N>,
+        u_m: &Channels<T, P>,
+    ) -> (StepOutput<T, L::Gains, N, P>, Channels<T, P>) {
+        let mut y = Channels::zeros();
+        let keep = |measured: &Channels<T, P>| y = *measured;
+        let out = match self.variant {
+            Variant::Plain => self.step_as::<false, false>(state, q, q_dot, u_m, keep),
+            Variant::Extras => self.step_as::<false, true>(state, q, q_dot, u_m, keep),
+            Variant::General => self.step_as::<true, true>(state, q, q_dot, u_m, keep),
+        };
+        (out, y)
     }
 
     fn reset_adaptation(&self, state: &mut Self::State) {

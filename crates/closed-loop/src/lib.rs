@@ -404,6 +404,13 @@ pub struct Sample<T: Real, G, const N: usize = 2, const P: usize = 2> {
     /// The arm's state at t, before the torque was applied (what the controller measured, unless
     /// [`ClosedLoop::step_with`]'s `sense` hook changed that).
     pub arm: ArmState<T, N>,
+    /// The state the controller measured: `arm` itself, or what the `sense` hook made of it.
+    pub measured: ArmState<T, N>,
+    /// The plant output y = [Γ(q); J(q) q̇] (eq. 8) of `measured`, by the controller's kinematics,
+    /// as the controller's step computed it ([`Controller::step_measured`]). Where `measured` is
+    /// `arm` bit for bit and the simulated arm has the controller's kinematics, it is the true
+    /// end-effector's position and velocity.
+    pub y: Channels<T, P>,
     /// The command u_m(t).
     pub u_m: Channels<T, P>,
     /// The controller's output at this step.
@@ -517,26 +524,45 @@ where
         sense: impl FnOnce(&ArmState<T, N>) -> ArmState<T, N>,
         actuate: impl FnOnce(&SVector<T, N>) -> SVector<T, N>,
     ) -> Sample<T, C::Gains, N, P> {
+        self.step_observed(interval, sense, actuate, |sample| *sample)
+    }
+
+    /// [`step_over`](Self::step_over) that hands the step's [`Sample`] to `observe` before the
+    /// plant integrates, and returns what `observe` returns. The same step, value for value: the
+    /// plant's step does not depend on `observe`, which only reads the sample. A caller that
+    /// works through every sample (the harness's metrics and logs) does its work while the
+    /// sample is still in registers, instead of keeping the whole sample across the plant's
+    /// integration.
+    #[inline]
+    pub fn step_observed<R>(
+        &mut self,
+        interval: T,
+        sense: impl FnOnce(&ArmState<T, N>) -> ArmState<T, N>,
+        actuate: impl FnOnce(&SVector<T, N>) -> SVector<T, N>,
+        observe: impl FnOnce(&Sample<T, C::Gains, N, P>) -> R,
+    ) -> R {
         let t = T::of_u32(self.n) * self.dt;
         let u_m = self.path.sample(t);
         let arm = self.arm;
         let measured = sense(&arm);
-        let out = self
-            .controller
-            .step(&mut self.state, &measured.q, &measured.q_dot, &u_m);
+        let (out, y) =
+            self.controller
+                .step_measured(&mut self.state, &measured.q, &measured.q_dot, &u_m);
         let applied = actuate(&out.tau);
         // The sample is whole before the plant's step, so that it is built once where the
         // caller takes it rather than kept in pieces across the integration and copied after.
-        let sample = Sample {
+        let observed = observe(&Sample {
             n: self.n,
             t,
             arm,
+            measured,
+            y,
             u_m,
             out,
-        };
+        });
         self.arm = self.plant.rk4_step(&arm, &applied, interval);
         self.n = self.n.saturating_add(1);
-        sample
+        observed
     }
 }
 
@@ -544,6 +570,7 @@ where
 mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
+    use sac_adapt::Kinematics;
     use sac_adapt::channels;
 
     #[test]
@@ -681,6 +708,13 @@ mod tests {
             let s = a.step();
             assert_eq!((s.n, s.t, s.arm, s.u_m), (n, t, x, u_m), "step {n}");
             assert_eq!(s.out, out, "step {n}");
+            // Without a sense hook the controller measured the true state, and y is the arm's
+            // own output there.
+            assert_eq!(
+                (s.measured, s.y),
+                (x, arm.output(&x.q, &x.q_dot)),
+                "step {n}"
+            );
             x = arm.rk4_step(&x, &out.tau, DT);
             assert_eq!(a.arm, x, "step {n}");
             assert_eq!(a.state, state, "step {n}");
@@ -717,6 +751,8 @@ mod tests {
             |t| *t,
         );
         assert_eq!(s.arm, a.arm);
+        assert_eq!(s.measured.q, a.arm.q + offset);
+        assert_eq!(s.y, arm.output(&(a.arm.q + offset), &a.arm.q_dot));
         assert_eq!(s.out, commanded(a.arm.q + offset));
         assert_ne!(s.out.tau, commanded(a.arm.q).tau);
         assert_eq!(e.arm, arm.rk4_step(&a.arm, &s.out.tau, DT));
@@ -744,5 +780,21 @@ mod tests {
             f64::from(a.n() + 1) * DT,
             "the next step keeps the nominal clock"
         );
+        // `step_observed` sees the sample `step_over` returns, and the plant steps as there.
+        let mut h = a.clone();
+        let mut observed = None;
+        let r = h.step_observed(
+            1.3 * DT,
+            |s| *s,
+            |t| t + d,
+            |s| {
+                observed = Some(*s);
+                s.n + 7
+            },
+        );
+        let mut i = a.clone();
+        let s = i.step_over(1.3 * DT, |s| *s, |t| t + d);
+        assert_eq!((observed, r), (Some(s), a.n() + 7));
+        assert_eq!((h.arm, h.n(), h.state), (i.arm, i.n(), i.state));
     }
 }
