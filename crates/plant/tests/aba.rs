@@ -243,3 +243,60 @@ fn non_finite_input_is_nan_everywhere_and_f32_works() {
     let err = (a32.map(f64::from) - a64).norm() / a64.norm();
     assert!(err < 1e-4, "f32 {a32} vs f64 {a64}");
 }
+
+/// A random planar chain: N revolute joints about z, origins turned about z alone (so every
+/// constant rotation is a turn about z, exactly), links with full inertias (products of inertia
+/// out of the plane too), gravity with an in-plane and an out-of-plane part, a tip payload: the
+/// chains the planar articulated-body algorithm takes.
+fn random_planar_chain<const N: usize>(s: &mut u64) -> SerialChain<f64, N> {
+    let joints = core::array::from_fn(|_| {
+        let [a, b, c] =
+            [0.5 + 0.5 * lcg(s), 0.5 + 0.5 * lcg(s), 0.5 + 0.5 * lcg(s)].map(|x| 0.02 + 0.05 * x);
+        let link = Link {
+            mass: 1.0 + 0.8 * lcg(s),
+            com: Origin::new(v3(s, 0.2), v3(s, 3.0)),
+            inertia: Inertia::diagonal(b + c, a + c, a + b),
+        };
+        let origin = Origin::new(v3(s, 0.3), [0.0, 0.0, 3.0 * lcg(s)]);
+        Joint::revolute(origin, [0.0, 0.0, 1.0], link)
+    });
+    let mut spec = ChainSpec::new(joints, v3(s, 0.2));
+    spec.gravity = [2.0 * lcg(s), 2.0 * lcg(s), -9.81];
+    spec.tip_payload = 0.3;
+    SerialChain::new(spec).unwrap()
+}
+
+fn check_planar<const N: usize>(seed: u64) {
+    let mut s = seed;
+    for _ in 0..6 {
+        let chain = random_planar_chain::<N>(&mut s);
+        for k in 0..8 {
+            let q = SVector::from_fn(|_, _| 3.0 * lcg(&mut s));
+            let qd = SVector::from_fn(|_, _| 2.0 * lcg(&mut s));
+            let tau = SVector::from_fn(|_, _| 10.0 * lcg(&mut s));
+            let armature: [f64; N] = if k % 2 == 0 {
+                [0.0; N]
+            } else {
+                core::array::from_fn(|_| 0.2 * (1.0 + lcg(&mut s)))
+            };
+            let reference = by_cholesky(&chain, &q, &qd, &tau, &armature);
+            let aba = chain.acceleration_with_armature(&q, &qd, &tau, &armature);
+            let err = (aba - reference).norm() / reference.norm().max(1.0);
+            assert!(
+                err < 1e-12,
+                "planar N = {N}, armature {armature:?}: ABA {aba} vs Cholesky {reference} (relative {err:e})"
+            );
+        }
+    }
+}
+
+/// The planar articulated-body algorithm (every joint about z) against CRBA + RNEA + Cholesky,
+/// which treat the chain in 3-D: the out-of-plane inertias and gravity must not matter.
+#[test]
+fn planar_chains_agree_with_crba_and_cholesky() {
+    check_planar::<1>(11);
+    check_planar::<2>(12);
+    check_planar::<3>(13);
+    check_planar::<5>(15);
+    check_planar::<7>(17);
+}

@@ -16,6 +16,8 @@
 //! parent's aligned frame) and r (link i's origin in the parent's frame), so a motion goes
 //! parent → child as (Rᵀ ω, Rᵀ (v + ω × r)) and a force child → parent as (R n + r × R f, R f).
 
+mod plane;
+
 use super::{Body, JointKind};
 use crate::Real;
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -199,6 +201,9 @@ pub(crate) struct Local<T: Real> {
     h: Vector3<T>,
     /// Rotational inertia about the frame origin, I_c + m (|c|² E − c cᵀ).
     inertia: Sym3<T>,
+    /// A revolute joint whose C_i turns about z alone (exactly): when every link's is, the
+    /// chain is planar and the forward dynamics takes the planar algorithm (`plane`).
+    planar: bool,
 }
 
 impl<T: Real> Default for Local<T> {
@@ -210,6 +215,7 @@ impl<T: Real> Default for Local<T> {
             mass: T::zero(),
             h: Vector3::zeros(),
             inertia: Sym3::default(),
+            planar: false,
         }
     }
 }
@@ -241,9 +247,17 @@ pub(crate) fn locals<T: Real, const N: usize>(bodies: &[Body<T>; N]) -> [Local<T
         let ic = at * b.inertia * a;
         let about_origin = ic
             + (Matrix3::from_diagonal_element(com.norm_squared()) - com * com.transpose()) * b.mass;
+        let c: Matrix3<T> = parent_align_t * b.rot * a;
+        let (zero, one) = (T::zero(), T::one());
+        let about_z = c.m13 == zero
+            && c.m23 == zero
+            && c.m31 == zero
+            && c.m32 == zero
+            && c.m33 == one;
         *o = Local {
             kind: b.kind,
-            c: Mat3::from_matrix(&(parent_align_t * b.rot * a)),
+            planar: b.kind == JointKind::Revolute && about_z,
+            c: Mat3::from_matrix(&c),
             p: parent_align_t * b.pos,
             mass: b.mass,
             h: com * b.mass,
@@ -586,23 +600,20 @@ pub(crate) fn aba<T: Real, const N: usize>(
     armature: Option<&[T; N]>,
     gravity: &Vector3<T>,
 ) -> SVector<T, N> {
+    if locals.iter().all(|l| l.planar) {
+        return plane::aba(locals, xf, q_dot, tau, armature, gravity);
+    }
     let nan = SVector::from_element(T::of(f64::NAN));
     // Pass 1: velocities, velocity-product accelerations c_i, and the bias forces p_i.
     let zero = (Vector3::zeros(), Vector3::zeros());
     let mut c = [zero; N];
     let mut p = [zero; N];
-    let mut inertia = [Articulated {
-        a: Sym3::default(),
-        b: Mat3::zero(),
-        c: Sym3::default(),
-    }; N];
     let (mut w, mut v) = (Vector3::zeros(), Vector3::zeros());
-    for ((((l, x), &qd), ci), (pi, ii)) in locals
+    for (((l, x), &qd), (ci, pi)) in locals
         .iter()
         .zip(xf.iter())
         .zip(q_dot.iter())
-        .zip(c.iter_mut())
-        .zip(p.iter_mut().zip(inertia.iter_mut()))
+        .zip(c.iter_mut().zip(p.iter_mut()))
     {
         (w, v) = x.motion_in(&w, &v);
         match l.kind {
@@ -617,22 +628,37 @@ pub(crate) fn aba<T: Real, const N: usize>(
         }
         let (n_v, f_v) = rigid_times(l, &w, &v);
         *pi = (w.cross(&n_v) + v.cross(&f_v), w.cross(&f_v));
-        *ii = Articulated::rigid(l);
     }
-    // Pass 2: articulated inertias and bias forces, from the tip inwards.
+    // Pass 2: articulated inertias and bias forces, from the tip inwards; what link i hands its
+    // parent is carried to the next (inner) link.
     let mut u_vec = [(Vector3::zeros(), Vector3::zeros()); N];
     let mut d_inv = [T::zero(); N];
     let mut u_s = [T::zero(); N];
+    let none = [T::zero(); N];
+    let armature = armature.unwrap_or(&none);
+    let mut carry = (
+        Articulated {
+            a: Sym3::default(),
+            b: Mat3::zero(),
+            c: Sym3::default(),
+        },
+        (Vector3::zeros(), Vector3::zeros()),
+    );
+    // By index: a reversed zip of this many iterators does not inline.
     for i in (0..N).rev() {
-        let (Some(l), Some(ia), Some(pa), Some(&t)) =
-            (locals.get(i), inertia.get(i), p.get(i), tau.get(i))
-        else {
-            continue;
+        let (Some(l), Some(x), Some(&(cw, cv)), Some(&pi), Some(&t), Some(&j)) = (
+            locals.get(i),
+            xf.get(i),
+            c.get(i),
+            p.get(i),
+            tau.get(i),
+            armature.get(i),
+        ) else {
+            return nan;
         };
-        let (ia, pa) = (*ia, *pa);
-        let j = armature
-            .and_then(|a| a.get(i).copied())
-            .unwrap_or_else(T::zero);
+        let mut ia = Articulated::rigid(l);
+        ia.add(&carry.0);
+        let pa = (pi.0 + carry.1.0, pi.1 + carry.1.1);
         let (un, uf, d, u) = match l.kind {
             JointKind::Revolute => (
                 ia.a.col_z(),
@@ -648,16 +674,11 @@ pub(crate) fn aba<T: Real, const N: usize>(
         let di = T::one() / d;
         if let (Some(uv), Some(dv), Some(us)) = (u_vec.get_mut(i), d_inv.get_mut(i), u_s.get_mut(i))
         {
-            *uv = (un, uf);
-            *dv = di;
-            *us = u;
+            (*uv, *dv, *us) = ((un, uf), di, u);
         }
         if i == 0 {
             break;
         }
-        let (Some(x), Some(&(cw, cv))) = (xf.get(i), c.get(i)) else {
-            continue;
-        };
         let ud = u * di;
         // B −= U_n U_fᵀ / D: column j of U_n U_fᵀ is U_n U_f,j.
         let b = Mat3 {
@@ -672,13 +693,7 @@ pub(crate) fn aba<T: Real, const N: usize>(
         };
         let (icn, icf) = small.times(&cw, &cv);
         let (pn, pf) = (pa.0 + icn + un * ud, pa.1 + icf + uf * ud);
-        let moved = small.in_parent(x);
-        let (mn, mf) = x.force_out(&pn, &pf);
-        if let (Some(parent), Some(pp)) = (inertia.get_mut(i - 1), p.get_mut(i - 1)) {
-            parent.add(&moved);
-            pp.0 += mn;
-            pp.1 += mf;
-        }
+        carry = (small.in_parent(x), x.force_out(&pn, &pf));
     }
     // Pass 3: accelerations, from the base outwards.
     let mut qdd = [T::zero(); N];
