@@ -48,13 +48,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         )?;
     }
     let root = super::workspace_root();
-    let mut build = super::cargo_with(&["build", "-p", "sac-sim", "--bin", "sac-sim"]);
-    build.current_dir(&root);
-    super::run(build)?;
-    let sim = env::var_os("CARGO_TARGET_DIR")
-        .map_or_else(|| root.join("target"), PathBuf::from)
-        .join("debug")
-        .join("sac-sim");
+    let sim = super::sim_debug_binary()?;
     let dir = env::temp_dir().join(format!("sac-cluster-test-{}", std::process::id()));
     let _ = fs::remove_dir_all(&dir);
     fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;

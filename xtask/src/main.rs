@@ -27,7 +27,10 @@ mod py;
 mod web;
 
 use std::env;
+use std::path::PathBuf;
 use std::process::{Command, ExitCode};
+use std::sync::OnceLock;
+use std::time::SystemTime;
 
 /// The no_std crates that must cross-build for the microcontroller without `alloc`.
 const NO_STD_CRATES: [&str; 7] = [
@@ -116,6 +119,25 @@ fn cargo_with(args: &[&str]) -> Command {
     let mut c = cargo();
     c.args(args);
     c
+}
+
+/// The harness's command line as `ci`'s test stage left it: `cargo test --workspace` builds
+/// `sac-sim`'s binary for its integration tests into `<target>/debug/`. Set by [`ci`] once that
+/// stage has passed and the file is newer than the stage's start.
+static TESTED_SIM: OnceLock<PathBuf> = OnceLock::new();
+
+/// The debug build of the harness's command line, which the cluster, Python and playground checks
+/// run. Inside `ci`, the test stage's binary ([`TESTED_SIM`]): `cargo build -p sac-sim` resolves
+/// sac-sim's features alone rather than the workspace's test features, so it would compile every
+/// dependency a second time (minutes on 2 cores). Elsewhere it is built here.
+fn sim_debug_binary() -> Result<PathBuf, String> {
+    if let Some(sim) = TESTED_SIM.get() {
+        return Ok(sim.clone());
+    }
+    let mut build = cargo_with(&["build", "-p", "sac-sim", "--bin", "sac-sim"]);
+    build.current_dir(workspace_root());
+    run(build)?;
+    Ok(target_dir().join("debug").join("sac-sim"))
 }
 
 /// The target directory cargo builds into: `CARGO_TARGET_DIR` (relative to the workspace root
@@ -344,7 +366,15 @@ fn ci() -> Result<(), String> {
             "warnings",
         ]))
     })?;
+    let test_start = SystemTime::now();
     stages.run("test", || run(cargo_with(&["test", "--workspace"])))?;
+    let tested = target_dir().join("debug").join("sac-sim");
+    let fresh = std::fs::metadata(&tested)
+        .and_then(|m| m.modified())
+        .is_ok_and(|t| t >= test_start);
+    if fresh {
+        let _ = TESTED_SIM.set(tested);
+    }
     // Every public item is documented (`missing_docs`); its links must resolve too.
     stages.run("doc", || {
         let mut doc = cargo_with(&["doc", "--workspace", "--no-deps"]);

@@ -131,9 +131,9 @@ pub fn run_py(args: &[String]) -> Result<(), String> {
         );
         return Ok(());
     }
-    // The command line's debug build, shared with the test stage (cargo's progress shows).
-    run(cargo_with(&["build", "-p", "sac-sim", "--bin", "sac-sim"]))?;
-    test_wheel(&root, &target, &wheel)
+    // The command line's debug build (in `ci`, the test stage's).
+    let sim = super::sim_debug_binary()?;
+    test_wheel(&root, &target, &wheel, &sim)
 }
 
 /// Step 4: `maturin build --release` into `target/wheels/`; returns the wheel. Older `sac`
@@ -193,7 +193,7 @@ fn sac_wheels(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// Steps 5 and 6: the wheel in a fresh environment without a toolchain, then pytest.
-fn test_wheel(root: &Path, target: &Path, wheel: &Path) -> Result<(), String> {
+fn test_wheel(root: &Path, target: &Path, wheel: &Path, sim: &Path) -> Result<(), String> {
     let venv = target.join("py-test-venv");
     if venv.exists() {
         fs::remove_dir_all(&venv)
@@ -238,7 +238,7 @@ fn test_wheel(root: &Path, target: &Path, wheel: &Path) -> Result<(), String> {
     pytest
         .args(["-q", "-p", "no:cacheprovider"])
         .arg(root.join("python").join("tests"))
-        .env("SAC_SIM", target.join("debug").join("sac-sim"));
+        .env("SAC_SIM", sim);
     run(sealed(pytest))
 }
 
