@@ -464,7 +464,7 @@ fn a_diverged_run_stops_says_so_and_exits_3() {
 /// Counts the rows a run hands to its log and drops them.
 struct Counter(u64);
 impl RowSink for Counter {
-    fn push(&mut self, _: &Row) -> Result<(), String> {
+    fn push(&mut self, _: &Row) -> Result<(), sac_sim::Error> {
         self.0 += 1;
         Ok(())
     }

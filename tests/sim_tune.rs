@@ -406,6 +406,7 @@ fn bad_tune_values_name_the_key_and_line_and_write_nothing() {
         let m = e.to_string();
         assert!(m.contains(message), "{tag}: {m}");
         assert!(m.contains(&format!("[tune] {key}:")), "{tag}: {m}");
+        assert_eq!(e.key, Some(format!("tune.{key}")), "{tag}: {m}");
         // The key's line in [tune], the last section (`range =` is also in `input_range =`).
         let tune_at = line_of(text, "[tune]");
         let line = tune_at

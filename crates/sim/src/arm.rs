@@ -34,8 +34,11 @@ pub trait SimArm<const N: usize, const P: usize>:
     type Start: Clone + Debug + Send + Sync;
 
     /// Joint angles that put the tip at `target`.
-    fn start(&self, target: &SVector<f64, P>, how: &Self::Start)
-    -> Result<SVector<f64, N>, String>;
+    fn start(
+        &self,
+        target: &SVector<f64, P>,
+        how: &Self::Start,
+    ) -> Result<SVector<f64, N>, crate::Error>;
 
     /// What each joint's encoder measures: an angle (revolute), or a displacement (prismatic).
     fn encoder_axes(&self) -> [sac_io::Axis; N] {
@@ -52,7 +55,7 @@ pub trait SimArm<const N: usize, const P: usize>:
 pub fn hooks<A: SimArm<N, P>, const N: usize, const P: usize>(
     plan: &FaultPlan<A, N>,
     dt: f64,
-) -> Result<(Sensor<'_, A, N>, Actuator<'_, A, N>), String> {
+) -> Result<(Sensor<'_, A, N>, Actuator<'_, A, N>), crate::Error> {
     Ok((Sensor::new(plan, dt)?, Actuator::new(plan, dt)?))
 }
 
@@ -60,9 +63,13 @@ impl SimArm<2, 2> for TwoLinkArm<f64> {
     type Start = Elbow;
 
     /// The closed-form inverse kinematics with the elbow as configured.
-    fn start(&self, target: &SVector<f64, 2>, elbow: &Elbow) -> Result<SVector<f64, 2>, String> {
+    fn start(
+        &self,
+        target: &SVector<f64, 2>,
+        elbow: &Elbow,
+    ) -> Result<SVector<f64, 2>, crate::Error> {
         self.inverse_kinematics(target, *elbow)
-            .map_err(|e| e.to_string())
+            .map_err(|e| crate::Error::Plant(e.to_string()))
     }
 
     /// The base, the shoulder (both at the origin), the elbow, the tip.
@@ -83,13 +90,15 @@ impl<const N: usize, const P: usize> SimArm<N, P> for ChainTask<f64, N, P> {
         &self,
         target: &SVector<f64, P>,
         seed: &SVector<f64, N>,
-    ) -> Result<SVector<f64, N>, String> {
-        sac_plant::inverse_kinematics(self, target, seed).map_err(|e| match e {
-            IkError::NoConvergence { residual, .. } => format!(
-                "the tip cannot reach the path's start {:?} from q0: the solver stopped {residual:.3e} m away (out of reach, or a q0 too far from a solution)",
-                target.as_slice()
-            ),
-            e => format!("the start cannot be solved for: {e}"),
+    ) -> Result<SVector<f64, N>, crate::Error> {
+        sac_plant::inverse_kinematics(self, target, seed).map_err(|e| {
+            crate::Error::Plant(match e {
+                IkError::NoConvergence { residual, .. } => format!(
+                    "the tip cannot reach the path's start {:?} from q0: the solver stopped {residual:.3e} m away (out of reach, or a q0 too far from a solution)",
+                    target.as_slice()
+                ),
+                e => format!("the start cannot be solved for: {e}"),
+            })
         })
     }
 

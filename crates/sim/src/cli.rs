@@ -20,6 +20,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Parser, Subcommand};
 
+use crate::Error;
 use crate::campaign::shard::{ShardSet, ShardWriter, shard_file_name};
 use crate::campaign::summary::table as campaign_table;
 use crate::campaign::{CampaignOptions, CampaignSpec, Shard, meta, progress_bar};
@@ -188,7 +189,7 @@ fn select(
     scenario: &LoadedScenario,
     prepared: &dyn DynPrepared,
     requested: &[String],
-) -> Result<Vec<ControllerName>, String> {
+) -> Result<Vec<ControllerName>, Error> {
     let configured = prepared.configured(&ControllerName::ALL);
     let names = if requested.is_empty() {
         configured.clone()
@@ -197,16 +198,16 @@ fn select(
         for n in requested {
             let known: Vec<&str> = ControllerName::ALL.iter().map(|c| c.as_str()).collect();
             let c = ControllerName::parse(n).ok_or_else(|| {
-                format!(
+                Error::Usage(format!(
                     "--controller {n}: unknown controller (known: {})",
                     known.join(", ")
-                )
+                ))
             })?;
             if !configured.contains(&c) {
-                return Err(format!(
+                return Err(Error::Usage(format!(
                     "--controller {n}: scenario {} has no [{n}] section",
                     scenario.file()
-                ));
+                )));
             }
             if !names.contains(&c) {
                 names.push(c);
@@ -215,21 +216,20 @@ fn select(
         names
     };
     if names.is_empty() {
-        return Err(format!(
+        return Err(Error::Usage(format!(
             "scenario {} has no controller section ([dsac], [dmsac] or [fuzzy])",
             scenario.file()
-        ));
+        )));
     }
     Ok(names)
 }
 
 /// Reads a scenario (the built-in paper one when `path` is `None`).
-fn read(path: Option<&Path>) -> Result<LoadedScenario, String> {
+fn read(path: Option<&Path>) -> Result<LoadedScenario, Error> {
     match path {
-        Some(path) => LoadedScenario::read(path),
+        Some(path) => Ok(LoadedScenario::read(path)?),
         None => Ok(LoadedScenario::paper()),
     }
-    .map_err(|e| e.to_string())
 }
 
 /// The scenario's `[campaign]`, or an error saying that `what` needs one.
@@ -237,12 +237,12 @@ fn campaign_spec<'a>(
     scenario: &LoadedScenario,
     prepared: &'a dyn DynPrepared,
     what: &str,
-) -> Result<&'a CampaignSpec, String> {
+) -> Result<&'a CampaignSpec, Error> {
     prepared.campaign().ok_or_else(|| {
-        format!(
+        Error::Usage(format!(
             "scenario {}: {what} needs a [campaign] section (the distributions to draw runs from; see crates/sim/scenarios/faults.toml)",
             scenario.file()
-        )
+        ))
     })
 }
 
@@ -255,17 +255,17 @@ fn warn(scenario: &LoadedScenario, warnings: &[String]) {
 
 /// Claims `out` for a command that reads `scenario`: the output may hold none of the files a
 /// run of it reads (the scenario, its robot file).
-fn claim_for(out: &Path, scenario: &LoadedScenario) -> Result<OutputDir, String> {
+fn claim_for(out: &Path, scenario: &LoadedScenario) -> Result<OutputDir, Error> {
     let inputs = scenario.inputs();
     let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
-    OutputDir::claim(out, &inputs)
+    Ok(OutputDir::claim(out, &inputs)?)
 }
 
 /// One run of each selected controller: with the scenario's `[faults]`, or with
 /// `--replay-seed` the `[campaign]` draw of that run seed.
-fn run(args: RunArgs) -> Result<i32, String> {
+fn run(args: RunArgs) -> Result<i32, Error> {
     let scenario = read(args.scenario.as_deref())?;
-    let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
+    let prepared = scenario.prepare_any()?;
     match args.replay_seed {
         None => run_prepared(&args, &scenario, &*prepared, &scenario.stem),
         Some(seed) => {
@@ -284,12 +284,10 @@ fn run_prepared(
     scenario: &LoadedScenario,
     prepared: &dyn DynPrepared,
     stem: &str,
-) -> Result<i32, String> {
+) -> Result<i32, Error> {
     let names = select(scenario, prepared, &args.controllers)?;
     warn(scenario, prepared.warnings());
-    prepared
-        .check_output_size(scenario, names.len())
-        .map_err(|e| e.to_string())?;
+    prepared.check_output_size(scenario, names.len())?;
     let faulted = prepared.has_faults();
     let out = args
         .out
@@ -298,7 +296,7 @@ fn run_prepared(
     let out = claim_for(&out, scenario)?;
     let staging = out.stage()?;
     let dir = staging.path();
-    let io = |e: std::io::Error| format!("cannot write into {}: {e}", out.path().display());
+    let io = |e: std::io::Error| Error::io("cannot write into", out.path(), e);
     let mut runs: Vec<Run> = Vec::new();
     for &name in &names {
         let mut log = CsvLog::create(
@@ -307,7 +305,12 @@ fn run_prepared(
         )?;
         let run = prepared
             .run(name, FIGURE_ROWS, Some(&mut log))
-            .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))??;
+            .ok_or_else(|| {
+                Error::Usage(format!(
+                    "scenario {} has no [{name}] section",
+                    scenario.file()
+                ))
+            })??;
         log.finish()?;
         runs.push(run);
     }
@@ -349,9 +352,9 @@ fn run_prepared(
     })
 }
 
-fn campaign(args: CampaignArgs) -> Result<i32, String> {
+fn campaign(args: CampaignArgs) -> Result<i32, Error> {
     let scenario = read(Some(&args.scenario))?;
-    let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
+    let prepared = scenario.prepare_any()?;
     run_campaign_job(&args, &scenario, &*prepared)
 }
 
@@ -360,7 +363,7 @@ fn run_campaign_job(
     args: &CampaignArgs,
     scenario: &LoadedScenario,
     prepared: &dyn DynPrepared,
-) -> Result<i32, String> {
+) -> Result<i32, Error> {
     warn(scenario, prepared.warnings());
     let names = select(scenario, prepared, &args.controllers)?;
     let spec = campaign_spec(scenario, prepared, "a campaign")?;
@@ -394,8 +397,7 @@ fn run_campaign_job(
     let started = std::time::Instant::now();
     if sharded {
         let path = staging.path().join(shard_file_name(shard));
-        let file = std::fs::File::create(&path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let file = std::fs::File::create(&path).map_err(|e| Error::io("cannot write", &path, e))?;
         let mut writer = ShardWriter::new(
             std::io::BufWriter::with_capacity(1 << 16, file),
             &meta,
@@ -439,9 +441,9 @@ fn jobs_or_cores(jobs: Option<u64>) -> usize {
     }
 }
 
-fn tune(args: TuneArgs) -> Result<i32, String> {
+fn tune(args: TuneArgs) -> Result<i32, Error> {
     let scenario = read(Some(&args.scenario))?;
-    let prepared = scenario.prepare_any().map_err(|e| e.to_string())?;
+    let prepared = scenario.prepare_any()?;
     warn(&scenario, prepared.warnings());
     // The one controller asked for, or the scenario's only one.
     let requested: Vec<String> = args.controller.iter().cloned().collect();
@@ -450,16 +452,19 @@ fn tune(args: TuneArgs) -> Result<i32, String> {
         [one] => *one,
         many => {
             let names: Vec<&str> = many.iter().map(|c| c.as_str()).collect();
-            return Err(format!(
+            return Err(Error::Usage(format!(
                 "scenario {} has several controllers ({}): choose one with --controller NAME",
                 scenario.file(),
                 names.join(", ")
-            ));
+            )));
         }
     };
-    let section = scenario
-        .section(name.as_str())
-        .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))?;
+    let section = scenario.section(name.as_str()).ok_or_else(|| {
+        Error::Usage(format!(
+            "scenario {} has no [{name}] section",
+            scenario.file()
+        ))
+    })?;
     let has_corners = prepared.path().corners().is_some();
     let has_campaign = prepared.campaign().is_some();
     let spec = scenario
@@ -473,8 +478,7 @@ fn tune(args: TuneArgs) -> Result<i32, String> {
             has_corners,
             has_campaign,
             args.budget,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
     let out = args
         .out
         .clone()
@@ -502,7 +506,7 @@ impl TuneJob<'_> {
     /// Searches (under the scenario's `[faults]`, or in robust mode the campaign's runs 0 to
     /// robust_runs − 1 of the tuning's seed), runs the start and the best once more for their
     /// metrics and figures, and writes every output.
-    fn run(self, prepared: &dyn DynPrepared, spec: TuneSpec) -> Result<i32, String> {
+    fn run(self, prepared: &dyn DynPrepared, spec: TuneSpec) -> Result<i32, Error> {
         let (scenario, name, seed) = (self.scenario, self.name, self.args.seed);
         let jobs = jobs_or_cores(self.args.jobs);
         let robust = spec.robust_runs > 0;
@@ -515,10 +519,10 @@ impl TuneJob<'_> {
         let evaluations = evaluations?;
         let seconds = started.elapsed().as_secs_f64();
         let best_index = best(&evaluations).ok_or_else(|| {
-            format!(
+            Error::Tune(format!(
                 "every one of the {} candidates failed (diverged or could not run), the file's own values too: nothing to report",
                 evaluations.len()
-            )
+            ))
         })?;
         let point = evaluations
             .get(best_index)
@@ -559,8 +563,7 @@ impl TuneJob<'_> {
             scores: scores.iter().copied().map(finite).collect(),
         };
         let dir = staging.path();
-        let io =
-            |e: std::io::Error| format!("cannot write into {}: {e}", self.out.path().display());
+        let io = |e: std::io::Error| Error::io("cannot write into", self.out.path(), e);
         std::fs::write(dir.join("tune.json"), report.to_json()?).map_err(io)?;
         let keys: Vec<&str> = {
             let mut keys: Vec<&str> = spec.parameters.iter().map(|p| p.key).collect();
@@ -658,7 +661,7 @@ fn plain_name(name: &str) -> bool {
             .any(|c| c == '/' || c == '\\' || c.is_control())
 }
 
-fn campaign_merge(args: MergeArgs) -> Result<i32, String> {
+fn campaign_merge(args: MergeArgs) -> Result<i32, Error> {
     let set = ShardSet::open(&args.dirs)?;
     let meta = set.meta().clone();
     let out = match args.out.clone() {
@@ -667,10 +670,10 @@ fn campaign_merge(args: MergeArgs) -> Result<i32, String> {
             default_root().join(format!("{}-campaign", meta.scenario))
         }
         None => {
-            return Err(format!(
+            return Err(Error::Usage(format!(
                 "the shards name their scenario {:?}, which is not a plain file name; give --out DIR",
                 meta.scenario
-            ));
+            )));
         }
     };
     let inputs: Vec<&Path> = args.dirs.iter().map(PathBuf::as_path).collect();

@@ -53,18 +53,20 @@ pub struct Sensor<'a, A, const N: usize = 2> {
 impl<'a, A: Payload + Clone, const N: usize> Sensor<'a, A, N> {
     /// The sensor of `plan` sampled every `dt`, its noise seeded with `plan.seed` (the error
     /// names a board value the models refuse; a validated scenario has none).
-    pub fn new(plan: &'a FaultPlan<A, N>, dt: f64) -> Result<Self, String> {
+    pub fn new(plan: &'a FaultPlan<A, N>, dt: f64) -> Result<Self, crate::Error> {
         let board = &plan.board;
         let estimator = board
             .estimator(dt)
-            .map_err(|e| format!("[sensor]: {e}"))?
+            .map_err(|e| crate::Error::Run(format!("[sensor]: {e}")))?
             .map(|e| (e, e.at_rest()));
         Ok(Self {
             plan,
             rng: ChaCha8Rng::seed_from_u64(plan.seed),
             noisy: plan.noise_std.iter().any(|&s| s > 0.0),
             held: None,
-            encoder: board.encoder().map_err(|e| format!("[sensor]: {e}"))?,
+            encoder: board
+                .encoder()
+                .map_err(|e| crate::Error::Run(format!("[sensor]: {e}")))?,
             bias: board.bias.map(SVector::from),
             delayed: VecDeque::with_capacity(board.delay_steps as usize + 1),
             estimator,
@@ -194,11 +196,11 @@ pub struct Actuator<'a, A, const N: usize = 2> {
 impl<'a, A: Payload + Clone, const N: usize> Actuator<'a, A, N> {
     /// The actuator of `plan` sampled every `dt` (the error names a board value the drive model
     /// refuses; a validated scenario has none).
-    pub fn new(plan: &'a FaultPlan<A, N>, dt: f64) -> Result<Self, String> {
+    pub fn new(plan: &'a FaultPlan<A, N>, dt: f64) -> Result<Self, crate::Error> {
         let drive = plan
             .board
             .actuator(dt)
-            .map_err(|e| format!("[actuator]: {e}"))?;
+            .map_err(|e| crate::Error::Run(format!("[actuator]: {e}")))?;
         Ok(Self {
             plan,
             queue: VecDeque::with_capacity(plan.delay_steps as usize + 1),

@@ -2,8 +2,8 @@
 //!
 //! Its modules import downwards only:
 //!
-//! * [`limits`], [`source`] — every bound the harness enforces; scenario text, its errors and
-//!   their lines;
+//! * [`limits`], [`source`], [`error`] — every bound the harness enforces; scenario text, its
+//!   errors and their lines; the crate's [`Error`];
 //! * [`log`] — the rows of a run (N joints, P task axes) and their CSV header;
 //! * [`conditions`], [`inject`] — the conditions of a run (injected faults, the board, campaign
 //!   draws) and their sensor and actuator;
@@ -41,6 +41,7 @@ pub mod campaign;
 #[cfg(feature = "host")]
 pub mod cli;
 pub mod conditions;
+pub mod error;
 pub mod inject;
 pub mod limits;
 pub mod log;
@@ -57,3 +58,5 @@ pub mod scenario;
 pub mod source;
 #[cfg(feature = "host")]
 pub mod tune;
+
+pub use error::{Error, Result};

@@ -223,12 +223,12 @@ pub const POLL_STEPS: u32 = 1 << 10;
 /// Where a run's CSV rows go as they are computed.
 pub trait RowSink {
     /// Takes one row.
-    fn push(&mut self, row: &Row) -> Result<(), String>;
+    fn push(&mut self, row: &Row) -> Result<(), crate::Error>;
 
     /// Asked at the steps n with n mod [`POLL_STEPS`] = 0, whatever the log's stride: an error
     /// ends the run with it (a sink whose reader wants the run stopped). By default the run
     /// goes on.
-    fn poll(&mut self) -> Result<(), String> {
+    fn poll(&mut self) -> Result<(), crate::Error> {
         Ok(())
     }
 
@@ -250,10 +250,10 @@ pub struct CsvRows<W: Write> {
 
 impl<W: Write> CsvRows<W> {
     /// Writes the header of `layout` to `w`; `name` names the log in errors.
-    pub fn new(w: W, layout: &Layout, name: &str) -> Result<Self, String> {
+    pub fn new(w: W, layout: &Layout, name: &str) -> Result<Self, crate::Error> {
         let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(w);
         w.write_record(layout.header().split(','))
-            .map_err(|e| format!("cannot write {name}: {e}"))?;
+            .map_err(|e| crate::Error::write(name, e))?;
         Ok(Self {
             w,
             name: name.into(),
@@ -261,19 +261,19 @@ impl<W: Write> CsvRows<W> {
     }
 
     /// Flushes everything and gives the writer back.
-    pub fn finish(self) -> Result<W, String> {
+    pub fn finish(self) -> Result<W, crate::Error> {
         let name = self.name;
         self.w
             .into_inner()
-            .map_err(|e| format!("cannot write {name}: {}", e.error()))
+            .map_err(|e| crate::Error::write(name, e.into_error()))
     }
 }
 
 impl<W: Write> RowSink for CsvRows<W> {
-    fn push(&mut self, row: &Row) -> Result<(), String> {
+    fn push(&mut self, row: &Row) -> Result<(), crate::Error> {
         self.w
             .serialize(row)
-            .map_err(|e| format!("cannot write {}: {e}", self.name))
+            .map_err(|e| crate::Error::write(&*self.name, e))
     }
 }
 

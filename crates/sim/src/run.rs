@@ -336,7 +336,7 @@ pub fn simulate<C, A, const N: usize, const P: usize>(
     name: ControllerName,
     options: RunOptions<A, N>,
     mut log: Option<&mut dyn RowSink>,
-) -> Result<Run, String>
+) -> Result<Run, crate::Error>
 where
     C: Controller<f64, N, P>,
     C::Gains: GainSize,
@@ -363,13 +363,15 @@ where
     };
     let start = p.path.start_point::<P>();
     let q0 = plant_at(0.0).model.start(&start, &p.start).map_err(|e| {
-        format!("{name}: the path's start is out of the simulated arm's reach: {e}")
+        e.in_run(format_args!(
+            "{name}: the path's start is out of the simulated arm's reach"
+        ))
     })?;
     let mut sim = ClosedLoop::at_rest(controller, plant_at(0.0), &p.path, p.dt, q0);
     let mut hooks = faults
         .map(|f| crate::arm::hooks::<A, N, P>(f, p.dt))
         .transpose()
-        .map_err(|e| format!("{name}: {e}"))?;
+        .map_err(|e| e.in_run(name))?;
     let mut jitter = faults.map(|f| crate::inject::Jitter::new(&f.board, p.dt));
     let figure_stride = if options.figure_rows == 0 {
         u32::MAX
@@ -530,7 +532,7 @@ pub fn simulate_named<A: SimArm<N, P>, const N: usize, const P: usize>(
     name: ControllerName,
     options: RunOptions<A, N>,
     log: Option<&mut dyn RowSink>,
-) -> Option<Result<Run, String>> {
+) -> Option<Result<Run, crate::Error>> {
     match name {
         ControllerName::Dsac => p.dsac.as_ref().map(|c| simulate(c, p, name, options, log)),
         ControllerName::Dmsac => p.dmsac.as_ref().map(|c| simulate(c, p, name, options, log)),
@@ -543,7 +545,7 @@ pub fn simulate_named<A: SimArm<N, P>, const N: usize, const P: usize>(
 pub fn run_all<A: SimArm<N, P>, const N: usize, const P: usize>(
     p: &Prepared<A, N, P>,
     names: &[ControllerName],
-) -> Result<Vec<Run>, String> {
+) -> Result<Vec<Run>, crate::Error> {
     let options = RunOptions {
         faults: p.faults.as_ref(),
         figure_rows: crate::limits::FIGURE_ROWS,

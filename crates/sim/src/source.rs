@@ -20,7 +20,13 @@ pub struct ScenarioError {
     pub file: String,
     /// The 1-based line of the offending key or element, when known.
     pub line: Option<usize>,
-    /// What is wrong.
+    /// The offending key, when one is at fault: dotted for a scenario's (`dsac.gamma_e`,
+    /// `plant.urdf`; a key outside any section is bare), as the robot file's error names it for
+    /// a robot file's ([`UrdfError::key`](crate::robot::urdf::UrdfError)). `None` for an error
+    /// about a whole file or section.
+    pub key: Option<String>,
+    /// What is wrong, in words: the text after `FILE, line L: ` (it names the key too, as
+    /// `[section] key: …`).
     pub message: String,
 }
 
@@ -123,6 +129,7 @@ impl Source {
             kind,
             file: file.clone(),
             line: None,
+            key: None,
             message,
         };
         let meta =
@@ -166,6 +173,7 @@ impl Source {
             kind: FileKind::Scenario,
             file: self.file.clone(),
             line: locate(&self.text, section, key).or_else(|| locate_section(&self.text, section)),
+            key: Some(format!("{section}.{key}")),
             message: format!("[{section}] {key}: {message}"),
         }
     }
@@ -176,6 +184,7 @@ impl Source {
             kind: FileKind::Scenario,
             file: self.file.clone(),
             line: locate_section(&self.text, section),
+            key: None,
             message: format!("[{section}]: {message}"),
         }
     }
@@ -203,14 +212,29 @@ impl Source {
     pub fn parse_error(&self, e: &toml::de::Error) -> ScenarioError {
         let line = e.span().map(|s| line_of(&self.text, s.start));
         let message = e.message().trim();
-        let message = match line.and_then(|l| key_at(&self.text, l)) {
-            Some(key) if !message.contains(&key) => format!("{key}: {message}"),
-            _ => message.to_string(),
+        let at = line.and_then(|l| key_at(&self.text, l));
+        let message = match &at {
+            Some((section, key)) => {
+                let named = match section {
+                    Some(s) => format!("[{s}] {key}"),
+                    None => key.clone(),
+                };
+                if message.contains(&named) {
+                    message.to_string()
+                } else {
+                    format!("{named}: {message}")
+                }
+            }
+            None => message.to_string(),
         };
         ScenarioError {
             kind: FileKind::Scenario,
             file: self.file.clone(),
             line,
+            key: at.map(|(section, key)| match section {
+                Some(s) => format!("{s}.{key}"),
+                None => key,
+            }),
             message,
         }
     }
@@ -282,7 +306,7 @@ pub fn line_of(source: &str, offset: usize) -> usize {
 }
 
 /// `[section] key` for a `key = value` on 1-based line `line`.
-fn key_at(source: &str, line: usize) -> Option<String> {
+fn key_at(source: &str, line: usize) -> Option<(Option<String>, String)> {
     let text = source.lines().nth(line.checked_sub(1)?)?;
     let (key, _) = text.split_once('=')?;
     let section = source
@@ -297,11 +321,10 @@ fn key_at(source: &str, line: usize) -> Option<String> {
                 .map(str::to_string)
         })
         .last();
-    let key = key.trim();
-    Some(match section {
-        Some(s) => format!("[{}] {key}", s.trim()),
-        None => key.to_string(),
-    })
+    Some((
+        section.map(|s| s.trim().to_string()),
+        key.trim().to_string(),
+    ))
 }
 
 /// The line on which `key` is set inside `[section]`, if it is written there.

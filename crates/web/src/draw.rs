@@ -4,33 +4,36 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use sac_sim::plot::{
-    ArmFrame, DrawResult, Trace, arm_figure, color, errors_figure, gains_figure, path_figure,
-    torques_figure,
+    ArmFrame, Trace, arm_figure, color, errors_figure, gains_figure, path_figure, torques_figure,
 };
 use sac_sim::run::ControllerName;
 
 use crate::playground::Results;
 
 /// The figures by name: `path:<controller>` (its path and the magnified corner), `errors` (the
-/// position errors of every controller), `torques`, `gains`.
+/// position errors of every controller), `torques`, `gains`; the error in words (a name that is
+/// no figure, or the drawing's [`sac_sim::Error`]).
 pub fn figure<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     results: &Results,
     name: &str,
-) -> DrawResult
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     let traces: Vec<Trace> = results.runs.iter().map(Trace::of).collect();
-    match name.split_once(':') {
+    let drawn = match name.split_once(':') {
         Some(("path", c)) => path_figure(area, run(results, c)?, &results.path),
         None if name == "errors" => errors_figure(area, &traces, "All controllers", &results.path),
         None if name == "torques" => torques_figure(area, &traces, results.layout.joints),
         None if name == "gains" => gains_figure(area, &traces, &results.layout.axes),
-        _ => Err(format!(
-            "no figure `{name}`: path:<controller>, errors, torques or gains"
-        )),
-    }
+        _ => {
+            return Err(format!(
+                "no figure `{name}`: path:<controller>, errors, torques or gains"
+            ));
+        }
+    };
+    drawn.map_err(|e| e.to_string())
 }
 
 /// The run of the controller named `c`.
@@ -50,7 +53,7 @@ pub fn arm<DB: DrawingBackend>(
     results: &Results,
     c: &str,
     fraction: f64,
-) -> DrawResult
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
@@ -83,4 +86,5 @@ where
             color: color(run.controller),
         },
     )
+    .map_err(|e| e.to_string())
 }

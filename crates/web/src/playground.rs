@@ -72,6 +72,7 @@ pub fn read_robot(path: &Path) -> Result<Source, ScenarioError> {
             kind: sac_sim::source::FileKind::Robot,
             file: path.display().to_string(),
             line: None,
+            key: None,
             message: format!(
                 "the playground has only the shipped robots ({}); run other URDF files with `cargo xtask sim`",
                 ROBOTS.map(|(f, _)| f).join(", ")
@@ -143,6 +144,15 @@ impl From<ScenarioError> for Failure {
         Self {
             text: e.to_string(),
             line: e.line,
+        }
+    }
+}
+
+impl From<sac_sim::Error> for Failure {
+    fn from(e: sac_sim::Error) -> Self {
+        match e {
+            sac_sim::Error::Scenario(e) => e.into(),
+            e => e.to_string().into(),
         }
     }
 }
@@ -418,7 +428,7 @@ fn same_conditions(a: &LoadedScenario, b: &LoadedScenario) -> bool {
 }
 
 /// Every configured controller but those in `skip`, run with the scenario's faults.
-fn run_all(p: &dyn DynPrepared, skip: &[ControllerName]) -> Result<Vec<Run>, String> {
+fn run_all(p: &dyn DynPrepared, skip: &[ControllerName]) -> Result<Vec<Run>, sac_sim::Error> {
     p.configured(&ControllerName::ALL)
         .into_iter()
         .filter(|name| !skip.contains(name))
@@ -427,10 +437,10 @@ fn run_all(p: &dyn DynPrepared, skip: &[ControllerName]) -> Result<Vec<Run>, Str
 }
 
 /// One controller run again with its CSV log written to memory.
-fn csv(p: &dyn DynPrepared, controller: ControllerName) -> Result<Vec<u8>, String> {
+fn csv(p: &dyn DynPrepared, controller: ControllerName) -> Result<Vec<u8>, Failure> {
     let name = format!("{controller}.csv");
     let mut log = CsvRows::new(Vec::new(), p.layout(), &name)?;
     p.run(controller, 0, Some(&mut log))
         .ok_or_else(|| format!("the scenario has no [{controller}] section"))??;
-    log.finish()
+    Ok(log.finish()?)
 }

@@ -21,6 +21,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::Error;
 use crate::arm::SimArm;
 use crate::conditions::FaultPlan;
 pub use crate::conditions::draw::{CampaignSpec, DEFAULT_BOUND_M, run_seed};
@@ -43,9 +44,12 @@ impl Shard {
     pub const ALL: Shard = Shard { index: 0, count: 1 };
 
     /// Parses `K/N` (0 ≤ K < N); the error says what is wrong.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let bad =
-            |why: &str| format!("--shard {text}: {why} (expected K/N with 0 ≤ K < N, e.g. 0/4)");
+    pub fn parse(text: &str) -> Result<Self, Error> {
+        let bad = |why: &str| {
+            Error::Campaign(format!(
+                "--shard {text}: {why} (expected K/N with 0 ≤ K < N, e.g. 0/4)"
+            ))
+        };
         let (k, n) = text.split_once('/').ok_or_else(|| bad("no `/`"))?;
         let k: u64 = k
             .trim()
@@ -167,13 +171,13 @@ pub fn draw_plan<A: SimArm<N, P>, const N: usize, const P: usize>(
     prepared: &Prepared<A, N, P>,
     spec: &CampaignSpec,
     seed: u64,
-) -> Result<FaultPlan<A, N>, String> {
+) -> Result<FaultPlan<A, N>, Error> {
     let base = prepared
         .faults
         .clone()
         .unwrap_or_else(|| prepared.board_plan());
     spec.draw(&base, seed)
-        .map_err(|e| format!("run seed {seed}: the drawn plant is invalid: {e}"))
+        .map_err(|e| e.in_run(format_args!("run seed {seed}: the drawn plant is invalid")))
 }
 
 /// Runs the controllers `names` of run `seed`: the plan drawn from `spec` around the scenario's
@@ -183,7 +187,7 @@ pub fn simulate_seed<A: SimArm<N, P>, const N: usize, const P: usize>(
     spec: &CampaignSpec,
     names: &[ControllerName],
     seed: u64,
-) -> Result<Vec<Run>, String> {
+) -> Result<Vec<Run>, Error> {
     let plan = draw_plan(prepared, spec, seed)?;
     let options = RunOptions {
         faults: Some(&plan),
@@ -249,8 +253,8 @@ pub fn run_campaign<A: SimArm<N, P>, const N: usize, const P: usize>(
     spec: &CampaignSpec,
     names: &[ControllerName],
     options: &CampaignOptions,
-    sink: &mut dyn FnMut(&RunRecord) -> Result<(), String>,
-) -> Result<(), String> {
+    sink: &mut dyn FnMut(&RunRecord) -> Result<(), Error>,
+) -> Result<(), Error> {
     let total = options.shard.indices(options.runs).count() as u64;
     let bar = if options.progress {
         progress_bar(total, "runs")
@@ -260,7 +264,10 @@ pub fn run_campaign<A: SimArm<N, P>, const N: usize, const P: usize>(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
         .build()
-        .map_err(|e| format!("cannot start {} worker threads: {e}", options.jobs))?;
+        .map_err(|e| Error::Threads {
+            jobs: options.jobs,
+            message: e.to_string(),
+        })?;
     let result = run_chunks(prepared, spec, names, options, sink, &bar, &pool);
     bar.finish_and_clear();
     result
@@ -272,10 +279,10 @@ fn run_chunks<A: SimArm<N, P>, const N: usize, const P: usize>(
     spec: &CampaignSpec,
     names: &[ControllerName],
     options: &CampaignOptions,
-    sink: &mut dyn FnMut(&RunRecord) -> Result<(), String>,
+    sink: &mut dyn FnMut(&RunRecord) -> Result<(), Error>,
     bar: &ProgressBar,
     pool: &rayon::ThreadPool,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let mut indices = options.shard.indices(options.runs).peekable();
     let mut chunk = Vec::with_capacity(CAMPAIGN_CHUNK);
     while indices.peek().is_some() {
@@ -296,7 +303,7 @@ fn run_chunks<A: SimArm<N, P>, const N: usize, const P: usize>(
                         board: spec.board_values::<N>(seed),
                     })
                 })
-                .collect::<Result<Vec<_>, String>>()
+                .collect::<Result<Vec<_>, Error>>()
         })?;
         for r in &records {
             sink(r)?;
@@ -311,10 +318,11 @@ mod tests {
 
     #[test]
     fn shards_parse_and_partition_the_runs() {
-        assert_eq!(Shard::parse("1/3"), Ok(Shard { index: 1, count: 3 }));
+        assert_eq!(Shard::parse("1/3").ok(), Some(Shard { index: 1, count: 3 }));
         for bad in ["3/3", "1", "a/2", "0/0", "-1/2", "1/x"] {
             let e = Shard::parse(bad).unwrap_err();
-            assert!(e.starts_with(&format!("--shard {bad}:")), "{e}");
+            assert!(matches!(e, Error::Campaign(_)), "{e:?}");
+            assert!(e.to_string().starts_with(&format!("--shard {bad}:")), "{e}");
         }
         let mut all: Vec<u64> = (0..3)
             .flat_map(|k| Shard { index: k, count: 3 }.indices(10))

@@ -24,6 +24,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::{CampaignMeta, ControllerResult, RunRecord, Shard, run_seed};
+use crate::Error;
 use crate::limits::MAX_SHARD_LINE_BYTES;
 
 /// The header's `format`.
@@ -78,7 +79,7 @@ pub struct ShardWriter<W: Write> {
 
 impl<W: Write> ShardWriter<W> {
     /// Writes the header of `shard` of the campaign `meta`.
-    pub fn new(w: W, meta: &CampaignMeta, shard: Shard) -> Result<Self, String> {
+    pub fn new(w: W, meta: &CampaignMeta, shard: Shard) -> Result<Self, Error> {
         let header = ShardHeader {
             format: SHARD_FORMAT.into(),
             version: SHARD_VERSION,
@@ -95,36 +96,39 @@ impl<W: Write> ShardWriter<W> {
         Ok(s)
     }
 
-    fn line<T: Serialize>(&mut self, value: &T) -> Result<(), String> {
-        let mut text = serde_json::to_string(value).map_err(|e| e.to_string())?;
+    fn line<T: Serialize>(&mut self, value: &T) -> Result<(), Error> {
+        let mut text = serde_json::to_string(value).map_err(|e| Error::write(SHARD_FILE, e))?;
         text.push('\n');
         self.hash = sac_scalar::fnv1a64_update(self.hash, text.as_bytes());
         self.w
             .write_all(text.as_bytes())
-            .map_err(|e| format!("cannot write the shard file: {e}"))
+            .map_err(|e| Error::write(SHARD_FILE, e))
     }
 
     /// Appends one record.
-    pub fn push(&mut self, record: &RunRecord) -> Result<(), String> {
+    pub fn push(&mut self, record: &RunRecord) -> Result<(), Error> {
         self.records += 1;
         self.line(record)
     }
 
     /// Writes the trailer and flushes.
-    pub fn finish(mut self) -> Result<(), String> {
+    pub fn finish(mut self) -> Result<(), Error> {
         let end = EndLine {
             end: ShardEnd {
                 records: self.records,
                 digest: format!("{:016x}", self.hash),
             },
         };
-        let text = serde_json::to_string(&end).map_err(|e| e.to_string())? + "\n";
+        let text = serde_json::to_string(&end).map_err(|e| Error::write(SHARD_FILE, e))? + "\n";
         self.w
             .write_all(text.as_bytes())
             .and_then(|()| self.w.flush())
-            .map_err(|e| format!("cannot write the shard file: {e}"))
+            .map_err(|e| Error::write(SHARD_FILE, e))
     }
 }
+
+/// A shard file as the errors of its writer name it.
+const SHARD_FILE: &str = "the shard file";
 
 /// One open shard file, read a line at a time.
 struct Reader {
@@ -137,17 +141,16 @@ struct Reader {
 }
 
 impl Reader {
-    fn open(path: &Path) -> Result<(Self, ShardHeader), String> {
-        let meta = std::fs::metadata(path)
-            .map_err(|e| format!("cannot read shard file {}: {e}", path.display()))?;
+    fn open(path: &Path) -> Result<(Self, ShardHeader), Error> {
+        let unreadable = |e| Error::io("cannot read shard file", path, e);
+        let meta = std::fs::metadata(path).map_err(unreadable)?;
         if !meta.is_file() {
-            return Err(format!(
+            return Err(Error::Campaign(format!(
                 "shard file {} is not a regular file",
                 path.display()
-            ));
+            )));
         }
-        let file = File::open(path)
-            .map_err(|e| format!("cannot read shard file {}: {e}", path.display()))?;
+        let file = File::open(path).map_err(unreadable)?;
         let mut r = Self {
             path: path.to_path_buf(),
             lines: BufReader::new(file),
@@ -181,16 +184,16 @@ impl Reader {
         Ok((r, header))
     }
 
-    fn fail(&self, why: &str) -> String {
-        format!(
+    fn fail(&self, why: &str) -> Error {
+        Error::Campaign(format!(
             "shard file {}, line {}: {why}",
             self.path.display(),
             self.line
-        )
+        ))
     }
 
     /// The next line without its newline, at most [`MAX_SHARD_LINE_BYTES`]; `None` at the end.
-    fn next_line(&mut self) -> Result<Option<String>, String> {
+    fn next_line(&mut self) -> Result<Option<String>, Error> {
         self.buf.clear();
         self.line += 1;
         let limit = MAX_SHARD_LINE_BYTES as u64 + 1;
@@ -214,7 +217,7 @@ impl Reader {
     }
 
     /// The next record; it must be run `index` of the campaign.
-    fn record(&mut self, meta: &CampaignMeta, index: u64) -> Result<RunRecord, String> {
+    fn record(&mut self, meta: &CampaignMeta, index: u64) -> Result<RunRecord, Error> {
         let text = self
             .next_line()?
             .ok_or_else(|| self.fail(&format!("the file ends before run {index} (truncated)")))?;
@@ -247,7 +250,7 @@ impl Reader {
     }
 
     /// The trailer, then the end of the file.
-    fn finish(mut self) -> Result<(), String> {
+    fn finish(mut self) -> Result<(), Error> {
         let digest = format!("{:016x}", self.hash);
         let text = self
             .next_line()?
@@ -327,11 +330,11 @@ fn check_result(c: &ControllerResult, bound_m: f64) -> Result<(), String> {
 }
 
 /// The shard files `shard-*.jsonl` in `dirs`.
-fn shard_files(dirs: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
+fn shard_files(dirs: &[PathBuf]) -> Result<Vec<PathBuf>, Error> {
     let mut files = Vec::new();
     for dir in dirs {
-        let entries = std::fs::read_dir(dir)
-            .map_err(|e| format!("cannot read shard directory {}: {e}", dir.display()))?;
+        let entries =
+            std::fs::read_dir(dir).map_err(|e| Error::io("cannot read shard directory", dir, e))?;
         let mut names: Vec<PathBuf> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| {
@@ -341,10 +344,10 @@ fn shard_files(dirs: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
             })
             .collect();
         if names.is_empty() {
-            return Err(format!(
+            return Err(Error::Campaign(format!(
                 "{} holds no shard file (shard-K-of-N.jsonl, written by `sac-sim campaign --shard K/N`)",
                 dir.display()
-            ));
+            )));
         }
         names.sort();
         files.extend(names);
@@ -372,7 +375,7 @@ impl std::fmt::Debug for ShardSet {
 impl ShardSet {
     /// Opens every shard file in `dirs` and checks that their headers describe every shard of
     /// one campaign exactly once; the error names the missing shards.
-    pub fn open(dirs: &[PathBuf]) -> Result<Self, String> {
+    pub fn open(dirs: &[PathBuf]) -> Result<Self, Error> {
         let files = shard_files(dirs)?;
         let mut readers: Vec<Option<Reader>> = Vec::new();
         let mut first: Option<(ShardHeader, PathBuf)> = None;
@@ -381,41 +384,48 @@ impl ShardSet {
             match &first {
                 None => {
                     if header.shard.count > 1 << 20 {
-                        return Err(format!(
+                        return Err(Error::Campaign(format!(
                             "shard file {}: {} shards is more than merge handles",
                             path.display(),
                             header.shard.count
-                        ));
+                        )));
                     }
                     readers.resize_with(header.shard.count as usize, || None);
                     first = Some((header.clone(), path.clone()));
                 }
                 Some((h, p)) => {
                     if h.meta != header.meta || h.shard.count != header.shard.count {
-                        return Err(format!(
+                        return Err(Error::Campaign(format!(
                             "shard file {} is not from the same campaign as {} (scenario, its text, seed, runs, controllers, bound and shard count must agree)",
                             path.display(),
                             p.display()
-                        ));
+                        )));
                     }
                 }
             }
             match readers.get_mut(header.shard.index as usize) {
                 Some(slot @ None) => *slot = Some(reader),
                 Some(Some(other)) => {
-                    return Err(format!(
+                    return Err(Error::Campaign(format!(
                         "shard {}/{} appears twice: {} and {}",
                         header.shard.index,
                         header.shard.count,
                         other.path.display(),
                         path.display()
-                    ));
+                    )));
                 }
-                None => return Err(format!("shard file {}: no such shard", path.display())),
+                None => {
+                    return Err(Error::Campaign(format!(
+                        "shard file {}: no such shard",
+                        path.display()
+                    )));
+                }
             }
         }
         let Some((header, _)) = first else {
-            return Err("campaign-merge needs at least one shard directory".into());
+            return Err(Error::Campaign(
+                "campaign-merge needs at least one shard directory".into(),
+            ));
         };
         let count = header.shard.count;
         let missing: Vec<String> = readers
@@ -425,12 +435,12 @@ impl ShardSet {
             .map(|(k, _)| format!("{k}/{count}"))
             .collect();
         if !missing.is_empty() {
-            return Err(format!(
+            return Err(Error::Campaign(format!(
                 "missing shard(s) {} of the campaign (seed {}, {} runs, {count} shards): not merging fewer runs",
                 missing.join(", "),
                 header.meta.seed,
                 header.meta.runs
-            ));
+            )));
         }
         Ok(Self {
             meta: header.meta,
@@ -449,12 +459,15 @@ impl ShardSet {
     /// it built from them.
     pub fn records(
         mut self,
-        sink: &mut dyn FnMut(&RunRecord) -> Result<(), String>,
-    ) -> Result<(), String> {
+        sink: &mut dyn FnMut(&RunRecord) -> Result<(), Error>,
+    ) -> Result<(), Error> {
         for index in 0..self.meta.runs {
             let k = (index % self.count) as usize;
             let Some(reader) = self.readers.get_mut(k) else {
-                return Err(format!("shard {k}/{} is missing", self.count));
+                return Err(Error::Campaign(format!(
+                    "shard {k}/{} is missing",
+                    self.count
+                )));
             };
             let record = reader.record(&self.meta, index)?;
             sink(&record)?;

@@ -92,12 +92,22 @@ pub trait Drawable<const N: usize>: Payload + Clone {
     /// The same arm with link i's mass times `mass[i]`, its centre of mass times `com[i]` (moved
     /// along the line from its joint, the inertia about it kept) and its inertia about the
     /// centre of mass times `inertia[i]`; the error says why the result is not a valid arm.
-    fn scaled(&self, mass: &[f64; N], com: &[f64; N], inertia: &[f64; N]) -> Result<Self, String>;
+    fn scaled(
+        &self,
+        mass: &[f64; N],
+        com: &[f64; N],
+        inertia: &[f64; N],
+    ) -> Result<Self, crate::Error>;
 }
 
 impl Drawable<2> for TwoLinkArm<f64> {
     /// `[plant] mass`, `com` and `inertia` (eq. 7's rod when absent) of each link scaled.
-    fn scaled(&self, mass: &[f64; 2], com: &[f64; 2], inertia: &[f64; 2]) -> Result<Self, String> {
+    fn scaled(
+        &self,
+        mass: &[f64; 2],
+        com: &[f64; 2],
+        inertia: &[f64; 2],
+    ) -> Result<Self, crate::Error> {
         let p = self.params();
         let i = p.inertia_or_rod();
         TwoLinkArm::new(ArmParams {
@@ -106,7 +116,7 @@ impl Drawable<2> for TwoLinkArm<f64> {
             com: [p.com[0] * com[0], p.com[1] * com[1]],
             inertia: Some([i[0] * inertia[0], i[1] * inertia[1]]),
         })
-        .map_err(|e| e.to_string())
+        .map_err(|e| crate::Error::Plant(e.to_string()))
     }
 }
 
@@ -115,10 +125,15 @@ impl<const N: usize, const P: usize> Drawable<N> for ChainTask<f64, N, P> {
     /// origin is on the joint) and every entry of its inertia, scaled. With a centre-of-mass
     /// factor of 1 and the inertia factor equal to the mass factor this is
     /// [`SerialChain::with_mass_scale`] (`[faults.plant] mass_scale`).
-    fn scaled(&self, mass: &[f64; N], com: &[f64; N], inertia: &[f64; N]) -> Result<Self, String> {
+    fn scaled(
+        &self,
+        mass: &[f64; N],
+        com: &[f64; N],
+        inertia: &[f64; N],
+    ) -> Result<Self, crate::Error> {
         let spec = scaled_spec(self.chain().spec(), mass, com, inertia);
-        let chain = SerialChain::new(spec).map_err(|e| e.to_string())?;
-        ChainTask::new(chain, self.axes()).map_err(|e| e.to_string())
+        let chain = SerialChain::new(spec).map_err(|e| crate::Error::Plant(e.to_string()))?;
+        ChainTask::new(chain, self.axes()).map_err(|e| crate::Error::Plant(e.to_string()))
     }
 }
 
@@ -235,7 +250,7 @@ impl CampaignSpec {
         &self,
         base: &FaultPlan<A, N>,
         seed: u64,
-    ) -> Result<FaultPlan<A, N>, String> {
+    ) -> Result<FaultPlan<A, N>, crate::Error> {
         let d = self.factors::<N>([base.payload_mass, base.payload_time], seed);
         let plant = base.plant.scaled(&d.mass, &d.com, &d.inertia)?;
         let mut plan = base

@@ -14,22 +14,22 @@ pub use self::board::{BoardSpec, VelocitySource};
 /// An arm that can carry a payload: a point mass at its tip.
 pub trait Payload: Sized {
     /// The same arm with a point mass of `mass` kg at the tip (0: the arm itself).
-    fn with_payload(&self, mass: f64) -> Result<Self, String>;
+    fn with_payload(&self, mass: f64) -> Result<Self, crate::Error>;
 }
 
 impl Payload for TwoLinkArm<f64> {
-    fn with_payload(&self, mass: f64) -> Result<Self, String> {
-        TwoLinkArm::new(with_payload(self.params(), mass)).map_err(|e| e.to_string())
+    fn with_payload(&self, mass: f64) -> Result<Self, crate::Error> {
+        TwoLinkArm::new(with_payload(self.params(), mass)).map_err(|e| crate::Error::Plant(e.to_string()))
     }
 }
 
 impl<const N: usize, const P: usize> Payload for ChainTask<f64, N, P> {
-    fn with_payload(&self, mass: f64) -> Result<Self, String> {
+    fn with_payload(&self, mass: f64) -> Result<Self, crate::Error> {
         let chain = self
             .chain()
             .with_tip_payload(mass)
-            .map_err(|e| e.to_string())?;
-        ChainTask::new(chain, self.axes()).map_err(|e| e.to_string())
+            .map_err(|e| crate::Error::Plant(e.to_string()))?;
+        ChainTask::new(chain, self.axes()).map_err(|e| crate::Error::Plant(e.to_string()))
     }
 }
 
@@ -127,7 +127,7 @@ impl<A: Payload + Clone, const N: usize> FaultPlan<A, N> {
         plant: A,
         payload_mass: f64,
         payload_time: f64,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, crate::Error> {
         self.loaded_plant = plant.with_payload(payload_mass)?;
         self.plant = plant;
         self.payload_mass = payload_mass;

@@ -18,10 +18,12 @@
 //! fell between the two renames, the old output is put back first.
 
 use std::ffi::OsString;
+use std::fmt;
 use std::fs;
 use std::io;
 use std::path::{Component, Path, PathBuf};
 
+use crate::Error;
 use crate::source::kind_of;
 
 /// The marker file in every output directory: its presence lets a later run replace the
@@ -46,6 +48,110 @@ pub fn default_root() -> PathBuf {
         })
     });
     workspace.unwrap_or(&cwd).join("target").join("sim")
+}
+
+/// An output directory that is not ours to replace, or cannot be looked at: what
+/// [`OutputDir::claim`] (and [`Staging::commit`], checking again) refuses. Each message starts
+/// with `--out DIR: `.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum OutputDirError {
+    /// The path ends in no directory's name of its own (`..`, `/`).
+    NoName {
+        /// The path as given.
+        dir: PathBuf,
+    },
+    /// A directory with files this tool did not write (no [`MARKER`]).
+    Foreign {
+        /// The directory.
+        dir: PathBuf,
+    },
+    /// Something else than a directory is at the path.
+    InTheWay {
+        /// The path.
+        dir: PathBuf,
+        /// What is there: `regular file`, `symbolic link`, `FIFO`, ….
+        kind: &'static str,
+    },
+    /// The directory is, or holds, one of the files the command reads.
+    HoldsInput {
+        /// The directory.
+        dir: PathBuf,
+        /// The input inside it.
+        input: PathBuf,
+    },
+    /// What is at the path cannot be inspected, or the directory cannot be read.
+    Unreadable {
+        /// The path.
+        dir: PathBuf,
+        /// `true` when the directory's listing failed (else its metadata).
+        listing: bool,
+        /// The operating system's error.
+        source: io::Error,
+    },
+    /// Files this tool did not write appeared in the directory while the command ran: they are
+    /// back in place and the new output is at `moved_to`.
+    Appeared {
+        /// The directory.
+        dir: PathBuf,
+        /// Where the new output is.
+        moved_to: PathBuf,
+    },
+}
+
+impl fmt::Display for OutputDirError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OutputDirError::NoName { dir } => write!(
+                f,
+                "--out {}: names no directory of its own (give a path that ends in a new directory's name)",
+                dir.display()
+            ),
+            OutputDirError::Foreign { dir } => write!(
+                f,
+                "--out {}: the directory holds files that sac-sim did not write (it has no {MARKER} marker); refusing to replace it — choose a new directory, or remove this one yourself",
+                dir.display()
+            ),
+            OutputDirError::InTheWay { dir, kind } => write!(
+                f,
+                "--out {}: a {kind} is in the way; refusing to replace it with a directory",
+                dir.display()
+            ),
+            OutputDirError::HoldsInput { dir, input } => write!(
+                f,
+                "--out {}: it holds {}, a file this command reads; refusing to replace it (choose another --out)",
+                dir.display(),
+                input.display()
+            ),
+            OutputDirError::Unreadable {
+                dir,
+                listing,
+                source,
+            } => {
+                let what = if *listing {
+                    "cannot read the directory"
+                } else {
+                    "cannot inspect it"
+                };
+                write!(f, "--out {}: {what}: {source}", dir.display())
+            }
+            OutputDirError::Appeared { dir, moved_to } => write!(
+                f,
+                "--out {}: files that sac-sim did not write appeared there while it ran; they are back in place and the new output is in {}",
+                dir.display(),
+                moved_to.display()
+            ),
+        }
+    }
+}
+
+impl std::error::Error for OutputDirError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            OutputDirError::Unreadable { source, .. } => Some(source),
+            _ => None,
+        }
+    }
 }
 
 /// A directory that may be written: checked by [`OutputDir::claim`], filled through
@@ -92,14 +198,13 @@ impl OutputDir {
     /// Checks that `dir` may be written (see the module doc) and that it contains none of
     /// `inputs` (files and directories the command reads), and cleans up what killed runs left
     /// beside it. Nothing of the user's is touched; the error says what is in the way.
-    pub fn claim(dir: &Path, inputs: &[&Path]) -> Result<Self, String> {
-        let shown = dir.display();
+    pub fn claim(dir: &Path, inputs: &[&Path]) -> Result<Self, OutputDirError> {
         let name = match dir.components().next_back() {
             Some(Component::Normal(n)) => n.to_os_string(),
             _ => {
-                return Err(format!(
-                    "--out {shown}: names no directory of its own (give a path that ends in a new directory's name)"
-                ));
+                return Err(OutputDirError::NoName {
+                    dir: dir.to_path_buf(),
+                });
             }
         };
         let parent = match dir.parent() {
@@ -130,28 +235,34 @@ impl OutputDir {
     }
 
     /// What is at the path, or why it must not be touched.
-    fn existing(&self) -> Result<Existing, String> {
-        let shown = self.dir.display();
+    fn existing(&self) -> Result<Existing, OutputDirError> {
+        let dir = || self.dir.clone();
         match fs::symlink_metadata(&self.dir) {
             Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(Existing::Nothing),
-            Err(e) => Err(format!("--out {shown}: cannot inspect it: {e}")),
+            Err(source) => Err(OutputDirError::Unreadable {
+                dir: dir(),
+                listing: false,
+                source,
+            }),
             Ok(m) if m.file_type().is_dir() => match ours_or_empty(&self.dir) {
                 Ok(true) => Ok(Existing::Replaceable),
-                Ok(false) => Err(format!(
-                    "--out {shown}: the directory holds files that sac-sim did not write (it has no {MARKER} marker); refusing to replace it — choose a new directory, or remove this one yourself"
-                )),
-                Err(e) => Err(format!("--out {shown}: cannot read the directory: {e}")),
+                Ok(false) => Err(OutputDirError::Foreign { dir: dir() }),
+                Err(source) => Err(OutputDirError::Unreadable {
+                    dir: dir(),
+                    listing: true,
+                    source,
+                }),
             },
-            Ok(m) => Err(format!(
-                "--out {shown}: a {} is in the way; refusing to replace it with a directory",
-                kind_of(&m.file_type())
-            )),
+            Ok(m) => Err(OutputDirError::InTheWay {
+                dir: dir(),
+                kind: kind_of(&m.file_type()),
+            }),
         }
     }
 
     /// Refuses an output directory that is or contains one of `inputs` — the file itself, or a
     /// symbolic link to it that replacing the directory would delete.
-    fn check_inputs(&self, inputs: &[&Path]) -> Result<(), String> {
+    fn check_inputs(&self, inputs: &[&Path]) -> Result<(), OutputDirError> {
         let out = match fs::canonicalize(&self.dir) {
             Ok(p) => p,
             Err(_) => match fs::canonicalize(&self.parent) {
@@ -170,11 +281,10 @@ impl OutputDir {
             });
             let target = fs::canonicalize(input).ok();
             if named.iter().chain(&target).any(|p| p.starts_with(&out)) {
-                return Err(format!(
-                    "--out {}: it holds {}, a file this command reads; refusing to replace it (choose another --out)",
-                    self.dir.display(),
-                    input.display()
-                ));
+                return Err(OutputDirError::HoldsInput {
+                    dir: self.dir.clone(),
+                    input: input.to_path_buf(),
+                });
             }
         }
         Ok(())
@@ -216,22 +326,21 @@ impl OutputDir {
 
     /// A fresh staging directory holding the marker, to be filled and then
     /// [`commit`](Staging::commit)ted. Dropped uncommitted, it is removed.
-    pub fn stage(&self) -> Result<Staging<'_>, String> {
+    pub fn stage(&self) -> Result<Staging<'_>, Error> {
         fs::create_dir_all(&self.parent)
-            .map_err(|e| format!("cannot create {}: {e}", self.parent.display()))?;
+            .map_err(|e| Error::io("cannot create", &self.parent, e))?;
         let path = self.sibling("partial", std::process::id());
         if fs::symlink_metadata(&path).is_ok() {
-            fs::remove_dir_all(&path)
-                .map_err(|e| format!("cannot clear {}: {e}", path.display()))?;
+            fs::remove_dir_all(&path).map_err(|e| Error::io("cannot clear", &path, e))?;
         }
-        fs::create_dir(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        fs::create_dir(&path).map_err(|e| Error::io("cannot create", &path, e))?;
         let staging = Staging {
             out: self,
             path,
             committed: false,
         };
         fs::write(staging.path.join(MARKER), MARKER_TEXT)
-            .map_err(|e| format!("cannot write into {}: {e}", staging.path.display()))?;
+            .map_err(|e| Error::io("cannot write into", &staging.path, e))?;
         Ok(staging)
     }
 }
@@ -254,29 +363,29 @@ impl Staging<'_> {
     /// previous output (checked again to be ours) is removed. A signal caught before the swap
     /// stops it from starting ([`super::interrupt`]): the staging is removed, the output left
     /// as it was; once started, the swap finishes.
-    pub fn commit(mut self) -> Result<(), String> {
+    pub fn commit(mut self) -> Result<(), Error> {
         let target = &self.out.dir;
-        let shown = target.display();
         let existing = self.out.existing()?;
         super::interrupt::check()?;
         match existing {
             Existing::Nothing => {
                 swap::create(&self.path, target)
-                    .map_err(|e| format!("cannot create {shown}: {e}"))?;
+                    .map_err(|e| Error::io("cannot create", target, e))?;
             }
             Existing::Replaceable => {
                 let old = self.out.sibling("old", std::process::id());
                 swap::replace(&self.path, target, &old)
-                    .map_err(|e| format!("cannot replace {shown}: {e}"))?;
+                    .map_err(|e| Error::io("cannot replace", target, e))?;
                 // `old` now holds what was at the target. Someone may have put their own files
                 // there since the check: then put them back and refuse.
                 if !ours_or_empty(&old).unwrap_or(false) {
                     let _ = swap::replace(&old, target, &self.path);
                     let _ = fs::rename(&self.path, &old);
-                    return Err(format!(
-                        "--out {shown}: files that sac-sim did not write appeared there while it ran; they are back in place and the new output is in {}",
-                        old.display()
-                    ));
+                    return Err(OutputDirError::Appeared {
+                        dir: target.clone(),
+                        moved_to: old,
+                    }
+                    .into());
                 }
                 let _ = fs::remove_dir_all(&old);
             }
@@ -348,9 +457,9 @@ mod tests {
         d
     }
 
-    fn write(out: &OutputDir, file: &str, text: &str) -> Result<(), String> {
+    fn write(out: &OutputDir, file: &str, text: &str) -> Result<(), Error> {
         let s = out.stage()?;
-        fs::write(s.path().join(file), text).map_err(|e| e.to_string())?;
+        fs::write(s.path().join(file), text).map_err(|e| Error::io("cannot write", file, e))?;
         s.commit()
     }
 
@@ -392,24 +501,43 @@ mod tests {
         fs::create_dir(&notes).unwrap();
         fs::write(notes.join("mine.txt"), "keep").unwrap();
         let e = OutputDir::claim(&notes, &[]).unwrap_err();
-        assert!(e.contains("did not write"), "{e}");
+        assert!(
+            matches!(&e, OutputDirError::Foreign { dir } if *dir == notes),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("did not write"), "{e}");
         let file = b.join("file");
         fs::write(&file, "keep").unwrap();
+        let e = OutputDir::claim(&file, &[]).unwrap_err();
         assert!(
-            OutputDir::claim(&file, &[])
-                .unwrap_err()
-                .contains("regular file")
+            matches!(
+                e,
+                OutputDirError::InTheWay {
+                    kind: "regular file",
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert!(
+            e.to_string().contains("a regular file is in the way"),
+            "{e}"
         );
         std::os::unix::fs::symlink(&notes, b.join("link")).unwrap();
         assert!(
             OutputDir::claim(&b.join("link"), &[])
                 .unwrap_err()
+                .to_string()
                 .contains("symbolic link")
         );
         assert!(OutputDir::claim(Path::new("/dev/null"), &[]).is_err());
         let e = OutputDir::claim(&b, &[&notes.join("mine.txt")]).unwrap_err();
-        assert!(e.contains("a file this command reads"), "{e}");
-        assert!(OutputDir::claim(&b.join(".."), &[]).is_err());
+        assert!(matches!(e, OutputDirError::HoldsInput { .. }), "{e:?}");
+        assert!(e.to_string().contains("a file this command reads"), "{e}");
+        assert!(matches!(
+            OutputDir::claim(&b.join(".."), &[]),
+            Err(OutputDirError::NoName { .. })
+        ));
         assert_eq!(fs::read_to_string(notes.join("mine.txt")).unwrap(), "keep");
         assert_eq!(fs::read_to_string(&file).unwrap(), "keep");
         // An empty directory may be used.

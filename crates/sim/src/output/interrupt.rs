@@ -25,14 +25,11 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use crate::Error;
 use crate::log::{Row, RowSink};
 
 /// The number of the last signal caught, 0 for none.
 static CAUGHT: AtomicUsize = AtomicUsize::new(0);
-
-/// The error of work stopped by a signal (the command line prints [`Signal::message`]
-/// instead).
-pub const STOPPED: &str = "interrupted";
 
 /// The signals caught, with their names.
 #[cfg(unix)]
@@ -53,15 +50,19 @@ const SIGNALS: [(i32, &str); 2] = [
 /// that [`caught`] reads. A signal the process was started with ignored stays ignored
 /// (`nohup` ignores SIGHUP, a shell's background job SIGINT): the caller asked for the run to
 /// outlive it. Call it once, before any work.
-pub fn catch() -> Result<(), String> {
+pub fn catch() -> Result<(), Error> {
     let ignored = ignored_at_start();
     for (number, name) in SIGNALS {
         if (1..=64).contains(&number) && ignored >> (number - 1) & 1 == 1 {
             continue;
         }
         let value = usize::try_from(number).unwrap_or(usize::MAX);
-        signal_hook::flag::register_usize(number, &CAUGHT, value)
-            .map_err(|e| format!("cannot catch {name}: {e}"))?;
+        signal_hook::flag::register_usize(number, &CAUGHT, value).map_err(|source| {
+            Error::Signal {
+                signal: name,
+                source,
+            }
+        })?;
     }
     Ok(())
 }
@@ -122,11 +123,12 @@ pub fn caught() -> Option<Signal> {
     }
 }
 
-/// `Err(`[`STOPPED`]`)` once a signal is caught: the work stops.
-pub fn check() -> Result<(), String> {
+/// [`Error::Interrupted`] once a signal is caught: the work stops (the command line prints
+/// [`Signal::message`] instead of the error).
+pub fn check() -> Result<(), Error> {
     match caught() {
         None => Ok(()),
-        Some(_) => Err(STOPPED.to_string()),
+        Some(_) => Err(Error::Interrupted),
     }
 }
 
@@ -135,11 +137,11 @@ pub fn check() -> Result<(), String> {
 pub struct Watch;
 
 impl RowSink for Watch {
-    fn push(&mut self, _: &Row) -> Result<(), String> {
+    fn push(&mut self, _: &Row) -> Result<(), Error> {
         Ok(())
     }
 
-    fn poll(&mut self) -> Result<(), String> {
+    fn poll(&mut self) -> Result<(), Error> {
         check()
     }
 
@@ -174,6 +176,6 @@ mod tests {
         assert!(SIGNALS.iter().all(|&(n, _)| ignored >> (n - 1) & 1 == 0));
         // The test process never called `catch`: no run of it is ever stopped.
         assert_eq!(caught(), None);
-        assert_eq!(Watch.poll(), Ok(()));
+        assert!(Watch.poll().is_ok());
     }
 }

@@ -12,6 +12,7 @@ use std::path::Path;
 use sac_adapt::FuzzyLaw;
 
 use crate::campaign::summary::{CampaignSummary, SummaryBuilder, runs_csv_header, runs_csv_lines};
+use crate::Error;
 use crate::campaign::{CampaignMeta, RunRecord};
 use crate::log::{CsvRows, Layout, Row};
 use crate::run::{RowSink, Run, metrics_json};
@@ -22,26 +23,25 @@ pub struct CsvLog(CsvRows<BufWriter<File>>);
 
 impl CsvLog {
     /// Creates the file and writes the header of rows shaped as `layout`.
-    pub fn create(path: &Path, layout: &Layout) -> Result<Self, String> {
-        let file =
-            File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    pub fn create(path: &Path, layout: &Layout) -> Result<Self, Error> {
+        let file = File::create(path).map_err(|e| Error::io("cannot write", path, e))?;
         let name = path.display().to_string();
         CsvRows::new(BufWriter::with_capacity(1 << 16, file), layout, &name).map(Self)
     }
 
     /// Flushes everything to disk.
-    pub fn finish(self) -> Result<(), String> {
+    pub fn finish(self) -> Result<(), Error> {
         self.0.finish().map(drop)
     }
 }
 
 impl RowSink for CsvLog {
-    fn push(&mut self, row: &Row) -> Result<(), String> {
+    fn push(&mut self, row: &Row) -> Result<(), Error> {
         self.0.push(row)
     }
 
     /// The run stops when a signal is caught ([`interrupt`]).
-    fn poll(&mut self) -> Result<(), String> {
+    fn poll(&mut self) -> Result<(), Error> {
         interrupt::check()
     }
 }
@@ -81,9 +81,9 @@ pub struct CampaignFiles {
 
 impl CampaignFiles {
     /// Starts `runs.csv` in `dir`.
-    pub fn create(dir: &Path, meta: &CampaignMeta) -> Result<Self, String> {
+    pub fn create(dir: &Path, meta: &CampaignMeta) -> Result<Self, Error> {
         let path = dir.join("runs.csv");
-        let io = |e: io::Error| format!("cannot write {}: {e}", path.display());
+        let io = |e: io::Error| Error::io("cannot write", &path, e);
         let mut runs_csv = BufWriter::with_capacity(1 << 16, File::create(&path).map_err(io)?);
         writeln!(runs_csv, "{}", runs_csv_header(meta)).map_err(io)?;
         Ok(Self {
@@ -94,24 +94,25 @@ impl CampaignFiles {
     }
 
     /// Adds one run.
-    pub fn push(&mut self, record: &RunRecord) -> Result<(), String> {
+    pub fn push(&mut self, record: &RunRecord) -> Result<(), Error> {
         self.summary.push(record);
         self.runs_csv
             .write_all(runs_csv_lines(&self.meta, record).as_bytes())
-            .map_err(|e| format!("cannot write runs.csv: {e}"))
+            .map_err(|e| Error::io("cannot write", "runs.csv", e))
     }
 
     /// Finishes `runs.csv` and writes `campaign.json` and the figure into `dir`.
-    pub fn finish(mut self, dir: &Path) -> Result<CampaignSummary, String> {
+    pub fn finish(mut self, dir: &Path) -> Result<CampaignSummary, Error> {
         self.runs_csv
             .flush()
-            .map_err(|e| format!("cannot write runs.csv: {e}"))?;
+            .map_err(|e| Error::io("cannot write", "runs.csv", e))?;
         let meta = self.meta.clone();
         let (summary, curves) = self.summary.finish();
-        let mut text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+        let mut text = serde_json::to_string_pretty(&summary)
+            .map_err(|e| Error::write("campaign.json", e))?;
         text.push('\n');
         fs::write(dir.join("campaign.json"), text)
-            .map_err(|e| format!("cannot write campaign.json: {e}"))?;
+            .map_err(|e| Error::io("cannot write", "campaign.json", e))?;
         crate::plot::write_campaign_figure(dir, &meta, &curves)?;
         Ok(summary)
     }

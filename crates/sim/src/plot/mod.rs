@@ -43,11 +43,12 @@ fn decimate(rows: &[Row], max_points: usize) -> impl Iterator<Item = &Row> {
     rows.iter().step_by(k).chain(last)
 }
 
-/// What drawing a figure gives: nothing, or the backend's error in words.
-pub type DrawResult = Result<(), String>;
+/// What drawing a figure gives: nothing, or [`Error::Draw`](crate::Error::Draw) with the
+/// backend's error in words.
+pub type DrawResult = Result<(), crate::Error>;
 
-fn err<E: std::fmt::Display>(e: E) -> String {
-    format!("drawing failed: {e}")
+fn err<E: std::fmt::Display>(e: E) -> crate::Error {
+    crate::Error::Draw(e.to_string())
 }
 
 /// A series of one chart.
@@ -184,7 +185,7 @@ fn framed<'a, DB: DrawingBackend>(
     (x_desc, y_desc): (&str, &str),
     x: (f64, f64),
     y: (f64, f64),
-) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String>
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, crate::Error>
 where
     DB::ErrorType: 'static,
 {
@@ -777,7 +778,7 @@ where
     ];
     let [a, b, c] = [panels.first(), panels.get(1), panels.get(2)];
     let (Some(a), Some(b), Some(c)) = (a, b, c) else {
-        return Err("cannot split the figure".into());
+        return Err(crate::Error::Draw("cannot split the figure".into()));
     };
     let charts = [
         (

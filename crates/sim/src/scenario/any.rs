@@ -6,9 +6,8 @@
 //! as lists), the runs, the campaigns, the tuning and the controllers stepped one sample at a
 //! time are the methods of the object-safe [`DynPrepared`], implemented once for every
 //! `Prepared<A, N, P>`. [`AnyPrepared`] dereferences to it; the one place where the (N, P)
-//! pairs become types again is the [`chains`] macro's list, which also gives [`Visit`] for the
-//! few consumers that need the typed [`Prepared`] itself (the benches reach the variants
-//! directly).
+//! pairs become types again is the [`chains`] macro's list (code that needs the typed
+//! [`Prepared`] itself, as the benches do, matches on the variants).
 
 use std::ops::Deref;
 
@@ -16,6 +15,7 @@ use nalgebra::SVector;
 use sac_adapt::{Channels, DsacGains, Fault, FuzzyGains, GainElements};
 
 use super::{LoadedScenario, Prepared, ScenarioError};
+use crate::Error;
 use crate::arm::SimArm;
 use crate::conditions::draw::CampaignSpec;
 use crate::log::{Layout, RowSink};
@@ -33,19 +33,6 @@ use crate::tune::search::{Evaluation, Swarm};
 #[cfg(feature = "host")]
 use crate::tune::{Assessment, Tuning};
 
-/// Something to do with a prepared scenario whatever its arm: the one place where the arm's N
-/// and P become type parameters again. Most consumers need only [`DynPrepared`]; a visit is for
-/// code that needs the typed [`Prepared`] itself.
-pub trait Visit {
-    /// What it gives.
-    type Output;
-    /// Does it with `prepared`.
-    fn visit<A: SimArm<N, P>, const N: usize, const P: usize>(
-        self,
-        prepared: &Prepared<A, N, P>,
-    ) -> Self::Output;
-}
-
 /// A prepared scenario of any arm.
 #[derive(Debug)]
 pub enum AnyPrepared {
@@ -56,14 +43,6 @@ pub enum AnyPrepared {
 }
 
 impl AnyPrepared {
-    /// `v` done with the prepared scenario.
-    pub fn visit<V: Visit>(&self, v: V) -> V::Output {
-        match self {
-            AnyPrepared::Paper(p) => v.visit(p.as_ref()),
-            AnyPrepared::Chain(c) => c.visit(v),
-        }
-    }
-
     /// The prepared scenario behind its arm-independent methods.
     pub fn erased(&self) -> &(dyn DynPrepared + 'static) {
         match self {
@@ -148,7 +127,7 @@ pub trait DynPrepared: Send + Sync {
     fn configured(&self, names: &[ControllerName]) -> Vec<ControllerName>;
     /// The start configuration the runs use: the joint angles of the (first, if faulted) plant
     /// that put the tip on the path's start (N values).
-    fn start_joints(&self) -> Result<Vec<f64>, String>;
+    fn start_joints(&self) -> Result<Vec<f64>, Error>;
     /// [`LoadedScenario::check_output_size`] of a run of `controllers` controllers.
     fn check_output_size(
         &self,
@@ -162,9 +141,9 @@ pub trait DynPrepared: Send + Sync {
         name: ControllerName,
         figure_rows: usize,
         log: Option<&mut dyn RowSink>,
-    ) -> Option<Result<Run, String>>;
+    ) -> Option<Result<Run, Error>>;
     /// [`run_all`]: the configured controllers among `names`, with the scenario's `[faults]`.
-    fn run_all(&self, names: &[ControllerName]) -> Result<Vec<Run>, String>;
+    fn run_all(&self, names: &[ControllerName]) -> Result<Vec<Run>, Error>;
     /// Controller `name` built from its section, at rest at `q0` (N values, a missing one NaN);
     /// `None` when the scenario does not configure it.
     fn controller(&self, name: ControllerName, q0: &[f64]) -> Option<Box<dyn DynController>>;
@@ -176,7 +155,7 @@ pub trait DynPrepared: Send + Sync {
     /// The same scenario with its runs under the `[campaign]` draw `spec` of run seed `seed`
     /// (drawn around its faults, or around the plant as it is) in place of its `[faults]`.
     #[cfg(feature = "host")]
-    fn replay(&self, spec: &CampaignSpec, seed: u64) -> Result<Box<dyn DynPrepared>, String>;
+    fn replay(&self, spec: &CampaignSpec, seed: u64) -> Result<Box<dyn DynPrepared>, Error>;
     /// [`crate::campaign::run_campaign`] of `spec` over this scenario.
     #[cfg(feature = "host")]
     fn run_campaign(
@@ -184,8 +163,8 @@ pub trait DynPrepared: Send + Sync {
         spec: &CampaignSpec,
         names: &[ControllerName],
         options: &CampaignOptions,
-        sink: &mut dyn FnMut(&RunRecord) -> Result<(), String>,
-    ) -> Result<(), String>;
+        sink: &mut dyn FnMut(&RunRecord) -> Result<(), Error>,
+    ) -> Result<(), Error>;
     /// The tuning of controller `name` of `scenario` (this prepared scenario) as `spec` says:
     /// every candidate run under the scenario's `[faults]` or, when `spec.robust_runs` > 0 and
     /// there is a `[campaign]`, under its runs 0 to robust_runs − 1 of seed `seed`.
@@ -196,15 +175,15 @@ pub trait DynPrepared: Send + Sync {
         name: ControllerName,
         spec: TuneSpec,
         seed: u64,
-    ) -> Result<Box<dyn DynTuning + 'a>, String>;
+    ) -> Result<Box<dyn DynTuning + 'a>, Error>;
     /// Writes the fuzzy controller's `fuzzy-curves.csv` (its write errors through `io`) and its
     /// membership figure into `dir`; `None` when there is no `[fuzzy]`.
     #[cfg(feature = "host")]
     fn write_fuzzy_files(
         &self,
         dir: &std::path::Path,
-        io: &dyn Fn(std::io::Error) -> String,
-    ) -> Option<Result<(), String>>;
+        io: &dyn Fn(std::io::Error) -> Error,
+    ) -> Option<Result<(), Error>>;
 }
 
 /// The joint angles of `q` as N values, `missing` where `q` is short.
@@ -304,7 +283,7 @@ impl<A: SimArm<N, P>, const N: usize, const P: usize> DynPrepared for Prepared<A
         configured(self, names)
     }
 
-    fn start_joints(&self) -> Result<Vec<f64>, String> {
+    fn start_joints(&self) -> Result<Vec<f64>, Error> {
         let plant = self.faults.as_ref().map_or(&self.arm, |f| f.plant_at(0.0));
         plant
             .start(&self.path.start_point::<P>(), &self.start)
@@ -324,7 +303,7 @@ impl<A: SimArm<N, P>, const N: usize, const P: usize> DynPrepared for Prepared<A
         name: ControllerName,
         figure_rows: usize,
         log: Option<&mut dyn RowSink>,
-    ) -> Option<Result<Run, String>> {
+    ) -> Option<Result<Run, Error>> {
         let options = RunOptions {
             faults: self.faults.as_ref(),
             figure_rows,
@@ -332,7 +311,7 @@ impl<A: SimArm<N, P>, const N: usize, const P: usize> DynPrepared for Prepared<A
         simulate_named(self, name, options, log)
     }
 
-    fn run_all(&self, names: &[ControllerName]) -> Result<Vec<Run>, String> {
+    fn run_all(&self, names: &[ControllerName]) -> Result<Vec<Run>, Error> {
         run_all(self, names)
     }
 
@@ -361,7 +340,7 @@ impl<A: SimArm<N, P>, const N: usize, const P: usize> DynPrepared for Prepared<A
     }
 
     #[cfg(feature = "host")]
-    fn replay(&self, spec: &CampaignSpec, seed: u64) -> Result<Box<dyn DynPrepared>, String> {
+    fn replay(&self, spec: &CampaignSpec, seed: u64) -> Result<Box<dyn DynPrepared>, Error> {
         let plan = crate::campaign::draw_plan(self, spec, seed)?;
         let mut replayed = self.clone();
         replayed.faults = Some(plan);
@@ -374,8 +353,8 @@ impl<A: SimArm<N, P>, const N: usize, const P: usize> DynPrepared for Prepared<A
         spec: &CampaignSpec,
         names: &[ControllerName],
         options: &CampaignOptions,
-        sink: &mut dyn FnMut(&RunRecord) -> Result<(), String>,
-    ) -> Result<(), String> {
+        sink: &mut dyn FnMut(&RunRecord) -> Result<(), Error>,
+    ) -> Result<(), Error> {
         crate::campaign::run_campaign(self, spec, names, options, sink)
     }
 
@@ -386,13 +365,13 @@ impl<A: SimArm<N, P>, const N: usize, const P: usize> DynPrepared for Prepared<A
         name: ControllerName,
         spec: TuneSpec,
         seed: u64,
-    ) -> Result<Box<dyn DynTuning + 'a>, String> {
+    ) -> Result<Box<dyn DynTuning + 'a>, Error> {
         use crate::campaign::{draw_plan, run_seed};
         // Robust mode: the campaign's runs 0 to robust_runs − 1 of the tuning's seed.
         let conditions = match (&self.campaign, spec.robust_runs) {
             (Some(c), runs) if runs > 0 => (0..u64::from(runs))
                 .map(|i| draw_plan(self, c, run_seed(seed, i)).map(Some))
-                .collect::<Result<Vec<_>, String>>()?,
+                .collect::<Result<Vec<_>, Error>>()?,
             _ => vec![self.faults.clone()],
         };
         let tuning = Tuning::new(scenario, self, name, spec, conditions)?;
@@ -406,8 +385,8 @@ impl<A: SimArm<N, P>, const N: usize, const P: usize> DynPrepared for Prepared<A
     fn write_fuzzy_files(
         &self,
         dir: &std::path::Path,
-        io: &dyn Fn(std::io::Error) -> String,
-    ) -> Option<Result<(), String>> {
+        io: &dyn Fn(std::io::Error) -> Error,
+    ) -> Option<Result<(), Error>> {
         let fuzzy = self.fuzzy.as_ref()?;
         Some(
             crate::output::write_fuzzy_curves(&dir.join("fuzzy-curves.csv"), fuzzy.law())
@@ -433,9 +412,9 @@ pub trait DynTuning: Send + Sync {
         seed: u64,
         jobs: usize,
         bar: &indicatif::ProgressBar,
-    ) -> Result<Vec<Evaluation>, String>;
+    ) -> Result<Vec<Evaluation>, Error>;
     /// [`Tuning::run`] under the scenario's `[faults]`.
-    fn run(&self, section: &ControllerSection, figure_rows: usize) -> Result<Run, String>;
+    fn run(&self, section: &ControllerSection, figure_rows: usize) -> Result<Run, Error>;
     /// [`Tuning::assess`].
     fn assess(&self, section: &ControllerSection) -> Assessment;
     /// [`Tuning::swarm`].
@@ -468,11 +447,11 @@ impl<A: SimArm<N, P>, const N: usize, const P: usize> DynTuning for TuningOf<'_,
         seed: u64,
         jobs: usize,
         bar: &indicatif::ProgressBar,
-    ) -> Result<Vec<Evaluation>, String> {
+    ) -> Result<Vec<Evaluation>, Error> {
         self.tuning.search(seed, jobs, bar)
     }
 
-    fn run(&self, section: &ControllerSection, figure_rows: usize) -> Result<Run, String> {
+    fn run(&self, section: &ControllerSection, figure_rows: usize) -> Result<Run, Error> {
         self.tuning.run(section, self.faults, figure_rows)
     }
 
@@ -617,7 +596,7 @@ where
 pub mod chains {
     use sac_plant::ChainTask;
 
-    use super::{DynPrepared, Visit};
+    use super::DynPrepared;
     use crate::scenario::plant::UrdfPlant;
     use crate::scenario::{LoadedScenario, Prepared, ScenarioError};
 
@@ -631,13 +610,6 @@ pub mod chains {
             }
 
             impl ChainPrepared {
-                /// `v` done with the prepared scenario.
-                pub fn visit<V: Visit>(&self, v: V) -> V::Output {
-                    match self {
-                        $(ChainPrepared::$variant(p) => v.visit(p.as_ref())),*
-                    }
-                }
-
                 /// The prepared scenario behind its arm-independent methods.
                 pub fn erased(&self) -> &(dyn DynPrepared + 'static) {
                     match self {

@@ -37,11 +37,11 @@ pub const FAULT_SWITCHES: [(&str, &[&str]); 8] = [
 
 impl ScenarioEdit {
     /// Starts editing `source` (an error if it is not TOML).
-    pub fn new(source: &Source) -> Result<Self, String> {
+    pub fn new(source: &Source) -> Result<Self, crate::Error> {
         let doc = source
             .text
             .parse()
-            .map_err(|e| format!("cannot edit {}: {e}", source.file))?;
+            .map_err(|e| crate::Error::Edit(format!("cannot edit {}: {e}", source.file)))?;
         Ok(Self { doc })
     }
 
@@ -54,12 +54,16 @@ impl ScenarioEdit {
         key: &str,
         values: &[f64],
         scalar: bool,
-    ) -> Result<(), String> {
+    ) -> Result<(), crate::Error> {
         let t = self
             .doc
             .get_mut(table)
             .and_then(Item::as_table_like_mut)
-            .ok_or_else(|| format!("the scenario has no [{table}] table to set `{key}` in"))?;
+            .ok_or_else(|| {
+                crate::Error::Edit(format!(
+                    "the scenario has no [{table}] table to set `{key}` in"
+                ))
+            })?;
         let mut new = match values {
             [one] if scalar => Value::from(*one),
             many => {
@@ -85,7 +89,7 @@ impl ScenarioEdit {
         &mut self,
         section: &ControllerSection,
         keys: &[&str],
-    ) -> Result<(), String> {
+    ) -> Result<(), crate::Error> {
         for key in keys {
             let values = section.values(key).unwrap_or_default();
             self.set(section.name(), key, &values, *key == "nullspace_damping")?;

@@ -77,7 +77,7 @@ use crate::limits::MAX_CSV_BYTES;
 use crate::source::ReadFile;
 pub use crate::source::{ScenarioError, Source};
 
-pub use self::any::{AnyPrepared, DynPrepared, Visit, chains};
+pub use self::any::{AnyPrepared, DynPrepared, chains};
 
 use self::board::{ActuatorSection, SensorSection};
 use self::campaign::{CampaignSection, PlantStep};

@@ -371,6 +371,7 @@ pub fn urdf_error(src: &Source, urdf_file: &str, e: UrdfError) -> ScenarioError 
             kind: FileKind::Robot,
             file: urdf_file.to_string(),
             line: e.line,
+            key: Some(e.key.clone()),
             message: format!(
                 "`{}`: {} (the robot of `[plant] urdf`, {})",
                 shown(&e.key),

@@ -37,8 +37,11 @@ pub const RANK_TOLERANCE: f64 = 1e-9;
 /// A point of the path where σ_min / σ_max is below this is near a singularity (a warning).
 pub const NEAR_SINGULAR: f64 = 1e-3;
 
-/// Why the tip cannot follow the path.
+/// Why the tip cannot follow the path. Its `Display` says so in task coordinates; the scenario's
+/// error ([`LoadedScenario::prepare_any`](crate::scenario::LoadedScenario::prepare_any)) names
+/// the robot, the axes and the key to change.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum ReachError {
     /// The tip cannot move along `direction` (task coordinates) anywhere it was probed — in any
     /// configuration (`along_path` false) or at any point of the path (`along_path` true).
@@ -67,6 +70,43 @@ pub enum ReachError {
         residual: f64,
     },
 }
+
+impl std::fmt::Display for ReachError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReachError::Immobile {
+                direction,
+                along_path,
+            } => {
+                let wherever = if *along_path {
+                    "anywhere along the path"
+                } else {
+                    "in any configuration"
+                };
+                write!(
+                    f,
+                    "the tip cannot move along the direction {direction:.3?} {wherever}"
+                )
+            }
+            ReachError::Seed {
+                point,
+                residual,
+                solution,
+            } => write!(
+                f,
+                "from the seed the solver stops {residual:.3e} m from the path's start {}, which it reaches from q0 = {solution:.3?}",
+                coordinates(point)
+            ),
+            ReachError::Unreachable { t, point, residual } => write!(
+                f,
+                "the path's point {} at t = {t} s is out of reach: the tip comes no nearer than {residual:.3e} m",
+                coordinates(point)
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ReachError {}
 
 /// What the check found for a path the robot can follow.
 #[derive(Clone, Debug, PartialEq)]
@@ -271,4 +311,30 @@ pub fn check<A: SimArm<N, P, Start = SVector<f64, N>>, const N: usize, const P: 
         });
     }
     Ok(Reach { q0, worst })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reach_error_says_what_in_task_coordinates() {
+        let e = ReachError::Unreachable {
+            t: 0.5,
+            point: vec![1.0, -2.0],
+            residual: 0.01,
+        };
+        assert_eq!(
+            e.to_string(),
+            "the path's point (1.0000, -2.0000) m at t = 0.5 s is out of reach: the tip comes no nearer than 1.000e-2 m"
+        );
+        let e = ReachError::Immobile {
+            direction: vec![0.0, 1.0],
+            along_path: true,
+        };
+        assert_eq!(
+            e.to_string(),
+            "the tip cannot move along the direction [0.000, 1.000] anywhere along the path"
+        );
+    }
 }

@@ -105,8 +105,9 @@ impl TuneReport {
     }
 
     /// The JSON text, ending in a newline.
-    pub fn to_json(&self) -> Result<String, String> {
-        let mut text = serde_json::to_string_pretty(self).map_err(|e| e.to_string())?;
+    pub fn to_json(&self) -> Result<String, crate::Error> {
+        let mut text =
+            serde_json::to_string_pretty(self).map_err(|e| crate::Error::write("tune.json", e))?;
         text.push('\n');
         Ok(text)
     }
@@ -145,7 +146,7 @@ pub fn tuned_toml(
     section: &ControllerSection,
     keys: &[&str],
     note: &str,
-) -> Result<String, String> {
+) -> Result<String, crate::Error> {
     let file = scenario.file();
     let mut edit = ScenarioEdit::new(&scenario.source)?;
     edit.set_section(section, keys)?;
@@ -162,7 +163,7 @@ pub fn tuned_toml(
     if let Some((urdf, path)) = urdf.and_then(|u| relative(u).map(|p| (u, p))) {
         let beside = Path::new(file).parent().unwrap_or(Path::new("")).join(path);
         let absolute = std::path::absolute(&beside)
-            .map_err(|e| format!("cannot resolve {}: {e}", beside.display()))?;
+            .map_err(|e| crate::Error::io("cannot resolve", &beside, e))?;
         let mut new = Value::from(absolute.display().to_string());
         *new.decor_mut() = urdf.decor().clone();
         *urdf = new;

@@ -124,16 +124,17 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
         name: ControllerName,
         spec: TuneSpec,
         conditions: Vec<Option<FaultPlan<A, N>>>,
-    ) -> Result<Self, String> {
-        let start = scenario
-            .section(name.as_str())
-            .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))?;
-        let context = scenario
-            .tracking_context(
-                prepared.dt,
-                prepared.faults.as_ref().and_then(|f| f.torque_limit),
-            )
-            .map_err(|e| e.to_string())?;
+    ) -> Result<Self, crate::Error> {
+        let start = scenario.section(name.as_str()).ok_or_else(|| {
+            crate::Error::Tune(format!(
+                "scenario {} has no [{name}] section",
+                scenario.file()
+            ))
+        })?;
+        let context = scenario.tracking_context(
+            prepared.dt,
+            prepared.faults.as_ref().and_then(|f| f.torque_limit),
+        )?;
         Ok(Self {
             prepared,
             context,
@@ -176,24 +177,23 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
         section: &ControllerSection,
         plan: Option<&FaultPlan<A, N>>,
         figure_rows: usize,
-    ) -> Result<Run, String> {
+    ) -> Result<Run, crate::Error> {
         let options = RunOptions {
             faults: plan,
             figure_rows,
         };
         let (p, arm) = (self.prepared, self.prepared.arm.clone());
-        let built = |e: crate::scenario::ScenarioError| e.to_string();
         match section {
             ControllerSection::Dsac(s) => {
-                let c = s.build(&self.context, arm).map_err(built)?;
+                let c = s.build(&self.context, arm)?;
                 simulate(&c, p, self.name, options, Some(&mut Watch))
             }
             ControllerSection::Dmsac(s) => {
-                let c = s.build(&self.context, arm).map_err(built)?;
+                let c = s.build(&self.context, arm)?;
                 simulate(&c, p, self.name, options, Some(&mut Watch))
             }
             ControllerSection::Fuzzy(s) => {
-                let c = s.build(&self.context, arm).map_err(built)?;
+                let c = s.build(&self.context, arm)?;
                 simulate(&c, p, self.name, options, Some(&mut Watch))
             }
         }
@@ -262,7 +262,7 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
         seed: u64,
         jobs: usize,
         bar: &ProgressBar,
-    ) -> Result<Vec<Evaluation>, String> {
+    ) -> Result<Vec<Evaluation>, crate::Error> {
         let pool = thread_pool(jobs)?;
         let swarm = self.swarm(seed);
         bar.set_length(swarm.evaluations() as u64);
@@ -275,11 +275,14 @@ impl<'a, A: SimArm<N, P>, const N: usize, const P: usize> Tuning<'a, A, N, P> {
 }
 
 /// A pool of `jobs` worker threads (at least one).
-pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, String> {
+pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, crate::Error> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
-        .map_err(|e| format!("cannot start {jobs} worker threads: {e}"))
+        .map_err(|e| crate::Error::Threads {
+            jobs,
+            message: e.to_string(),
+        })
 }
 
 #[cfg(test)]

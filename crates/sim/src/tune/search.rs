@@ -177,7 +177,7 @@ fn stop_if_caught() -> Result<(), Error> {
 pub fn minimise<F: FnMut(&[Vec<f64>]) -> Vec<f64>>(
     swarm: &Swarm,
     score: F,
-) -> Result<Vec<Evaluation>, String> {
+) -> Result<Vec<Evaluation>, crate::Error> {
     let n = swarm.particles.max(1);
     let [lo, hi] = swarm.bounds;
     let (min, max) = (vec![lo; swarm.dims], vec![hi; swarm.dims]);
@@ -213,7 +213,7 @@ pub fn minimise<F: FnMut(&[Vec<f64>]) -> Vec<f64>>(
         Executor::new(score, solver)
             .configure(|_| state)
             .run()
-            .map_err(|e| format!("the particle swarm stopped: {e}"))?;
+            .map_err(|e| crate::Error::Tune(format!("the particle swarm stopped: {e}")))?;
     }
     let polish = swarm.polish();
     let best_point =
@@ -235,11 +235,11 @@ pub fn minimise<F: FnMut(&[Vec<f64>]) -> Vec<f64>>(
         }
         let solver = NelderMead::new(simplex)
             .with_sd_tolerance(1e-12)
-            .map_err(|e| format!("the simplex could not start: {e}"))?;
+            .map_err(|e| crate::Error::Tune(format!("the simplex could not start: {e}")))?;
         Executor::new(score, solver)
             .configure(|state| state.max_iters(polish as u64))
             .run()
-            .map_err(|e| format!("the simplex stopped: {e}"))?;
+            .map_err(|e| crate::Error::Tune(format!("the simplex stopped: {e}")))?;
     }
     Ok(record.into_inner())
 }
