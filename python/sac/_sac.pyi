@@ -15,6 +15,7 @@ class ScenarioError(Exception):
 
     file: str
     line: Optional[int]
+    key: Optional[str]
     message: str
 
 class Scenario:

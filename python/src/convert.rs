@@ -13,7 +13,7 @@ pyo3::create_exception!(
     pyo3::exceptions::PyException,
     "A scenario that cannot be read, parsed or validated; the message is the command line's: \
      `scenario FILE, line N: [section] key: what is wrong`. Attributes: `file`, `line` (None when \
-     unknown), `message`."
+     unknown), `key` (the dotted key, `section.key`, or None), `message`."
 );
 
 /// The Python exception of a scenario error, with its parts as attributes.
@@ -24,14 +24,15 @@ pub(crate) fn scenario_error(py: Python<'_>, e: &sac_sim::scenario::ScenarioErro
     // alone still says everything.
     let _ = value.setattr("file", e.file.clone());
     let _ = value.setattr("line", e.line);
+    let _ = value.setattr("key", e.key.clone());
     let _ = value.setattr("message", e.message.clone());
     err
 }
 
-/// A Python exception with the message of a `ScenarioError` that has no file behind it (a run's
-/// own error message, such as a start out of reach).
-pub(crate) fn run_error(message: String) -> PyErr {
-    PyRuntimeError::new_err(message)
+/// The `RuntimeError` of a run that could not start or go on (a start out of reach, an output
+/// too large for a run of the file): the command line's message of the harness's error.
+pub(crate) fn run_error(e: sac_sim::Error) -> PyErr {
+    PyRuntimeError::new_err(e.to_string())
 }
 
 /// A JSON value as the Python object `json.loads` would give.

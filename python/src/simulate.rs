@@ -14,7 +14,7 @@ use crate::scenario::Loaded;
 struct Rows(Vec<Row>);
 
 impl RowSink for Rows {
-    fn push(&mut self, row: &Row) -> Result<(), String> {
+    fn push(&mut self, row: &Row) -> Result<(), sac_sim::Error> {
         self.0.push(*row);
         Ok(())
     }
@@ -76,7 +76,7 @@ pub(crate) fn _simulate<'py>(
     let runs = py
         .detach(|| {
             let runs = simulate(prepared.erased(), &loaded.scenario, &names)?;
-            Ok::<_, String>(
+            Ok::<_, sac_sim::Error>(
                 runs.into_iter()
                     .map(|(run, rows)| {
                         let mut values = Vec::with_capacity(rows.len() * cols);
@@ -104,16 +104,18 @@ fn simulate(
     p: &dyn DynPrepared,
     scenario: &LoadedScenario,
     names: &[ControllerName],
-) -> Result<Vec<(Run, Vec<Row>)>, String> {
-    p.check_output_size(scenario, names.len())
-        .map_err(|e| e.to_string())?;
+) -> Result<Vec<(Run, Vec<Row>)>, sac_sim::Error> {
+    p.check_output_size(scenario, names.len())?;
     names
         .iter()
         .map(|&name| {
             let mut rows = Rows(Vec::with_capacity(p.logged_rows() as usize));
-            let run = p
-                .run(name, 0, Some(&mut rows))
-                .ok_or_else(|| format!("scenario {} has no [{name}] section", scenario.file()))??;
+            let run = p.run(name, 0, Some(&mut rows)).ok_or_else(|| {
+                sac_sim::Error::Usage(format!(
+                    "scenario {} has no [{name}] section",
+                    scenario.file()
+                ))
+            })??;
             Ok((run, rows.0))
         })
         .collect()
