@@ -114,6 +114,8 @@ impl Controller {
             l.fault.map(|f| match f {
                 Fault::NonFiniteInput => "non_finite_input",
                 Fault::NonFiniteResult => "non_finite_result",
+                // `Fault` is non-exhaustive: a reason added later is still an ignored step.
+                _ => "other",
             }),
         )?;
         d.set_item("saturated", l.saturated)?;

@@ -13,6 +13,14 @@ use crate::tustin::TustinState;
 /// the first bad field). Diagonals as `[positions, velocities]`, as in
 /// [`DsacParams`](crate::DsacParams).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(bound(
+        serialize = "T: serde::Serialize, [T; N]: serde::Serialize, [[T; P]; 2]: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>, [T; N]: serde::Deserialize<'de>, [[T; P]; 2]: serde::Deserialize<'de>"
+    ))
+)]
 pub struct DmsacParams<T, const N: usize = 2, const P: usize = 2> {
     /// Sample time, reference model, limits and options shared by every controller.
     pub tracking: TrackingParams<T, N>,
@@ -57,6 +65,7 @@ pub type DmsacState<T, const P: usize = 2> = State<T, DmsacAdaptation<T, P>, P>;
 
 /// What DMSAC adapts: the integral part of K_e and its previous regressor.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct DmsacAdaptation<T: Real, const P: usize = 2> {
     /// Integral part of K_e and its previous regressor.
     pub k_ie: TustinState<T, P, 2>,

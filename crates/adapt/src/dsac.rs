@@ -16,6 +16,14 @@ use crate::tustin::TustinState;
 /// `[positions, velocities]` — for the paper's arm `[[x, y], [ẋ, ẏ]]`. Rates γ and leakages σ
 /// must be finite and ≥ 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(bound(
+        serialize = "T: serde::Serialize, [T; N]: serde::Serialize, [[T; P]; 2]: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>, [T; N]: serde::Deserialize<'de>, [[T; P]; 2]: serde::Deserialize<'de>"
+    ))
+)]
 pub struct DsacParams<T, const N: usize = 2, const P: usize = 2> {
     /// Sample time, reference model, limits and options shared by every controller.
     pub tracking: TrackingParams<T, N>,
@@ -83,6 +91,7 @@ pub type DsacState<T, const P: usize = 2> = State<T, DsacAdaptation<T, P>, P>;
 
 /// What DSAC adapts: the three integral gains and their previous regressors.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct DsacAdaptation<T: Real, const P: usize = 2> {
     /// Integral part of K_e and its previous regressor.
     pub k_ie: TustinState<T, P, 2>,
@@ -94,6 +103,8 @@ pub struct DsacAdaptation<T: Real, const P: usize = 2> {
 
 /// DSAC's gains at one step.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct DsacGains<T: Real, const P: usize = 2> {
     /// K_e = K_Pe + K_Ie (eqs. 19, 22–23).
     pub e: GainElements<T, P>,

@@ -27,6 +27,8 @@ pub(crate) struct AdaptiveGain<T: Real, const P: usize> {
 /// The values of one adaptive gain at a step, one element per channel (`[positions...,
 /// velocities...]`): its proportional and integral parts.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct GainElements<T: Real, const P: usize = 2> {
     /// k_P,i = γ_P,i r_i.
     pub p: Channels<T, P>,

@@ -24,6 +24,14 @@ use crate::tustin::TustinState;
 /// Optional output and gain limits of a controller of `N` joints. [`Limits::none`] (the presets'
 /// default) leaves both unbounded and costs nothing per step.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(bound(
+        serialize = "T: serde::Serialize, [T; N]: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>, [T; N]: serde::Deserialize<'de>"
+    ))
+)]
 pub struct Limits<T, const N: usize = 2> {
     /// The largest |τ_i| per joint \[N·m\]: > 0, `+∞` for none.
     pub torque: [T; N],
@@ -135,6 +143,13 @@ fn clip<T: Real>(x: T, limit: T) -> (T, bool) {
 
 /// Why a step was ignored (see the [module docs](self)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Fault {
     /// q, q̇ or u_m held a NaN or an infinity.
     NonFiniteInput,

@@ -1,4 +1,22 @@
 #![doc = include_str!("../README.md")]
+//!
+//! ## Features
+//!
+//! * `serde`: `Serialize` and `Deserialize` on the configuration a user writes in a file —
+//!   [`DsacParams`], [`DmsacParams`], [`FuzzyParams`] (rates, σ-modification leakages, fuzzy
+//!   scalings), [`Evaluation`] (`"exact"` / `"table"`), [`TrackingParams`] and [`Limits`] (torque
+//!   and gain limits; `+∞`, "no limit", needs a format with infinities: JSON writes `null`) —,
+//!   on a step's record [`StepOutput`] with [`Fault`] (`"non-finite-input"`, …),
+//!   [`GainElements`], [`DsacGains`], [`FuzzyGains`], and on what a controller's state can be
+//!   saved and restored from: [`State`], [`DsacAdaptation`], [`DmsacAdaptation`],
+//!   [`TustinState`]. Not on the built controllers ([`Tracker`], the laws, [`FuzzyTable`]):
+//!   rebuild one from its parameters, which validates them. It turns on nalgebra's
+//!   `serde-serialize-no-std` and the `serde` features of `sac-scalar`, `sac-kinematics` and
+//!   `sac-refmodel`.
+//! * `defmt`: `defmt::Format` on what a firmware logs — [`StepOutput`], [`Fault`],
+//!   [`GainElements`], [`DsacGains`], [`FuzzyGains`] — with nalgebra's `defmt` and the `defmt`
+//!   features of `sac-scalar` ([`ParamError`]), `sac-kinematics` and `sac-refmodel`
+//!   (docs/firmware.md has an example).
 #![no_std]
 #![deny(missing_docs)]
 

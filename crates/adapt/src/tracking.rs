@@ -16,6 +16,14 @@ use crate::guard::{ActiveLimits, Fault, Limits, all_finite, input_flag};
 /// law (docs/model.md §8.8). Error messages name these fields as `tracking.dt`,
 /// `tracking.omega_n`, … — the path from a controller's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(bound(
+        serialize = "T: serde::Serialize, [T; N]: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>, [T; N]: serde::Deserialize<'de>"
+    ))
+)]
 pub struct TrackingParams<T, const N: usize = 2> {
     /// Sample time T \[s\] (controller and reference model), > 0.
     pub dt: T,
@@ -57,6 +65,8 @@ impl<T: Real, const N: usize> Default for TrackingParams<T, N> {
 
 /// What a controller step returns: the torque to apply and what a user wants to see and log.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct StepOutput<T: Real, G, const N: usize = 2, const P: usize = 2> {
     /// Joint torques τ\[n\] \[N·m\], to hold over the next sample.
     pub tau: SVector<T, N>,
@@ -92,6 +102,7 @@ impl<T: Real, G: Default, const N: usize, const P: usize> StepOutput<T, G, N, P>
 
 /// A controller's state: the reference model's and the law's adaptation state.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct State<T: Real, A, const P: usize = 2> {
     /// The reference model state x_m\[n\] = y_m\[n\], `[positions..., velocities...]`.
     pub x_m: Channels<T, P>,

@@ -35,6 +35,7 @@ pub struct Tustin<T: Real, const R: usize, const C: usize = 1> {
 
 /// The state of a [`Tustin`] bank: the last output k\[n−1\] and the last input u\[n−1\].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TustinState<T: Real, const R: usize, const C: usize = 1> {
     /// k\[n−1\]: the integral gains as last computed.
     pub k: SMatrix<T, R, C>,

@@ -499,6 +499,9 @@ unsafe extern "C" fn step<T: Real, C: Controller<T, N, P>, const N: usize, const
         None => SacStatus::Ok,
         Some(Fault::NonFiniteInput) => SacStatus::FaultNonFiniteInput,
         Some(Fault::NonFiniteResult) => SacStatus::FaultNonFiniteResult,
+        // `Fault` is non-exhaustive: a reason this API has no status for yet is still an ignored
+        // step (τ = 0 written), reported as the one of the step's own arithmetic.
+        Some(_) => SacStatus::FaultNonFiniteResult,
     }
 }
 

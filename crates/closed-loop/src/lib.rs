@@ -23,6 +23,16 @@
 //!     assert!(sample.out.e_y.column(0).norm() < 0.02);
 //! }
 //! ```
+//!
+//! # Features
+//!
+//! * `serde`: `Serialize` and `Deserialize` on [`Direction`] and [`Corner`] (kebab-case:
+//!   `"ccw"`, `"lower-right"`) and on [`Sample`], a step's record (with the `serde` features of
+//!   `sac-plant` and `sac-adapt`, for its [`ArmState`](sac_plant::ArmState) and
+//!   [`StepOutput`]). Not on the paths themselves: [`SquarePath`] and [`CirclePath`] hold
+//!   derived values, built from their arguments by `new`.
+//! * `defmt`: `defmt::Format` on [`Sample`] and [`OutOfReach`], and the `defmt` features of
+//!   `sac-scalar`, `sac-plant` and `sac-adapt`.
 #![no_std]
 #![deny(missing_docs)]
 
@@ -217,6 +227,8 @@ impl<T: Real> SquarePath<T> {
 /// Why a path leaves an arm's workspace, the annulus |l1 − l2| ≤ |p| ≤ l1 + l2 around the
 /// shoulder (see [`SquarePath::check_reach`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum OutOfReach {
     /// A corner, the square's farthest points from the shoulder, lies beyond the outer radius.
     Corner {
@@ -396,6 +408,8 @@ impl<T: Real> CirclePath<T> {
 
 /// What one closed-loop step saw and did.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Sample<T: Real, G, const N: usize = 2, const P: usize = 2> {
     /// The step index n.
     pub n: u32,

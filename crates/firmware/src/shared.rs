@@ -54,6 +54,7 @@ pub struct Setup {
 
 /// Why the scenario could not be set up.
 #[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
 pub enum SetupError {
     /// A parameter failed validation.
     Param(ParamError),

@@ -31,6 +31,15 @@
 //! assert_eq!(c.as_slice(), &[1.0, 2.0, 3.0, 4.0]);
 //! assert_eq!(c.column(0), Vector2::new(1.0, 2.0));
 //! ```
+//!
+//! # Features
+//!
+//! This crate defines no data type of its own; its features reach [`Channels`] (a nalgebra
+//! matrix) and `sac-scalar`:
+//!
+//! * `serde`: nalgebra's `serde-serialize-no-std`, so [`Channels`] serializes (its storage in
+//!   channel order, `[1.0, 2.0, 3.0, 4.0]` for the example above), and `sac-scalar/serde`.
+//! * `defmt`: nalgebra's `defmt`, so [`Channels`] is `defmt::Format`, and `sac-scalar/defmt`.
 #![no_std]
 #![deny(missing_docs)]
 

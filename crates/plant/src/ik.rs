@@ -7,6 +7,8 @@ use nalgebra::{Cholesky, SMatrix, SVector};
 
 /// Why [`inverse_kinematics`] found no joint position.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum IkError {
     /// The target, the seed or the tip position at the seed is NaN or infinite.
     NonFinite,
@@ -39,6 +41,7 @@ impl core::error::Error for IkError {}
 
 /// Stopping rules of [`inverse_kinematics_with`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct IkOptions {
     /// Converged when the tip is within this distance of the target \[m\].
     pub tolerance: f64,

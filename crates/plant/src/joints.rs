@@ -60,6 +60,14 @@ pub trait RigidBody<T: Real, const N: usize>: Dynamics<T, N> {
 /// armature and push-only stops (their torque is [`torque`](Self::torque); [`JointPlant`] adds
 /// them to a rigid-body model).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(bound(
+        serialize = "[T; N]: serde::Serialize",
+        deserialize = "[T; N]: serde::Deserialize<'de>"
+    ))
+)]
 pub struct JointTerms<T, const N: usize> {
     /// Viscous damping b_i ≥ 0 \[N·m·s/rad\].
     pub damping: [T; N],

@@ -42,6 +42,19 @@
 //! let y: Channels<f64> = arm.output(&s.q, &s.q_dot); // [x, y, ẋ, ẏ]
 //! assert!(y.column(1).norm() > 0.0); // the tip moves
 //! ```
+//!
+//! # Features
+//!
+//! * `serde`: `Serialize` and `Deserialize` on the arm descriptions and options a user writes
+//!   in a file — [`ArmParams`], [`Elbow`] (`"positive"` / `"negative"`), [`ChainSpec`] with its
+//!   [`Joint`], [`JointKind`] (`"revolute"` / `"prismatic"`), [`Link`], [`Origin`] and
+//!   [`Inertia`], [`JointTerms`] and [`IkOptions`] — and on [`ArmState`], a snapshot of the joint
+//!   state. Not on the built models ([`TwoLinkArm`], [`SerialChain`], [`PlanarArm`]): build one
+//!   from its description, which validates it. It turns on nalgebra's `serde-serialize-no-std`
+//!   and the `serde` features of `sac-scalar` and `sac-kinematics`.
+//! * `defmt`: `defmt::Format` on the errors — [`ChainError`], [`ChainErrorKind`], [`IkError`],
+//!   [`Unreachable`], and `sac-scalar`'s [`ParamError`] — and on [`ArmState`], with nalgebra's
+//!   `defmt`.
 #![no_std]
 #![deny(missing_docs)]
 
@@ -63,7 +76,7 @@ pub use joints::{JointPlant, JointTerms, RigidBody};
 use nalgebra::{Matrix2, SVector, Vector2};
 pub use planar::PlanarArm;
 pub use sac_kinematics::{Channels, Kinematics};
-pub use sac_scalar::{ParamError, Real};
+pub use sac_scalar::{ParamError, ParamErrorKind, Real};
 use sac_scalar::{check_each, check_non_negative, check_positive};
 
 /// Physical parameters of the two-link arm (SI units). Index 0 is link 1 (shoulder), 1 is link 2.
@@ -138,6 +151,8 @@ pub enum Elbow {
 /// Joint positions and velocities of an arm of `N` joints (the paper's two by default, so
 /// `ArmState<T>` is the two-link arm's state).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ArmState<T: Real, const N: usize = 2> {
     /// Joint positions q: angles \[rad\] for revolute joints, displacements \[m\] for prismatic.
     pub q: SVector<T, N>,
@@ -164,6 +179,7 @@ impl<T: Real, const N: usize> ArmState<T, N> {
 
 /// A Cartesian point the arm cannot reach.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Unreachable {
     /// Distance of the point from the shoulder \[m\].
     pub distance: f64,

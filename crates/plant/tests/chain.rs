@@ -790,10 +790,26 @@ fn ik_on_the_two_link_arm_matches_the_closed_form() {
 
 #[test]
 fn bad_parameters_are_rejected_naming_the_joint_and_field() {
-    use ChainErrorKind::*;
+    use ChainErrorKind::{NotPositiveDefinite, Repeated, TriangleInequality, ZeroAxis};
+    // The kinds a chain's fields share with every parameter error.
+    use sac_plant::ParamErrorKind::{Negative, NonFinite, NonPositive, OutOfRange};
+    fn err(
+        joint: Option<usize>,
+        field: &'static str,
+        kind: impl Into<ChainErrorKind>,
+    ) -> ChainError {
+        let kind = kind.into();
+        ChainError { joint, field, kind }
+    }
+    fn e(
+        joint: Option<usize>,
+        field: &'static str,
+        kind: impl Into<ChainErrorKind>,
+    ) -> Result<(), ChainError> {
+        Err(err(joint, field, kind))
+    }
     let ok = spatial_spec::<f64>([0.0; 3]);
     assert!(SerialChain::new(ok).is_ok());
-    let e = |joint: Option<usize>, field, kind| Err(ChainError { joint, field, kind });
     let mut cases: Vec<(ChainSpec<f64, 3>, Result<(), ChainError>)> = Vec::new();
     let mut case = |edit: &dyn Fn(&mut ChainSpec<f64, 3>), expected| {
         let mut s = ok;
@@ -886,7 +902,6 @@ fn bad_parameters_are_rejected_naming_the_joint_and_field() {
     );
 
     let chain = SerialChain::new(ok).unwrap();
-    let err = |joint, field, kind| ChainError { joint, field, kind };
     assert_eq!(
         chain.with_tip_payload(-1.0).unwrap_err(),
         err(None, "tip_payload", Negative)
@@ -927,6 +942,31 @@ fn bad_parameters_are_rejected_naming_the_joint_and_field() {
         err(None, "tip_payload", Negative).to_string(),
         "`tip_payload` must not be negative"
     );
+    // The shared kinds read as a `ParamError` on the field does, after the joint.
+    for (error, message) in [
+        (
+            err(Some(1), "axis", NonFinite),
+            "joint 1: `axis` must be finite (got NaN or infinity)",
+        ),
+        (
+            err(Some(0), "link.mass", NonPositive),
+            "joint 0: `link.mass` must be greater than zero",
+        ),
+        (
+            err(Some(3), "link", OutOfRange),
+            "joint 3: `link` is out of its allowed range",
+        ),
+        (
+            err(None, "axes", Repeated),
+            "`axes` selects the same axis twice",
+        ),
+        (
+            err(Some(0), "axis", ZeroAxis),
+            "joint 0: `axis` must be a non-zero vector",
+        ),
+    ] {
+        assert_eq!(error.to_string(), message);
+    }
 }
 
 /// A non-positive-definite M (unreachable for a validated chain) or a NaN state gives NaN

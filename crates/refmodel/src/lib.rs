@@ -32,6 +32,16 @@
 //! }
 //! assert!((x_m[0] - 1.5).abs() < 1e-4 && (x_m[1] - 2.0).abs() < 1e-6);
 //! ```
+//!
+//! # Features
+//!
+//! * `serde`: `Serialize` and `Deserialize` on [`ReferenceModel`], as its parameters
+//!   `{"omega_n": …, "zeta": …, "dt": …}` (unknown fields rejected): reading one validates them
+//!   and discretises again, as [`ReferenceModel::new`] does, so a bad value is the same
+//!   [`ParamError`] message. It also turns on the `serde` features of `sac-scalar` and
+//!   `sac-kinematics` (so [`Channels`], the model's state, serializes).
+//! * `defmt`: no impl of this crate's own: the `defmt` features of `sac-scalar` ([`ParamError`])
+//!   and `sac-kinematics` ([`Channels`]).
 #![no_std]
 #![deny(missing_docs)]
 
@@ -160,6 +170,38 @@ fn expm(m: Matrix4<f64>) -> Matrix4<f64> {
         sum = sum * sum;
     }
     sum
+}
+
+/// `ReferenceModel` as its three parameters: the discretisation is derived, never stored.
+#[cfg(feature = "serde")]
+mod serde_impl {
+    use super::{Real, ReferenceModel};
+
+    #[derive(serde::Serialize, serde::Deserialize)]
+    #[serde(rename = "ReferenceModel", deny_unknown_fields)]
+    struct Parameters<T> {
+        omega_n: T,
+        zeta: T,
+        dt: T,
+    }
+
+    impl<T: Real + serde::Serialize> serde::Serialize for ReferenceModel<T> {
+        fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+            let p = Parameters {
+                omega_n: self.omega_n,
+                zeta: self.zeta,
+                dt: self.dt,
+            };
+            serde::Serialize::serialize(&p, serializer)
+        }
+    }
+
+    impl<'de, T: Real + serde::Deserialize<'de>> serde::Deserialize<'de> for ReferenceModel<T> {
+        fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+            let p: Parameters<T> = serde::Deserialize::deserialize(deserializer)?;
+            ReferenceModel::new(p.omega_n, p.zeta, p.dt).map_err(serde::de::Error::custom)
+        }
+    }
 }
 
 #[cfg(test)]

@@ -8,7 +8,9 @@
 //!   accurate to 2e-7 absolute for |x| ≤ 1000 rad, and bit-identical on every target because it uses
 //!   only `+ − ×` and integer conversions — the same code gives the same bits on the host and on the
 //!   chip. For `f64` it is `libm::sincos`.
-//! * [`ParamError`] names the field that failed validation; the `check_*` helpers build it.
+//! * [`ParamError`] names the field that failed validation and what is wrong with it (a
+//!   [`ParamErrorKind`], the variant set every validation error of the sac crates shares); the
+//!   `check_*` helpers build it.
 //! * [`fnv1a64`] (and [`fnv1a64_update`] for data that arrives in pieces) is the one 64-bit
 //!   FNV-1a hash of the workspace: fingerprints of scenario files and of controller states.
 //!
@@ -18,6 +20,14 @@
 //! assert!((s - 0.5_f64.sin() as f32).abs() <= 2e-7);
 //! assert!((c - 0.5_f64.cos() as f32).abs() <= 2e-7);
 //! ```
+//!
+//! # Features
+//!
+//! * `serde`: `Serialize` and `Deserialize` on [`ParamErrorKind`], and `Serialize` alone on
+//!   [`ParamError`] (kebab-case names: `{"non-positive":"dt"}`); nothing else. A `ParamError`
+//!   names its field by a `&'static str`, which cannot be read back from a file.
+//! * `defmt`: `defmt::Format` on [`ParamErrorKind`] and [`ParamError`], for logging on a
+//!   microcontroller (docs/firmware.md).
 #![no_std]
 #![deny(missing_docs)]
 
@@ -170,11 +180,57 @@ pub fn fnv1a64_update(hash: u64, bytes: &[u8]) -> u64 {
         .fold(hash, |h, &b| (h ^ u64::from(b)).wrapping_mul(FNV1A64_PRIME))
 }
 
+/// What is wrong with a parameter: the one variant set of the sac crates' validation errors.
+///
+/// [`ParamError`] pairs it with the field's name (its variants are these kinds, each carrying the
+/// field); `sac-plant`'s `ChainErrorKind::Param` carries it for a chain's fields, next to the
+/// faults only a chain has. Its [`Display`](fmt::Display) is the predicate of the message, without
+/// the field: "must be greater than zero".
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ParamErrorKind {
+    /// The value is NaN or infinite.
+    NonFinite,
+    /// The value must be strictly positive.
+    NonPositive,
+    /// The value must not be negative.
+    Negative,
+    /// The value is outside the range the field allows (the doc of the field says which), or an
+    /// index is out of range.
+    OutOfRange,
+}
+
+impl fmt::Display for ParamErrorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::NonFinite => "must be finite (got NaN or infinity)",
+            Self::NonPositive => "must be greater than zero",
+            Self::Negative => "must not be negative",
+            Self::OutOfRange => "is out of its allowed range",
+        })
+    }
+}
+
 /// A parameter that failed validation, naming the field.
 ///
 /// Builders in the sac crates return it (wrapped in their own error where they have more cases).
-/// The name is the field's name as the builder method and the scenario files spell it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The name is the field's name as the builder method and the scenario files spell it. Each
+/// variant is one [`ParamErrorKind`] (see [`kind`](Self::kind)); the message is the field in
+/// backticks, then the kind's: "`dt` must be greater than zero".
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize),
+    serde(rename_all = "kebab-case")
+)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ParamError {
     /// The value is NaN or infinite.
     NonFinite(&'static str),
@@ -187,8 +243,28 @@ pub enum ParamError {
 }
 
 impl ParamError {
+    /// The error of kind `kind` about the field `field`.
+    pub const fn new(kind: ParamErrorKind, field: &'static str) -> Self {
+        match kind {
+            ParamErrorKind::NonFinite => Self::NonFinite(field),
+            ParamErrorKind::NonPositive => Self::NonPositive(field),
+            ParamErrorKind::Negative => Self::Negative(field),
+            ParamErrorKind::OutOfRange => Self::OutOfRange(field),
+        }
+    }
+
+    /// What is wrong with the field.
+    pub const fn kind(&self) -> ParamErrorKind {
+        match *self {
+            Self::NonFinite(_) => ParamErrorKind::NonFinite,
+            Self::NonPositive(_) => ParamErrorKind::NonPositive,
+            Self::Negative(_) => ParamErrorKind::Negative,
+            Self::OutOfRange(_) => ParamErrorKind::OutOfRange,
+        }
+    }
+
     /// The name of the offending field.
-    pub fn field(&self) -> &'static str {
+    pub const fn field(&self) -> &'static str {
         match *self {
             Self::NonFinite(f) | Self::NonPositive(f) | Self::Negative(f) | Self::OutOfRange(f) => {
                 f
@@ -198,24 +274,14 @@ impl ParamError {
 
     /// The same error about the field `field` (a caller that knows the field by a longer path,
     /// e.g. `tracking.dt` for a model's `dt`).
-    pub fn renamed(self, field: &'static str) -> Self {
-        match self {
-            Self::NonFinite(_) => Self::NonFinite(field),
-            Self::NonPositive(_) => Self::NonPositive(field),
-            Self::Negative(_) => Self::Negative(field),
-            Self::OutOfRange(_) => Self::OutOfRange(field),
-        }
+    pub const fn renamed(self, field: &'static str) -> Self {
+        Self::new(self.kind(), field)
     }
 }
 
 impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            Self::NonFinite(n) => write!(f, "`{n}` must be finite (got NaN or infinity)"),
-            Self::NonPositive(n) => write!(f, "`{n}` must be greater than zero"),
-            Self::Negative(n) => write!(f, "`{n}` must not be negative"),
-            Self::OutOfRange(n) => write!(f, "`{n}` is out of its allowed range"),
-        }
+        write!(f, "`{}` {}", self.field(), self.kind())
     }
 }
 
@@ -340,11 +406,43 @@ mod tests {
             Err(ParamError::NonFinite("gamma"))
         );
         assert_eq!(ParamError::Negative("x").field(), "x");
+        assert_eq!(ParamError::Negative("x").kind(), ParamErrorKind::Negative);
+        assert_eq!(
+            ParamError::OutOfRange("com").renamed("arm.com"),
+            ParamError::OutOfRange("arm.com")
+        );
+        for kind in [
+            ParamErrorKind::NonFinite,
+            ParamErrorKind::NonPositive,
+            ParamErrorKind::Negative,
+            ParamErrorKind::OutOfRange,
+        ] {
+            let e = ParamError::new(kind, "f");
+            assert_eq!((e.kind(), e.field()), (kind, "f"));
+        }
         extern crate std;
         use std::string::ToString;
-        assert_eq!(
-            ParamError::NonPositive("omega_n").to_string(),
-            "`omega_n` must be greater than zero"
-        );
+        // The messages the builders' callers (and their tests) see, word for word.
+        let messages = [
+            (
+                ParamError::NonFinite("dt"),
+                "`dt` must be finite (got NaN or infinity)",
+            ),
+            (
+                ParamError::NonPositive("omega_n"),
+                "`omega_n` must be greater than zero",
+            ),
+            (
+                ParamError::Negative("sigma_e"),
+                "`sigma_e` must not be negative",
+            ),
+            (
+                ParamError::OutOfRange("com"),
+                "`com` is out of its allowed range",
+            ),
+        ];
+        for (e, message) in messages {
+            assert_eq!(e.to_string(), message);
+        }
     }
 }

@@ -37,6 +37,14 @@ pub enum Evaluation {
 /// The parameters of the fuzzy controller: the builder ([`build`](Self::build) validates them
 /// and names the first bad field). Arrays as `[positions, velocities]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(bound(
+        serialize = "T: serde::Serialize, [T; N]: serde::Serialize, [[T; P]; 2]: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>, [T; N]: serde::Deserialize<'de>, [[T; P]; 2]: serde::Deserialize<'de>"
+    ))
+)]
 pub struct FuzzyParams<T, const N: usize = 2, const P: usize = 2> {
     /// Sample time, reference model, limits and options shared by every controller.
     pub tracking: TrackingParams<T, N>,
@@ -122,6 +130,8 @@ pub type FuzzyState<T, const P: usize = 2> = State<T, (), P>;
 
 /// The fuzzy controller's gains at one step, per channel.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct FuzzyGains<T: Real, const P: usize = 2> {
     /// φ_i = FLS(g_i e_i) ∈ [0, 1], the fuzzy systems' outputs.
     pub phi: Channels<T, P>,

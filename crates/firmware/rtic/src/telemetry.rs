@@ -44,6 +44,9 @@ pub fn flags(fault: Option<Fault>, saturated: bool) -> u8 {
         None => 0,
         Some(Fault::NonFiniteInput) => FLAG_NON_FINITE_INPUT,
         Some(Fault::NonFiniteResult) => FLAG_NON_FINITE_RESULT,
+        // `Fault` is non-exhaustive: a reason added later is still an ignored step, flagged as
+        // one of the step's own arithmetic.
+        Some(_) => FLAG_NON_FINITE_RESULT,
     };
     fault | if saturated { FLAG_SATURATED } else { 0 }
 }

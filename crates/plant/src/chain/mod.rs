@@ -26,7 +26,7 @@ mod task;
 pub use task::ChainTask;
 
 use crate::rigid::MassProperties;
-use crate::{ArmParams, Real};
+use crate::{ArmParams, ParamError, ParamErrorKind, Real};
 use core::fmt;
 use nalgebra::{Matrix3, Vector3};
 
@@ -212,6 +212,14 @@ impl<T: Real> Joint<T> {
 
 /// The description of a serial chain of `N` joints (validated by [`SerialChain::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(bound(
+        serialize = "T: serde::Serialize, [Joint<T>; N]: serde::Serialize",
+        deserialize = "T: serde::Deserialize<'de>, [Joint<T>; N]: serde::Deserialize<'de>"
+    ))
+)]
 pub struct ChainSpec<T, const N: usize> {
     /// The joints from the base outwards; joint 0's origin is given in the base frame.
     pub joints: [Joint<T>; N],
@@ -236,29 +244,35 @@ impl<T: Real, const N: usize> ChainSpec<T, N> {
     }
 }
 
-/// What is wrong with a [`ChainSpec`] or a [`ChainTask`]'s axes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What is wrong with a [`ChainSpec`] or a [`ChainTask`]'s axes: one of the kinds every
+/// parameter error shares ([`ParamErrorKind`]: not finite, not positive, negative, out of
+/// range), or a fault only a chain has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ChainErrorKind {
-    /// The value is NaN or infinite.
-    NonFinite,
-    /// The value must be strictly positive.
-    NonPositive,
-    /// The value must not be negative.
-    Negative,
+    /// A fault any parameter may have; `OutOfRange` is an index (a link, a task axis) out of
+    /// range.
+    Param(ParamErrorKind),
     /// The joint axis is zero (or too small to normalise).
     ZeroAxis,
     /// The inertia matrix is not positive definite.
     NotPositiveDefinite,
     /// A principal moment of inertia exceeds the sum of the other two.
     TriangleInequality,
-    /// An index (a link, a task axis) is out of range.
-    OutOfRange,
     /// A task axis is selected twice.
     Repeated,
 }
 
+impl From<ParamErrorKind> for ChainErrorKind {
+    fn from(kind: ParamErrorKind) -> Self {
+        Self::Param(kind)
+    }
+}
+
 /// A chain parameter that failed validation: which joint (and its link), which field, and why.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ChainError {
     /// The joint (0-based) whose field, or whose link's field, is wrong; `None` for the chain's
     /// own fields (`tip`, `tip_payload`, `gravity`, `axes`).
@@ -272,19 +286,19 @@ pub struct ChainError {
 }
 
 impl ChainError {
-    fn joint(joint: usize, field: &'static str, kind: ChainErrorKind) -> Self {
+    fn joint(joint: usize, field: &'static str, kind: impl Into<ChainErrorKind>) -> Self {
         Self {
             joint: Some(joint),
             field,
-            kind,
+            kind: kind.into(),
         }
     }
 
-    fn chain(field: &'static str, kind: ChainErrorKind) -> Self {
+    fn chain(field: &'static str, kind: impl Into<ChainErrorKind>) -> Self {
         Self {
             joint: None,
             field,
-            kind,
+            kind: kind.into(),
         }
     }
 }
@@ -296,16 +310,14 @@ impl fmt::Display for ChainError {
         }
         let n = self.field;
         match self.kind {
-            ChainErrorKind::NonFinite => write!(f, "`{n}` must be finite (got NaN or infinity)"),
-            ChainErrorKind::NonPositive => write!(f, "`{n}` must be greater than zero"),
-            ChainErrorKind::Negative => write!(f, "`{n}` must not be negative"),
+            // The same words as a `ParamError` about the field.
+            ChainErrorKind::Param(kind) => write!(f, "{}", ParamError::new(kind, n)),
             ChainErrorKind::ZeroAxis => write!(f, "`{n}` must be a non-zero vector"),
             ChainErrorKind::NotPositiveDefinite => write!(f, "`{n}` is not positive definite"),
             ChainErrorKind::TriangleInequality => write!(
                 f,
                 "`{n}` violates the triangle inequality: a principal moment exceeds the sum of the other two"
             ),
-            ChainErrorKind::OutOfRange => write!(f, "`{n}` is out of its allowed range"),
             ChainErrorKind::Repeated => write!(f, "`{n}` selects the same axis twice"),
         }
     }
@@ -416,15 +428,16 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
     /// of mass Σ = ½ tr(I) E − I (whose eigenvalues are ½ (λ_b + λ_c − λ_a)): Σ + ε tr(I) E must
     /// be positive definite, ε = [`TRIANGLE_TOLERANCE`](Self::TRIANGLE_TOLERANCE).
     pub fn new(spec: ChainSpec<T, N>) -> Result<Self, ChainError> {
-        use ChainErrorKind::*;
+        use ChainErrorKind::{NotPositiveDefinite, TriangleInequality, ZeroAxis};
+        use ParamErrorKind::{Negative, NonFinite, NonPositive};
         let mut bodies = [Body::default(); N];
         for (i, (joint, body)) in spec.joints.iter().zip(bodies.iter_mut()).enumerate() {
-            let err = |field, kind| ChainError::joint(i, field, kind);
+            let err = |field, kind: ChainErrorKind| ChainError::joint(i, field, kind);
             let check_finite = |field, values: &[T]| {
                 if finite_all(values) {
                     Ok(())
                 } else {
-                    Err(err(field, NonFinite))
+                    Err(err(field, NonFinite.into()))
                 }
             };
             check_finite("origin.xyz", &joint.origin.xyz)?;
@@ -441,7 +454,7 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
                 return Err(err("axis", ZeroAxis));
             }
             if !(link.mass > T::zero()) {
-                return Err(err("link.mass", NonPositive));
+                return Err(err("link.mass", NonPositive.into()));
             }
             let inertia = link.inertia.matrix();
             if !positive_definite(&inertia) {
@@ -531,21 +544,21 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
             return Err(ChainError::joint(
                 link,
                 "mass_scale",
-                ChainErrorKind::NonFinite,
+                ParamErrorKind::NonFinite,
             ));
         }
         if !(factor > T::zero()) {
             return Err(ChainError::joint(
                 link,
                 "mass_scale",
-                ChainErrorKind::NonPositive,
+                ParamErrorKind::NonPositive,
             ));
         }
         let mut spec = self.spec;
         let joint = spec.joints.get_mut(link).ok_or(ChainError::joint(
             link,
             "link",
-            ChainErrorKind::OutOfRange,
+            ParamErrorKind::OutOfRange,
         ))?;
         joint.link.mass *= factor;
         joint.link.inertia = joint.link.inertia.scaled(factor);

@@ -1,7 +1,7 @@
 //! [`ChainTask`]: a serial chain seen through `P` of its tip's base-frame coordinates.
 
 use super::{ChainError, ChainErrorKind, SerialChain};
-use crate::{ArmState, Dynamics, Kinematics, Real};
+use crate::{ArmState, Dynamics, Kinematics, ParamErrorKind, Real};
 use nalgebra::{SMatrix, SVector};
 
 /// A [`SerialChain`] whose end-effector is measured along `P` selected base-frame axes
@@ -28,7 +28,7 @@ impl<T: Real, const N: usize, const P: usize> ChainTask<T, N, P> {
     pub fn new(chain: SerialChain<T, N>, axes: [usize; P]) -> Result<Self, ChainError> {
         for (k, &a) in axes.iter().enumerate() {
             if a >= 3 {
-                return Err(ChainError::chain("axes", ChainErrorKind::OutOfRange));
+                return Err(ChainError::chain("axes", ParamErrorKind::OutOfRange));
             }
             if axes.iter().take(k).any(|&b| b == a) {
                 return Err(ChainError::chain("axes", ChainErrorKind::Repeated));

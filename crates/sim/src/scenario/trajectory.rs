@@ -206,6 +206,8 @@ pub fn out_of_reach(path: &TaskPath, arm: &TwoLinkArm<f64>) -> Option<(&'static 
             let key = match e {
                 OutOfReach::Corner { .. } => "side",
                 OutOfReach::Inside { .. } => "center",
+                // `OutOfReach` is non-exhaustive; a reason added later still has its message.
+                _ => "center",
             };
             (key, e.to_string())
         }),

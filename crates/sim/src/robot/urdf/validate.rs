@@ -68,7 +68,8 @@ impl UrdfRobot {
 
     /// A [`ChainError`] named by the URDF element it comes from.
     fn chain_error(&self, e: &ChainError, lines: Option<&Lines>) -> UrdfError {
-        use ChainErrorKind::*;
+        use ChainErrorKind::{NotPositiveDefinite, Param, TriangleInequality, ZeroAxis};
+        use sac_scalar::ParamErrorKind::{Negative, NonFinite, NonPositive};
         let (key, subject) = match e.joint {
             Some(i) => {
                 let joint = self.joint_names.get(i).map_or("?", String::as_str);
@@ -102,14 +103,14 @@ impl UrdfRobot {
             }
         };
         let what = match e.kind {
-            NonFinite => "must be finite (got NaN or infinity)".to_string(),
-            NonPositive => match &subject {
+            Param(NonFinite) => "must be finite (got NaN or infinity)".to_string(),
+            Param(NonPositive) => match &subject {
                 Some((mass, _)) if e.field == "link.mass" => format!(
                     "the mass must be greater than zero (got {mass}; a link without `<inertial>` has mass 0)"
                 ),
                 _ => "must be greater than zero".to_string(),
             },
-            Negative => "must not be negative".to_string(),
+            Param(Negative) => "must not be negative".to_string(),
             ZeroAxis => "the axis must be a non-zero vector".to_string(),
             NotPositiveDefinite => "the inertia matrix is not positive definite".to_string(),
             TriangleInequality => "the principal moments of inertia violate the triangle inequality: one exceeds the sum of the other two".to_string(),
