@@ -320,8 +320,7 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         q_dot: &SVector<T, N>,
         tau: &SVector<T, N>,
     ) -> SVector<T, N> {
-        let xf = spatial::transforms(&self.locals, q);
-        spatial::aba(&self.locals, &xf, q_dot, tau, None, &self.gravity)
+        spatial::forward_dynamics(&self.locals, q, q_dot, tau, None, &self.gravity)
     }
 
     /// Forward dynamics with an armature J_i added to each joint's inertia:
@@ -334,8 +333,7 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
         tau: &SVector<T, N>,
         armature: &[T; N],
     ) -> SVector<T, N> {
-        let xf = spatial::transforms(&self.locals, q);
-        spatial::aba(&self.locals, &xf, q_dot, tau, Some(armature), &self.gravity)
+        spatial::forward_dynamics(&self.locals, q, q_dot, tau, Some(armature), &self.gravity)
     }
 
     /// Kinetic energy Σ ½ (m |v_c|² + ωᵀ I ω) \[J\], from each link's velocity (a recursion of its

@@ -321,17 +321,16 @@ impl<T: Real> Xf<T> {
     }
 }
 
-/// The joint transforms at q.
+/// The joint transforms at q, each written once into the result (no zeroed array first).
 #[inline]
 pub(crate) fn transforms<T: Real, const N: usize>(
     locals: &[Local<T>; N],
     q: &SVector<T, N>,
 ) -> [Xf<T>; N] {
-    let mut out = [Xf::default(); N];
-    for (x, (l, &qi)) in out.iter_mut().zip(locals.iter().zip(q.iter())) {
-        *x = Xf::of(l, qi);
-    }
-    out
+    core::array::from_fn(|i| match (locals.get(i), q.get(i)) {
+        (Some(l), Some(&qi)) => Xf::of(l, qi),
+        _ => Xf::default(),
+    })
 }
 
 /// A rigid body's spatial inertia times the motion (ω, v): (I ω + h × v, m v − h × ω).
@@ -587,12 +586,29 @@ impl<T: Real> Articulated<T> {
     }
 }
 
+/// Forward dynamics by the articulated-body algorithm: the planar one (`plane`) when every link
+/// is planar, else `aba` on the joint transforms at q.
+pub(crate) fn forward_dynamics<T: Real, const N: usize>(
+    locals: &[Local<T>; N],
+    q: &SVector<T, N>,
+    q_dot: &SVector<T, N>,
+    tau: &SVector<T, N>,
+    armature: Option<&[T; N]>,
+    gravity: &Vector3<T>,
+) -> SVector<T, N> {
+    if locals.iter().all(|l| l.planar) {
+        plane::aba(locals, q, q_dot, tau, armature, gravity)
+    } else {
+        aba(locals, &transforms(locals, q), q_dot, tau, armature, gravity)
+    }
+}
+
 /// The articulated-body algorithm (table 7.1): q̈ for the joint forces `tau` at (q, q̇), with
 /// `armature` J_i added to each joint's D_i = S_iᵀ I^A_i S_i (the rotor inertia a joint adds to
 /// M's diagonal, reflected through its gears). Every element is NaN when a D_i is not positive
 /// or the result is not finite (non-finite input), as the Cholesky path reports a failed
 /// factorisation.
-pub(crate) fn aba<T: Real, const N: usize>(
+fn aba<T: Real, const N: usize>(
     locals: &[Local<T>; N],
     xf: &[Xf<T>; N],
     q_dot: &SVector<T, N>,
@@ -600,9 +616,6 @@ pub(crate) fn aba<T: Real, const N: usize>(
     armature: Option<&[T; N]>,
     gravity: &Vector3<T>,
 ) -> SVector<T, N> {
-    if locals.iter().all(|l| l.planar) {
-        return plane::aba(locals, xf, q_dot, tau, armature, gravity);
-    }
     let nan = SVector::from_element(T::of(f64::NAN));
     // Pass 1: velocities, velocity-product accelerations c_i, and the bias forces p_i.
     let zero = (Vector3::zeros(), Vector3::zeros());

@@ -8,7 +8,7 @@
 //! transform to a 2-D rotation and offset: the same recursion as `super::aba`, in about a
 //! quarter of its operations.
 
-use super::{Local, Xf};
+use super::Local;
 use crate::Real;
 use nalgebra::{SVector, Vector3};
 
@@ -117,13 +117,15 @@ struct Xf2<T> {
 }
 
 impl<T: Real> Xf2<T> {
+    /// R = C_i Rz(q_i): its first column is C_i's first two columns mixed by (cos q, sin q).
     #[inline(always)]
-    fn of(x: &Xf<T>) -> Self {
+    fn of(l: &Local<T>, q: T) -> Self {
+        let (s, c) = q.sincos();
         Self {
-            c: x.r.x.x,
-            s: x.r.x.y,
-            px: x.p.x,
-            py: x.p.y,
+            c: l.c.x.x * c + l.c.y.x * s,
+            s: l.c.x.y * c + l.c.y.y * s,
+            px: l.p.x,
+            py: l.p.y,
         }
     }
 
@@ -180,7 +182,7 @@ impl<T: Real> Xf2<T> {
 /// entry is planar (`Local::planar`). Only the in-plane part of `gravity` acts on the joints.
 pub(super) fn aba<T: Real, const N: usize>(
     locals: &[Local<T>; N],
-    xf: &[Xf<T>; N],
+    q: &SVector<T, N>,
     q_dot: &SVector<T, N>,
     tau: &SVector<T, N>,
     armature: Option<&[T; N]>,
@@ -194,14 +196,14 @@ pub(super) fn aba<T: Real, const N: usize>(
     let mut c = [V3::default(); N];
     let mut p = [V3::default(); N];
     let mut v = V3::default();
-    for ((((l, x), &qd), (xi, ci)), pi) in locals
+    for ((((l, &qi), &qd), (xi, ci)), pi) in locals
         .iter()
-        .zip(xf.iter())
+        .zip(q.iter())
         .zip(q_dot.iter())
         .zip(x2.iter_mut().zip(c.iter_mut()))
         .zip(p.iter_mut())
     {
-        *xi = Xf2::of(x);
+        *xi = Xf2::of(l, qi);
         v = xi.motion_in(v);
         // ω × e_z q̇ = 0 for ω along z; v × e_z q̇ = q̇ (v_y, −v_x).
         *ci = V3 {
