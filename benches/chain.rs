@@ -13,6 +13,12 @@
 //! * `two_link_rk4`: one RK4 step of the closed-form `TwoLinkArm` on the same states as
 //!   `chain_rk4_n2`.
 //!
+//! When `SAC_PINOCCHIO_CHECK` names the JSON of Pinocchio's timer (`cargo xtask bench --peers`
+//! sets it to `<target>/peers/pinocchio.json`, benches/peers/pinocchio/README.md), the set-up
+//! also checks Pinocchio's results for the ring's first state — τ by RNEA, the whole M(q) by CRBA
+//! and q̈ by ABA, under the gravity it reports — against our chain to 1e-9 relative, and fails
+//! when they differ or are missing: the peer columns then time the same arm.
+//!
 //!
 //! Group `joint_terms`: one RK4 step through `JointPlant` of the closed-form arm and of the Panda
 //! chain with no terms (which is the model's own step), with damping and friction, with
@@ -113,6 +119,61 @@ fn dynibo_panda(
     model
 }
 
+/// The numbers after `"key": [` in the timer's JSON.
+fn json_list(json: &str, key: &str) -> Option<Vec<f64>> {
+    let start = json.find(&format!("\"{key}\": ["))? + key.len() + 5;
+    let end = start + json.get(start..)?.find(']')?;
+    json.get(start..end)?
+        .split(',')
+        .map(|x| x.trim().parse().ok())
+        .collect()
+}
+
+/// Pinocchio's check values (benches/peers/pinocchio/timer.cpp) for the first entries of `ring`
+/// and `ring_acc` against our chain on the same shipped Panda, under Pinocchio's gravity: τ by
+/// RNEA, M(q) by CRBA and q̈ by ABA, each to 1e-9 relative (norm-wise). Panics, naming what
+/// differs, when they do or when the file lacks them.
+fn check_pinocchio(
+    path: &str,
+    ring: &[(ArmState<f64, 7>, SVector<f64, 7>)],
+    ring_acc: &[(ArmState<f64, 7>, SVector<f64, 7>)],
+) {
+    let json = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("SAC_PINOCCHIO_CHECK: cannot read {path}: {e}"));
+    let list = |key: &str, n: usize| {
+        let v = json_list(&json, key).unwrap_or_else(|| {
+            panic!("{path} has no `{key}` list: rebuild the timer (benches/peers/pinocchio/timer.cpp)")
+        });
+        assert_eq!(v.len(), n, "{path}: `{key}` has {} numbers, not {n}", v.len());
+        v
+    };
+    let g = list("check_gravity", 3);
+    let ours = panda()
+        .with_gravity([g[0], g[1], g[2]])
+        .expect("Pinocchio's gravity is finite");
+    let (s, tau) = &ring[0];
+    let acc = &ring_acc[0].1;
+    let compare = |what: &str, theirs: &[f64], mine: &[f64]| {
+        let diff: f64 = theirs.iter().zip(mine).map(|(a, b)| (a - b) * (a - b)).sum();
+        let norm: f64 = mine.iter().map(|b| b * b).sum();
+        let err = (diff / norm).sqrt();
+        assert!(
+            err < 1e-9,
+            "Pinocchio's {what} differs from our chain's by {err:e} (relative) at the ring's first \
+             state:\n  Pinocchio {theirs:?}\n  ours      {mine:?}"
+        );
+        eprintln!("plant: Pinocchio's {what} equals ours to {err:.1e} (relative)");
+    };
+    let tau_ours = ours.inverse_dynamics(&s.q, &s.q_dot, acc);
+    compare("τ (RNEA)", &list("check_rnea_tau", 7), tau_ours.as_slice());
+    let m_ours = ours.mass_matrix(&s.q);
+    // The timer writes M row by row.
+    let m_rows: Vec<f64> = m_ours.transpose().iter().copied().collect();
+    compare("M(q) (CRBA)", &list("check_crba_m", 49), &m_rows);
+    let qdd_ours = ours.acceleration(&s.q, &s.q_dot, tau);
+    compare("q̈ (ABA)", &list("check_fd_ddq", 7), qdd_ours.as_slice());
+}
+
 /// A spatial 3-joint arm: base yaw, a shoulder rolled by π/2, an elbow, with products of
 /// inertia (the shape of the plant tests' spatial fixture), under gravity.
 fn spatial3() -> SerialChain<f64, 3> {
@@ -192,6 +253,10 @@ fn plant(c: &mut Criterion) {
             .map(|(st, _)| (*st, SVector::<f64, 7>::from_fn(|_, _| 5.0 * lcg(&mut s))))
             .collect()
     };
+
+    if let Ok(path) = std::env::var("SAC_PINOCCHIO_CHECK") {
+        check_pinocchio(&path, &ring7, &ring7_acc);
+    }
 
     let mut g = c.benchmark_group("plant");
     bench_ring(&mut g, "chain_rk4_n2", &ring2, |(s, tau)| {

@@ -94,13 +94,19 @@ pub fn run(args: &[String]) -> Result<(), String> {
         ));
     }
 
+    // Pinocchio's check values, which the `plant` set-up compares with our chain (benches/chain.rs).
+    let check = peer_run
+        .portable
+        .as_ref()
+        .map(|_| target.join("peers").join("pinocchio.json"));
+    let check = check.as_deref();
     let dir = criterion_dir(&target);
-    bench(&root, quick, None)?;
+    bench(&root, quick, None, check)?;
     let results = report::collect(&dir, started)?;
     let native = if peers {
         let native_target = target.join("native");
         let native_dir = native_target.join("criterion");
-        bench(&root, quick, Some((&native_target, &native_dir)))?;
+        bench(&root, quick, Some((&native_target, &native_dir)), check)?;
         Some(report::collect(&native_dir, started)?)
     } else {
         None
@@ -129,10 +135,20 @@ pub fn run(args: &[String]) -> Result<(), String> {
 }
 
 /// `cargo bench -p sac --benches`, all of it or the quick subset; `native`: the target and
-/// criterion directories of the `-C target-cpu=native` build.
-fn bench(root: &Path, quick: bool, native: Option<(&Path, &Path)>) -> Result<(), String> {
+/// criterion directories of the `-C target-cpu=native` build; `check`: Pinocchio's JSON, whose
+/// check values the `plant` group's set-up compares with our chain (`SAC_PINOCCHIO_CHECK`,
+/// benches/chain.rs), failing the run when they differ.
+fn bench(
+    root: &Path,
+    quick: bool,
+    native: Option<(&Path, &Path)>,
+    check: Option<&Path>,
+) -> Result<(), String> {
     let mut c = super::cargo_with(&["bench", "-p", "sac", "--benches"]);
     c.current_dir(root);
+    if let Some(json) = check {
+        c.env("SAC_PINOCCHIO_CHECK", json);
+    }
     if let Some((target, criterion)) = native {
         let flags = env::var("RUSTFLAGS").unwrap_or_default();
         c.env("RUSTFLAGS", format!("{flags} -C target-cpu=native").trim())

@@ -118,25 +118,46 @@ int main(int argc, char **argv) {
     keep(pinocchio::aba(model, data, e.q, e.v, e.tau));
   });
 
-  // One entry's results, for checking that this is the same arm as the Rust chain's.
+  // The ring's first state's results, which benches/chain.rs checks against our chain (when
+  // `cargo xtask bench --peers` hands it this file): τ by RNEA at (q, q̇, q̈), the whole M(q) by
+  // CRBA (Pinocchio fills its upper triangle; the lower is mirrored here) and q̈ by ABA at
+  // (q, q̇, τ), under the model's own gravity, which is written beside them.
   Entry const &e0 = r[0];
   Vec tau0 = pinocchio::rnea(model, data, e0.q, e0.v, e0.a);
   pinocchio::crba(model, data, e0.q);
-  double m00 = data.M(0, 0);
+  Eigen::Matrix<double, N, N> m0 = data.M;
+  m0.triangularView<Eigen::StrictlyLower>() = m0.transpose().triangularView<Eigen::StrictlyLower>();
   Vec ddq0 = pinocchio::aba(model, data, e0.q, e0.v, e0.tau);
+  auto list = [](double const *x, int n) {
+    std::string s = "[";
+    char b[32];
+    for (int i = 0; i < n; ++i) {
+      std::snprintf(b, sizeof b, "%s%.17g", i == 0 ? "" : ", ", x[i]);
+      s += b;
+    }
+    return s + "]";
+  };
+  // Row-major, as the Rust side reads it.
+  std::array<double, N * N> m_rows{};
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) m_rows[i * N + j] = m0(i, j);
+  Eigen::Vector3d gravity = model.gravity.linear();
+  std::string checks = "\"check_state\": 0, \"check_gravity\": " + list(gravity.data(), 3) +
+                       ", \"check_rnea_tau\": " + list(tau0.data(), N) +
+                       ", \"check_crba_m\": " + list(m_rows.data(), N * N) +
+                       ", \"check_fd_ddq\": " + list(ddq0.data(), N);
 
   std::ofstream out(argv[2]);
-  char buf[2048];
+  char buf[8192];
   std::snprintf(buf, sizeof buf,
                 "{\"version\": \"%s\", \"compiler\": \"%s\", \"flags\": \"%s\", "
                 "\"passes\": %d, \"calls_per_pass\": %zu, "
                 "\"pinocchio_rnea_n7\": %.3f, \"pinocchio_crba_n7\": %.3f, "
                 "\"pinocchio_fd_n7\": %.3f, "
                 "\"pinocchio_rnea_n7_best\": %.3f, \"pinocchio_crba_n7_best\": %.3f, "
-                "\"pinocchio_fd_n7_best\": %.3f, "
-                "\"check_rnea_tau0\": %.17g, \"check_crba_m00\": %.17g, \"check_fd_ddq0\": %.17g}\n",
+                "\"pinocchio_fd_n7_best\": %.3f, %s}\n",
                 PINOCCHIO_VERSION, __VERSION__, TIMER_FLAGS, PASSES, CALLS, rnea.median,
-                crba.median, fd.median, rnea.best, crba.best, fd.best, tau0[0], m00, ddq0[0]);
+                crba.median, fd.median, rnea.best, crba.best, fd.best, checks.c_str());
   out << buf;
   if (!out) {
     std::cerr << "timer: cannot write " << argv[2] << "\n";

@@ -7,7 +7,9 @@
 //!    model's text serialization (the C++ side then needs no URDF parser).
 //! 3. `timer.cpp` is compiled twice (portable and `-march=native`, header-only Pinocchio, Boost's
 //!    MPL limits raised as Pinocchio's CMake configuration does), and each build writes its ns
-//!    per call to `peers/pinocchio.json` and `peers/pinocchio-native.json`.
+//!    per call to `peers/pinocchio.json` and `peers/pinocchio-native.json`, with its results for
+//!    the ring's first state (`check_*`), which the benches then compare with our chain
+//!    (`SAC_PINOCCHIO_CHECK`, benches/chain.rs).
 //!
 //! Nothing here fails the command: what is missing (python3, pip, a compiler) is said in a note
 //! and the Pinocchio columns show "not run".
