@@ -19,7 +19,8 @@ pub trait Payload: Sized {
 
 impl Payload for TwoLinkArm<f64> {
     fn with_payload(&self, mass: f64) -> Result<Self, crate::Error> {
-        TwoLinkArm::new(with_payload(self.params(), mass)).map_err(|e| crate::Error::Plant(e.to_string()))
+        TwoLinkArm::new(with_payload(self.params(), mass))
+            .map_err(|e| crate::Error::Plant(e.to_string()))
     }
 }
 

@@ -11,8 +11,8 @@ use std::path::Path;
 
 use sac_adapt::FuzzyLaw;
 
-use crate::campaign::summary::{CampaignSummary, SummaryBuilder, runs_csv_header, runs_csv_lines};
 use crate::Error;
+use crate::campaign::summary::{CampaignSummary, SummaryBuilder, runs_csv_header, runs_csv_lines};
 use crate::campaign::{CampaignMeta, RunRecord};
 use crate::log::{CsvRows, Layout, Row};
 use crate::run::{RowSink, Run, metrics_json};
@@ -108,12 +108,42 @@ impl CampaignFiles {
             .map_err(|e| Error::io("cannot write", "runs.csv", e))?;
         let meta = self.meta.clone();
         let (summary, curves) = self.summary.finish();
-        let mut text = serde_json::to_string_pretty(&summary)
-            .map_err(|e| Error::write("campaign.json", e))?;
+        let mut text =
+            serde_json::to_string_pretty(&summary).map_err(|e| Error::write("campaign.json", e))?;
         text.push('\n');
         fs::write(dir.join("campaign.json"), text)
             .map_err(|e| Error::io("cannot write", "campaign.json", e))?;
         crate::plot::write_campaign_figure(dir, &meta, &curves)?;
         Ok(summary)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_log_that_cannot_be_created_is_an_io_error_on_its_path() {
+        let path = std::env::temp_dir()
+            .join(format!("sac-no-such-dir-{}", std::process::id()))
+            .join("dsac.csv");
+        let e = CsvLog::create(&path, &Layout::paper()).unwrap_err();
+        match &e {
+            Error::Io {
+                action,
+                path: p,
+                source,
+            } => {
+                assert_eq!((*action, p), ("cannot write", &path));
+                assert_eq!(source.kind(), io::ErrorKind::NotFound);
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(
+            e.to_string()
+                .starts_with(&format!("cannot write {}: ", path.display())),
+            "{e}"
+        );
+        assert!(std::error::Error::source(&e).is_some_and(|s| s.is::<io::Error>()));
     }
 }
