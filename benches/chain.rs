@@ -26,7 +26,7 @@
 //!
 //! Each benchmark walks a ring of 1024 deterministic states and torques (every input and output
 //! `black_box`ed), so that no configuration is cached and the branch predictor sees real data.
-#![allow(clippy::expect_used, clippy::indexing_slicing)] // benchmark set-up on known-good fixtures
+#![allow(clippy::expect_used, clippy::indexing_slicing, clippy::panic)] // set-up on known-good fixtures; its checks fail loudly
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::SVector;
@@ -142,9 +142,16 @@ fn check_pinocchio(
         .unwrap_or_else(|e| panic!("SAC_PINOCCHIO_CHECK: cannot read {path}: {e}"));
     let list = |key: &str, n: usize| {
         let v = json_list(&json, key).unwrap_or_else(|| {
-            panic!("{path} has no `{key}` list: rebuild the timer (benches/peers/pinocchio/timer.cpp)")
+            panic!(
+                "{path} has no `{key}` list: rebuild the timer (benches/peers/pinocchio/timer.cpp)"
+            )
         });
-        assert_eq!(v.len(), n, "{path}: `{key}` has {} numbers, not {n}", v.len());
+        assert_eq!(
+            v.len(),
+            n,
+            "{path}: `{key}` has {} numbers, not {n}",
+            v.len()
+        );
         v
     };
     let g = list("check_gravity", 3);
@@ -154,7 +161,11 @@ fn check_pinocchio(
     let (s, tau) = &ring[0];
     let acc = &ring_acc[0].1;
     let compare = |what: &str, theirs: &[f64], mine: &[f64]| {
-        let diff: f64 = theirs.iter().zip(mine).map(|(a, b)| (a - b) * (a - b)).sum();
+        let diff: f64 = theirs
+            .iter()
+            .zip(mine)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum();
         let norm: f64 = mine.iter().map(|b| b * b).sum();
         let err = (diff / norm).sqrt();
         assert!(

@@ -15,6 +15,9 @@
 //! transform of link i, [`Xf`], holds the rotation R (its columns: link i's aligned axes in its
 //! parent's aligned frame) and r (link i's origin in the parent's frame), so a motion goes
 //! parent → child as (Rᵀ ω, Rᵀ (v + ω × r)) and a force child → parent as (R n + r × R f, R f).
+//!
+//! A planar chain (every joint revolute, every C_i a turn about z alone) takes the same
+//! articulated-body algorithm with planar spatial vectors (`plane`); RNEA and CRBA stay 3-D.
 
 mod plane;
 
@@ -249,11 +252,8 @@ pub(crate) fn locals<T: Real, const N: usize>(bodies: &[Body<T>; N]) -> [Local<T
             + (Matrix3::from_diagonal_element(com.norm_squared()) - com * com.transpose()) * b.mass;
         let c: Matrix3<T> = parent_align_t * b.rot * a;
         let (zero, one) = (T::zero(), T::one());
-        let about_z = c.m13 == zero
-            && c.m23 == zero
-            && c.m31 == zero
-            && c.m32 == zero
-            && c.m33 == one;
+        let about_z =
+            c.m13 == zero && c.m23 == zero && c.m31 == zero && c.m32 == zero && c.m33 == one;
         *o = Local {
             kind: b.kind,
             planar: b.kind == JointKind::Revolute && about_z,
@@ -599,7 +599,14 @@ pub(crate) fn forward_dynamics<T: Real, const N: usize>(
     if locals.iter().all(|l| l.planar) {
         plane::aba(locals, q, q_dot, tau, armature, gravity)
     } else {
-        aba(locals, &transforms(locals, q), q_dot, tau, armature, gravity)
+        aba(
+            locals,
+            &transforms(locals, q),
+            q_dot,
+            tau,
+            armature,
+            gravity,
+        )
     }
 }
 
