@@ -43,6 +43,10 @@ const NO_STD_CRATES: [&str; 7] = [
     "sac-capi",
 ];
 const EMBEDDED_TARGET: &str = "thumbv7em-none-eabihf";
+/// The no_std crates' `defmt` features (firmware logging), on in the `no_std` stage's one
+/// cross-build: the firmware stage builds the same crates without them, so both ways are built.
+const NO_STD_DEFMT: &str =
+    "sac-scalar/defmt,sac-plant/defmt,sac-refmodel/defmt,sac-adapt/defmt,sac-closed-loop/defmt";
 
 fn main() -> ExitCode {
     let args: Vec<String> = env::args().skip(1).collect();
@@ -386,6 +390,7 @@ fn ci() -> Result<(), String> {
         for p in NO_STD_CRATES {
             cross.args(["-p", p]);
         }
+        cross.args(["--features", NO_STD_DEFMT]);
         run(cross)
     })?;
     stages.run("fw", || fw::run(&[]))?;
