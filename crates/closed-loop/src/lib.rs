@@ -28,7 +28,7 @@
 //!
 //! * `serde`: `Serialize` and `Deserialize` on [`Direction`] and [`Corner`] (kebab-case:
 //!   `"ccw"`, `"lower-right"`) and on [`Sample`], a step's record (with the `serde` features of
-//!   `sac-plant` and `sac-adapt`, for its [`ArmState`](sac_plant::ArmState) and
+//!   `sac-plant` and `sac-adapt`, for its [`ArmState`] and
 //!   [`StepOutput`]). Not on the paths themselves: [`SquarePath`] and [`CirclePath`] hold
 //!   derived values, built from their arguments by `new`.
 //! * `defmt`: `defmt::Format` on [`Sample`] and [`OutOfReach`], and the `defmt` features of
