@@ -22,7 +22,7 @@ pub enum Shape {
 }
 
 impl Shape {
-    #[inline]
+    #[inline(always)]
     fn sample(&self, t: f64) -> Channels<f64> {
         match self {
             Shape::Square(s) => s.sample(t),
@@ -199,8 +199,9 @@ impl<const P: usize> Path<f64, P> for TaskPath {
     /// For P = 2 without a plane, the shape's own command (bit for bit); otherwise the command
     /// placed in the plane. (A `TaskPath` is only ever built for its own P.) The same values as
     /// [`sample_axes`](TaskPath::sample_axes), NaN on an axis it does not have, without going
-    /// through [`Axes`]: the closed loop asks for one every step.
-    #[inline]
+    /// through [`Axes`]: the closed loop asks for one every step (inlined there, so that the
+    /// harness's loop pays no call for it).
+    #[inline(always)]
     fn sample(&self, t: f64) -> Channels<f64, P> {
         let s = self.shape.sample(t);
         let on_axes = |p: &[f64], v: &[f64]| {

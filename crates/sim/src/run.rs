@@ -7,6 +7,7 @@
 //! or commanded torque that is not finite or beyond [`crate::limits::DIVERGED_Q_RAD`] and its
 //! siblings) and says so in its metrics.
 
+use std::cell::Cell;
 use std::fmt;
 
 use nalgebra::SVector;
@@ -313,12 +314,17 @@ impl<A, const N: usize> Clone for RunOptions<'_, A, N> {
 
 impl<A, const N: usize> Copy for RunOptions<'_, A, N> {}
 
-/// Why a step counts as diverged: a value not finite or beyond the divergence bounds.
+/// Why a step counts as diverged: a value not finite or beyond the divergence bounds. Every
+/// value is tested, without a branch between the tests (`&`, not `&&`): the compiler then tests
+/// them two at a time.
+#[inline(always)]
 fn diverged<G, const N: usize, const P: usize>(s: &Sample<f64, G, N, P>) -> bool {
-    let within = |v: &f64, bound: f64| v.abs() <= bound;
-    !(s.arm.q.iter().all(|v| within(v, DIVERGED_Q_RAD))
-        && s.arm.q_dot.iter().all(|v| within(v, DIVERGED_Q_DOT_RAD_S))
-        && s.out.tau.iter().all(|v| within(v, DIVERGED_TORQUE_NM)))
+    let within = |values: &SVector<f64, N>, bound: f64| {
+        values.iter().fold(true, |ok, v| ok & (v.abs() <= bound))
+    };
+    !(within(&s.arm.q, DIVERGED_Q_RAD)
+        & within(&s.arm.q_dot, DIVERGED_Q_DOT_RAD_S)
+        & within(&s.out.tau, DIVERGED_TORQUE_NM))
 }
 
 /// The values of one column of task channels (positions or velocities).
@@ -393,61 +399,54 @@ where
     // Rows are built only at the steps a log or the figures take.
     let log_rows = log.as_deref().is_some_and(|l| l.wants_rows());
     let keeps_figures = options.figure_rows > 0;
-    for _ in 0..p.steps {
-        let mut applied = SVector::<f64, N>::zeros();
-        let mut estimate = None;
-        let s = match (&mut hooks, &mut jitter) {
-            (Some((sensor, actuator)), Some(jitter)) => {
-                let t = f64::from(sim.n()) * p.dt;
-                sim.set_plant(plant_at(t));
-                let s = sim.step_over(
-                    jitter.next_period(),
-                    |a| sensor.measure(t, a),
-                    |tau| {
-                        applied = actuator.apply(t, tau);
-                        applied
-                    },
-                );
-                estimate = sensor.estimate().copied();
-                s
-            }
-            _ => match &p.torque_limit {
-                None => sim.step(),
-                Some(limit) => sim.step_with(
-                    |a| *a,
-                    |tau| {
-                        applied = crate::inject::clamp(tau, limit);
-                        applied
-                    },
-                ),
-            },
-        };
+    // The true end-effector is the controller's measured y (eq. 8), bit for bit, where the
+    // simulated arm is the controllers' model (no fault plan: the nominal `[plant]`, which the
+    // controllers are built on) and the controller measured the true joint angles (and, for a
+    // row's velocities, the true joint velocities) bit for bit. Otherwise the simulated arm's
+    // own kinematics give it.
+    let model_is_controllers = faults.is_none();
+    let same = |a: &SVector<f64, N>, b: &SVector<f64, N>| {
+        a.iter()
+            .zip(b.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    };
+    // What the hooks saw at this step, for the observer (which runs inside the step, between
+    // the controller's and the plant's).
+    let applied = Cell::new(SVector::<f64, N>::zeros());
+    let estimate = Cell::new(None::<SVector<f64, N>>);
+    // One step's work on its sample, done before the plant integrates (while the sample is in
+    // registers): `Ok(Some(t))` when the step at t diverged, and the run stops there.
+    let mut observe = |s: &Sample<f64, C::Gains, N, P>| {
         // The step's time t = nT, as the closed loop took it.
         let t = s.t;
-        if diverged(&s) {
-            diverged_at = Some(t);
-            break;
+        if diverged(s) {
+            return Ok(Some(t));
         }
         limits.count(&s.arm.q, &s.arm.q_dot);
-        if let Some(v) = &estimate {
+        if let Some(v) = &estimate.get() {
             velocity_errors.push(v, &s.arm.q_dot);
         }
         s.out.gains.raise_max(&mut max_abs_gains);
         fault_steps += u64::from(s.out.fault.is_some());
         saturated_steps += u64::from(s.out.saturated);
-        // The true end-effector, by the simulated arm's own kinematics; its velocity only for a
-        // row (the position of `output` is that of `position_jacobian`, bit for bit).
-        let model = sim.plant().model;
+        let true_q = model_is_controllers && same(&s.measured.q, &s.arm.q);
         let logged = log_rows && s.n % every == 0;
         let figured = keeps_figures && s.n % figure_stride == 0 && rows.len() < options.figure_rows;
+        // The true end-effector: its velocity only for a row (the position of `output` is that
+        // of `position_jacobian`, bit for bit).
         let y = if logged || figured {
-            Some(model.output(&s.arm.q, &s.arm.q_dot))
+            Some(if true_q && same(&s.measured.q_dot, &s.arm.q_dot) {
+                s.y
+            } else {
+                plant_at(t).model.output(&s.arm.q, &s.arm.q_dot)
+            })
         } else {
             None
         };
         let position = match &y {
             Some(y) => y.column(0).into_owned(),
-            None => model.position_jacobian(&s.arm.q).0,
+            None if true_q => s.y.column(0).into_owned(),
+            None => plant_at(t).model.position_jacobian(&s.arm.q).0,
         };
         acc.push_step(
             t,
@@ -469,23 +468,74 @@ where
                 pd_dot: axes(&s.u_m, 1),
                 tau: Joints::from_slice(s.out.tau.as_slice()),
                 tau_applied: if logs_applied {
-                    Joints::from_slice(applied.as_slice())
+                    Joints::from_slice(applied.get().as_slice())
                 } else {
                     Joints::zeros(0)
                 },
             };
-            if let (true, Some(log)) = (logged, log.as_deref_mut()) {
-                log.push(&row)?;
+            if let (true, Some(log)) = (logged, log.as_deref_mut())
+                && let Err(e) = log.push(&row)
+            {
+                return Err(e);
             }
             if figured {
                 rows.push(row);
-                s.out.gains.push_totals(&mut gains);
+                // From a copy: a reference into the sample, taken by a call that is not
+                // inlined, would keep the whole sample in memory at every step.
+                let step_gains = s.out.gains;
+                step_gains.push_totals(&mut gains);
             }
         }
         if s.n % POLL_STEPS == 0
             && let Some(log) = log.as_deref_mut()
+            && let Err(e) = log.poll()
         {
-            log.poll()?;
+            return Err(e);
+        }
+        Ok(None)
+    };
+    // The hooks, apart, for the one call of the step below (so that `observe`, called once, is
+    // compiled into the loop).
+    let (mut sensor, mut actuator) = match &mut hooks {
+        Some((sensor, actuator)) => (Some(sensor), Some(actuator)),
+        None => (None, None),
+    };
+    for _ in 0..p.steps {
+        applied.set(SVector::zeros());
+        let t = f64::from(sim.n()) * p.dt;
+        let interval = match &mut jitter {
+            Some(jitter) => {
+                sim.set_plant(plant_at(t));
+                jitter.next_period()
+            }
+            None => p.dt,
+        };
+        let stop = sim.step_observed(
+            interval,
+            |a| match sensor.as_deref_mut() {
+                Some(sensor) => {
+                    let measured = sensor.measure(t, a);
+                    estimate.set(sensor.estimate().copied());
+                    measured
+                }
+                None => *a,
+            },
+            |tau| match (actuator.as_deref_mut(), &p.torque_limit) {
+                (Some(actuator), _) => {
+                    applied.set(actuator.apply(t, tau));
+                    applied.get()
+                }
+                (None, Some(limit)) => {
+                    applied.set(crate::inject::clamp(tau, limit));
+                    applied.get()
+                }
+                (None, None) => *tau,
+            },
+            &mut observe,
+        );
+        if let Some(t) = stop? {
+            diverged_at = Some(t);
+            break;
         }
     }
     let mut metrics = acc.finish(diverged_at);
