@@ -528,7 +528,10 @@ fn native_metrics(p: &Paths) -> Result<PathBuf, String> {
     // The debug build the cluster and Python steps run too (one build of the harness).
     let mut c = Command::new(super::sim_debug_binary()?);
     c.arg("--scenario")
-        .arg(&scenario).arg("--out").arg(&out).current_dir(&p.root);
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .current_dir(&p.root);
     run_cmd(c)?;
     let metrics = out.join("metrics.json");
     if metrics.is_file() {
