@@ -1,8 +1,9 @@
 //! Group `plant`: the generic serial chain of `sac-plant` against the closed-form two-link arm.
 //!
 //! * `chain_rk4_n2`, `chain_rk4_n3`, `chain_rk4_n7`: one RK4 step (four forward dynamics, each
-//!   one pass of forward kinematics, CRBA, RNEA and a Cholesky solve) of the paper's arm as a
-//!   chain, of a spatial 3-joint arm and of a 7-joint Franka Emika Panda, f64;
+//!   one articulated-body pass: the planar one for the paper's arm as a chain, the 3-D one in
+//!   joint-aligned frames otherwise) of the paper's arm as a chain, of a spatial 3-joint arm and
+//!   of a 7-joint Franka Emika Panda, f64;
 //! * `chain_rnea_n7`, `chain_crba_n7`, `chain_fd_n7`: the Panda's inverse dynamics (RNEA), mass
 //!   matrix (CRBA) and forward dynamics (the articulated-body algorithm) alone;
 //! * `dynibo_rnea_n7`, `dynibo_crba_n7`, `dynibo_fd_n7`: the same three computations by the
@@ -22,7 +23,8 @@
 //!
 //! Group `joint_terms`: one RK4 step through `JointPlant` of the closed-form arm and of the Panda
 //! chain with no terms (which is the model's own step), with damping and friction, with
-//! armature (M + diag J, a Cholesky solve of its own), with stops, and in two sub-steps.
+//! armature (J in each joint's articulated inertia: the closed form's M + diag J by Cholesky, the
+//! chain's articulated-body pass), with stops, and in two sub-steps.
 //!
 //! Each benchmark walks a ring of 1024 deterministic states and torques (every input and output
 //! `black_box`ed), so that no configuration is cached and the branch predictor sees real data.
